@@ -1,0 +1,41 @@
+# Bootstrap and the two main commands.  `make demo` runs the full grasp demo (records a bag),
+# `make test` runs lint + the whole test suite.  Both create .venv on first use.
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+# DDS never leaves this machine; every process gets its own domain id (see soft_gripper_ros/sim/domain.py).
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+export RMW_IMPLEMENTATION := rmw_fastrtps_cpp
+
+.PHONY: venv demo test lint calibrate bench clean
+
+$(STAMP): requirements-ros.txt requirements.txt requirements-dev.txt setup.py setup.cfg package.xml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check --upgrade pip
+	$(PY) -m pip install -q --disable-pip-version-check -r requirements-ros.txt -r requirements.txt -r requirements-dev.txt
+	$(PY) -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e .
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/soft-gripper demo $(DEMO_ARGS)
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+test: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	$(PY) -m pytest -n 2 $(PYTEST_ARGS)
+
+calibrate: $(STAMP)
+	$(VENV)/bin/soft-gripper calibrate
+
+bench: $(STAMP)
+	$(PY) bench/bench_lockstep.py
+
+clean:
+	rm -rf $(VENV) build install log *.egg-info

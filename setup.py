@@ -1,0 +1,57 @@
+"""ament_python package soft_gripper_ros.
+
+Scripts go to ``lib/soft_gripper_ros`` (setup.cfg) so ``ros2 run soft_gripper_ros <name>``
+finds them after ``colcon build``; ``pip install`` puts the same console scripts on the venv's PATH.
+ROS packages are deliberately absent from ``install_requires``: on a ROS 2 install they come from
+the distro (package.xml), in the venv from requirements-ros.txt; setuptools' script wrappers
+would refuse to start if a listed requirement were missing.
+"""
+
+import os
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "soft_gripper_ros"
+
+EXECUTABLES = {
+    "soft-gripper": "soft_gripper_ros.cli:main",
+    "sim_clock": "soft_gripper_ros.nodes.sim_clock_node:main",
+    "valve_bank": "soft_gripper_ros.nodes.valve_bank_node:main",
+    "egripper_plant": "soft_gripper_ros.nodes.plant_node:main",
+    "bench_sensors": "soft_gripper_ros.nodes.sensors_node:main",
+    "grasp_controller": "soft_gripper_ros.nodes.controller_node:main",
+    "recorder": "soft_gripper_ros.nodes.recorder_node:main",
+    "player": "soft_gripper_ros.nodes.player_node:main",
+}
+
+
+def _bag_data_files() -> list[tuple[str, list[str]]]:
+    """Install every reference bag directory under share/<pkg>/bags/<name>/."""
+    out = []
+    for bag_dir in sorted(glob("bags/*/")):
+        files = [f for f in glob(os.path.join(bag_dir, "*")) if os.path.isfile(f)]
+        if files:
+            out.append((os.path.join("share", PACKAGE, bag_dir.rstrip("/")), files))
+    return out
+
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "test.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+        ("share/" + PACKAGE + "/config", sorted(glob("config/*.yaml"))),
+        *_bag_data_files(),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=False,
+    maintainer="soft_gripper_ros developers",
+    maintainer_email="dev@soft-gripper-ros.invalid",
+    description="Digital twin of a soft-gripper test bench for ROS 2",
+    license="Apache-2.0",
+    tests_require=["pytest"],
+    entry_points={"console_scripts": [f"{k} = {v}" for k, v in EXECUTABLES.items()]},
+)

@@ -1,0 +1,232 @@
+"""The lockstep barrier on ROS 2 topics (see :mod:`soft_gripper_ros.sim.lockstep`).
+
+Wire format (no custom interfaces: the PyPI ROS wheels have no rosidl generator, and standard
+types keep the bench readable by every tool):
+
+* ``/sim/tick`` (``diagnostic_msgs/DiagnosticStatus``): ``name='tick'``, ``hardware_id`` = tick
+  index, ``message`` = stamp [ns], ``values`` = expected cumulative counts ``{topic: count}``.
+* ``/sim/ack`` (``diagnostic_msgs/DiagnosticStatus``): ``name`` = participant, ``hardware_id`` =
+  tick index (-1 = ready), ``values`` = the participant's cumulative counts ``{topic: count}``.
+
+QoS: every counted data topic is RELIABLE + TRANSIENT_LOCAL with a deep history
+(:data:`LOCKSTEP_QOS`): the strongest offer, so any subscriber (best-effort sensor QoS,
+volatile, latched) matches, and a reader that matched a writer late still gets its history (no
+message of tick 0 is lost to discovery order). Command topics that users publish from the CLI are
+subscribed RELIABLE + VOLATILE (:data:`COMMAND_QOS`), which matches every publisher.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from soft_gripper_ros.sim.lockstep import (
+    READY_TICK,
+    LockstepInbox,
+    PublishCounter,
+    Tick,
+)
+
+TICK_TOPIC = "/sim/tick"
+ACK_TOPIC = "/sim/ack"
+
+LOCKSTEP_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1000,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+"""Counted data topics: reliable, transient-local, depth 1000 (no loss in 40-80 ms stalls)."""
+
+COMMAND_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=100,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+"""Command subscriptions: reliable, volatile (match CLI publishers and our transient-local ones)."""
+
+LATCHED_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+"""Configuration / last status: the latest message is kept for late joiners."""
+
+SYNC_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1000,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+"""/sim/tick and /sim/ack."""
+
+
+def encode_counts(counts: dict[str, int]) -> list[KeyValue]:
+    """Counts as diagnostic key-values (sorted by topic)."""
+    return [KeyValue(key=k, value=str(v)) for k, v in sorted(counts.items())]
+
+
+def decode_counts(values: Sequence[KeyValue]) -> dict[str, int]:
+    """Inverse of :func:`encode_counts`."""
+    return {kv.key: int(kv.value) for kv in values}
+
+
+def tick_to_msg(tick: Tick) -> DiagnosticStatus:
+    """The ``/sim/tick`` message of a tick."""
+    return DiagnosticStatus(
+        level=DiagnosticStatus.OK,
+        name="tick",
+        hardware_id=str(tick.index),
+        message=str(tick.stamp_ns),
+        values=encode_counts(dict(tick.expected_counts)),
+    )
+
+
+def msg_to_tick(msg: DiagnosticStatus) -> Tick:
+    """Inverse of :func:`tick_to_msg`."""
+    return Tick(int(msg.hardware_id), int(msg.message), decode_counts(msg.values))
+
+
+class CountedPublisher:
+    """A publisher whose messages count towards the participant's acknowledgement."""
+
+    def __init__(self, publisher: Any, counter: PublishCounter) -> None:
+        self._pub = publisher
+        self._counter = counter
+        self.topic_name: str = publisher.topic_name
+        counter.declare(self.topic_name)
+
+    def publish(self, msg: Any) -> None:
+        """Publish a message (or serialized bytes) and count it."""
+        self._pub.publish(msg)
+        self._counter.add(self.topic_name)
+
+    def get_subscription_count(self) -> int:
+        """Matched subscriptions."""
+        return self._pub.get_subscription_count()
+
+
+OnTick = Callable[[Tick, list[tuple[str, Any]]], None]
+
+
+class LockstepParticipant:
+    """Makes a node a lockstep participant.
+
+    :param node: the node.
+    :param name: participant name (must appear in the sim_clock's ``participants``).
+    :param on_tick: called once per tick with the tick and the delivered ``(topic, msg)`` list;
+        it applies the inputs, steps and publishes through :meth:`publisher` publishers.
+    :param required_inputs: topics that must have a publisher before this participant is ready.
+    """
+
+    def __init__(
+        self,
+        node: Node,
+        name: str,
+        on_tick: OnTick,
+        required_inputs: Sequence[str] = (),
+    ) -> None:
+        self._node = node
+        self.name = name
+        self._on_tick = on_tick
+        self._required = list(required_inputs)
+        self._inbox = LockstepInbox()
+        self._counter = PublishCounter()
+        self._pending: Tick | None = None
+        self._last_index = READY_TICK
+        self._ack_pub = node.create_publisher(DiagnosticStatus, ACK_TOPIC, SYNC_QOS)
+        node.create_subscription(DiagnosticStatus, TICK_TOPIC, self._on_tick_msg, SYNC_QOS)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._ready_timer = node.create_timer(0.1, self._send_ready, clock=steady)
+        self._wait_report_timer = node.create_timer(5.0, self._report_waiting, clock=steady)
+        self._ticks_seen = 0
+
+    # -- wiring -------------------------------------------------------------------------------
+    def publisher(self, msg_type: Any, topic: str, qos: QoSProfile = LOCKSTEP_QOS) -> CountedPublisher:
+        """A counted publisher."""
+        return CountedPublisher(self._node.create_publisher(msg_type, topic, qos), self._counter)
+
+    def subscribe(
+        self, msg_type: Any, topic: str, qos: QoSProfile = LOCKSTEP_QOS, raw: bool = False
+    ) -> str:
+        """Buffer ``topic`` in the inbox; its messages reach ``on_tick``.
+
+        :returns: the resolved topic name (the key in the delivered list).
+        """
+        holder: dict[str, str] = {}
+
+        def callback(msg: Any) -> None:
+            self._inbox.push(holder["topic"], msg)
+            if self._pending is not None:
+                self._try_run()
+
+        sub = self._node.create_subscription(msg_type, topic, callback, qos, raw=raw)
+        holder["topic"] = sub.topic_name
+        self._inbox.add_topic(sub.topic_name)
+        return sub.topic_name
+
+    @property
+    def last_tick_index(self) -> int:
+        """Index of the last tick processed (-1 before tick 0)."""
+        return self._last_index
+
+    # -- protocol -----------------------------------------------------------------------------
+    def _inputs_matched(self) -> bool:
+        return all(self._node.count_publishers(t) > 0 for t in self._required)
+
+    def _send_ready(self) -> None:
+        if self._last_index != READY_TICK:
+            self._ready_timer.cancel()
+            return
+        if self._inputs_matched():
+            self._send_ack(READY_TICK)
+
+    def _send_ack(self, index: int) -> None:
+        self._ack_pub.publish(
+            DiagnosticStatus(
+                level=DiagnosticStatus.OK,
+                name=self.name,
+                hardware_id=str(index),
+                values=encode_counts(self._counter.snapshot()),
+            )
+        )
+
+    def _on_tick_msg(self, msg: DiagnosticStatus) -> None:
+        tick = msg_to_tick(msg)
+        if tick.index <= self._last_index:
+            return  # transient-local history replay of an old tick
+        self._pending = tick
+        self._try_run()
+
+    def _try_run(self) -> None:
+        tick = self._pending
+        if tick is None or not self._inbox.ready(tick.expected_counts):
+            return
+        self._pending = None
+        delivered = self._inbox.take(tick.expected_counts)
+        self._on_tick(tick, delivered)
+        self._last_index = tick.index
+        self._ticks_seen += 1
+        self._send_ack(tick.index)
+
+    def _report_waiting(self) -> None:
+        tick = self._pending
+        if tick is None:
+            if self._last_index == READY_TICK and not self._inputs_matched():
+                missing = [t for t in self._required if self._node.count_publishers(t) == 0]
+                self._node.get_logger().warn(
+                    f"not ready: no publisher yet on {missing} (start the node that publishes "
+                    "them, e.g. `ros2 run soft_gripper_ros <executable>`; same ROS_DOMAIN_ID?)"
+                )
+            return
+        self._node.get_logger().warn(
+            f"tick {tick.index} waiting for inputs {self._inbox.waiting_for(tick.expected_counts)}"
+            " (received, expected)"
+        )

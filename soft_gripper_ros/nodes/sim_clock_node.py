@@ -1,0 +1,173 @@
+"""``sim_clock``: publishes ``/clock`` and drives the lockstep barrier.
+
+Parameters (all read-only): ``participants`` (names that must acknowledge every tick),
+``tick_period_s``, ``real_time_factor`` (1.0 = wall-clock pace, 0 = as fast as possible),
+``start_paused``, ``max_sim_time_s`` (0 = run until stopped), ``startup_grace_s``.
+Service ``/sim/pause`` (``std_srvs/SetBool``: true pauses, false resumes).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_srvs.srv import SetBool
+
+from soft_gripper_ros.nodes.lockstep_ros import (
+    ACK_TOPIC,
+    SYNC_QOS,
+    TICK_TOPIC,
+    decode_counts,
+    tick_to_msg,
+)
+from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
+from soft_gripper_ros.nodes.runner import run_node
+from soft_gripper_ros.sim.lockstep import LockstepError, TickCoordinator
+
+CLOCK_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
+PARAMS = [
+    ParamSpec(
+        "participants",
+        [],
+        "Participant names that must acknowledge every tick (valve_bank, egripper_plant, ...).",
+        kind="string_array",
+    ),
+    ParamSpec("tick_period_s", 0.002, "Simulated time per tick [s].", low=1e-5, high=0.1),
+    ParamSpec(
+        "real_time_factor",
+        0.0,
+        "Simulated seconds per wall second; 1.0 = wall-clock pace, 0 = as fast as possible.",
+        low=0.0,
+        high=1000.0,
+    ),
+    ParamSpec("start_paused", False, "Wait for /sim/pause false before tick 0."),
+    ParamSpec("max_sim_time_s", 0.0, "Stop ticking at this simulated time [s]; 0 = never.",
+              low=0.0, high=1e7),
+    ParamSpec("startup_grace_s", 0.5, "Wall time between 'all participants ready' and tick 0 [s].",
+              low=0.0, high=60.0),
+    ParamSpec("stall_warn_s", 10.0, "Warn when a tick is unacknowledged this long (wall) [s].",
+              low=0.1, high=3600.0),
+]
+
+
+class SimClockNode(Node):
+    """The lockstep coordinator and ``/clock`` publisher."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("sim_clock", **kwargs)
+        p = declare_and_read(self, PARAMS)
+        if not p["participants"]:
+            from soft_gripper_ros.nodes.params import ParameterError
+
+            raise ParameterError("participants=[] must name at least one participant")
+        self._period_ns = int(round(p["tick_period_s"] * 1e9))
+        self._rtf = p["real_time_factor"]
+        self._max_ns = int(round(p["max_sim_time_s"] * 1e9))
+        self._grace_s = p["startup_grace_s"]
+        self._stall_warn_s = p["stall_warn_s"]
+        self._paused = bool(p["start_paused"])
+        self._coord = TickCoordinator(p["participants"], self._period_ns)
+        self._clock_pub = self.create_publisher(ClockMsg, "/clock", CLOCK_QOS)
+        self._tick_pub = self.create_publisher(DiagnosticStatus, TICK_TOPIC, SYNC_QOS)
+        self.create_subscription(DiagnosticStatus, ACK_TOPIC, self._on_ack, SYNC_QOS)
+        self.create_service(SetBool, "/sim/pause", self._on_pause)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._all_ready_wall: float | None = None
+        self._wall_start: float | None = None
+        self._sim_start_ns = 0
+        self._last_progress_wall = time.monotonic()
+        self._warned_at = 0.0
+        self.create_timer(0.001 if self._rtf > 0 else 0.05, self._on_timer, clock=steady)
+        self.get_logger().info(
+            f"waiting for participants {list(self._coord.participants)}; tick "
+            f"{p['tick_period_s'] * 1e3:g} ms, real_time_factor {self._rtf:g}"
+            + (" (paused: call /sim/pause false)" if self._paused else "")
+        )
+
+    @property
+    def sim_time_ns(self) -> int:
+        """Stamp of the current tick [ns] (0 before tick 0)."""
+        return max(0, self._coord.current_index) * self._period_ns
+
+    def _on_pause(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
+        was = self._paused
+        self._paused = bool(request.data)
+        if was and not self._paused and self._wall_start is not None:
+            # resume pacing from now
+            self._wall_start = time.monotonic()
+            self._sim_start_ns = self.sim_time_ns
+        response.success = True
+        response.message = "paused" if self._paused else "running"
+        self._maybe_advance()
+        return response
+
+    def _on_ack(self, msg: DiagnosticStatus) -> None:
+        try:
+            self._coord.on_ack(msg.name, int(msg.hardware_id), decode_counts(msg.values))
+        except LockstepError as exc:
+            self.get_logger().error(str(exc))
+            return
+        self._maybe_advance()
+
+    def _on_timer(self) -> None:
+        self._maybe_advance()
+        now = time.monotonic()
+        if now - self._last_progress_wall > self._stall_warn_s and now - self._warned_at > 5.0:
+            self._warned_at = now
+            missing = self._coord.missing()
+            if missing:
+                self.get_logger().warn(
+                    f"tick {self._coord.current_index} waiting for {missing} (start them with "
+                    f"`ros2 run soft_gripper_ros <executable>` on ROS_DOMAIN_ID of this clock)"
+                )
+
+    def _maybe_advance(self) -> None:
+        if self._paused or not self._coord.ready_for_next():
+            return
+        now = time.monotonic()
+        if self._coord.current_index < 0:
+            if self._all_ready_wall is None:
+                self._all_ready_wall = now
+                self.get_logger().info("all participants ready")
+            if now - self._all_ready_wall < self._grace_s:
+                return
+        next_ns = (self._coord.current_index + 1) * self._period_ns
+        if self._max_ns and next_ns > self._max_ns:
+            return
+        if self._rtf > 0:
+            if self._wall_start is None:
+                self._wall_start = now
+                self._sim_start_ns = next_ns
+            due = self._wall_start + (next_ns - self._sim_start_ns) * 1e-9 / self._rtf
+            if now < due:
+                return
+        tick = self._coord.next_tick()
+        self._last_progress_wall = now
+        self._clock_pub.publish(ClockMsg(clock=_time_msg(tick.stamp_ns)))
+        self._tick_pub.publish(tick_to_msg(tick))
+
+
+def _time_msg(stamp_ns: int) -> Time:
+    return Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``sim_clock``."""
+    return run_node(SimClockNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,231 @@
+"""Lockstep simulated time across processes: the barrier logic, free of rclpy.
+
+The bench is a set of *participants* (valve bank, plant, sensors, controller, recorder, player).
+One coordinator (the ``sim_clock`` node) advances simulated time in ticks of ``tick_period_ns``.
+At tick k every participant
+
+1. receives every *counted* message the participants published at ticks <= k-1, and none of
+   tick k,
+2. applies them, advances its state from t_{k-1} to t_k, publishes its outputs stamped t_k,
+3. acknowledges tick k with its *cumulative* number of messages published per topic.
+
+The coordinator starts tick k+1 only when every participant acknowledged tick k, and sends with
+it the expected cumulative count of every counted topic (the sum over participants). A
+participant delivers, per topic, exactly the messages up to that count and keeps any later ones
+(already published in tick k+1 by a faster peer) for the next tick. Reliable DDS delivers one
+writer's messages in order, so the delivered set, and its order per topic, is the same in every
+run: with the same seed and inputs the whole bench is deterministic across processes.
+
+A topic that no participant publishes (a user's ``ros2 topic pub``) has no expected count; its
+messages are delivered at the next tick as they arrive (external input is not deterministic by
+nature; pause the clock to inject it at a known tick).
+
+All stamps are integer nanoseconds of simulated time.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+READY_TICK = -1
+"""Tick index a participant acknowledges before tick 0: 'I am up and my inputs are matched'."""
+
+
+class LockstepError(ValueError):
+    """Inconsistent lockstep traffic (an ack for a tick that was not sent, a count that shrank)."""
+
+
+@dataclass(frozen=True)
+class Tick:
+    """One step of simulated time.
+
+    :param index: tick number k >= 0.
+    :param stamp_ns: simulated time t_k [ns].
+    :param expected_counts: cumulative messages per counted topic published through tick k-1.
+    """
+
+    index: int
+    stamp_ns: int
+    expected_counts: Mapping[str, int] = field(default_factory=dict)
+
+
+class TickCoordinator:
+    """The coordinator's barrier: which participants acknowledged, and what comes next.
+
+    :param participants: names of every participant that must acknowledge each tick.
+    :param tick_period_ns: simulated time between ticks [ns], > 0.
+    """
+
+    def __init__(self, participants: Sequence[str], tick_period_ns: int) -> None:
+        if not participants:
+            raise LockstepError("participants=[] must name at least one participant")
+        if len(set(participants)) != len(participants):
+            raise LockstepError(f"participants={list(participants)} has duplicates")
+        if int(tick_period_ns) <= 0:
+            raise LockstepError(f"tick_period_ns={tick_period_ns} must be > 0")
+        self._participants = tuple(participants)
+        self._period_ns = int(tick_period_ns)
+        self._counts: dict[str, dict[str, int]] = {p: {} for p in participants}
+        self._acked: dict[str, int] = {p: READY_TICK - 1 for p in participants}
+        self._current = READY_TICK  # the tick the participants are working on
+
+    @property
+    def participants(self) -> tuple[str, ...]:
+        """Names of the participants, in configuration order."""
+        return self._participants
+
+    @property
+    def current_index(self) -> int:
+        """Index of the last tick sent (``READY_TICK`` before tick 0)."""
+        return self._current
+
+    @property
+    def tick_period_ns(self) -> int:
+        """Simulated time between ticks [ns]."""
+        return self._period_ns
+
+    def on_ack(self, participant: str, tick_index: int, counts: Mapping[str, int]) -> None:
+        """Record an acknowledgement.
+
+        Acks from unknown participants or for stale ticks are ignored (a participant repeats its
+        ready ack until tick 0 arrives). An ack for a tick that was never sent is an error.
+
+        :param participant: the sender's name.
+        :param tick_index: the tick it finished (``READY_TICK`` for 'ready').
+        :param counts: its cumulative published-message count per counted topic.
+        """
+        if participant not in self._counts:
+            return
+        if tick_index > self._current:
+            raise LockstepError(
+                f"ack from {participant} for tick {tick_index} but only tick {self._current} "
+                "was sent: is a second sim_clock running on this ROS_DOMAIN_ID?"
+            )
+        if tick_index < self._acked[participant]:
+            return
+        previous = self._counts[participant]
+        for topic, n in counts.items():
+            if n < previous.get(topic, 0):
+                raise LockstepError(
+                    f"{participant} count for {topic} went down from {previous[topic]} to {n}"
+                )
+        self._counts[participant] = dict(counts)
+        self._acked[participant] = tick_index
+
+    def missing(self) -> list[str]:
+        """Participants that have not acknowledged the current tick yet."""
+        return [p for p in self._participants if self._acked[p] < self._current]
+
+    def ready_for_next(self) -> bool:
+        """True when every participant acknowledged the current tick (or is ready, before 0)."""
+        return not self.missing()
+
+    def expected_counts(self) -> dict[str, int]:
+        """Sum over participants of their cumulative counts per topic."""
+        total: dict[str, int] = {}
+        for per_topic in self._counts.values():
+            for topic, n in per_topic.items():
+                total[topic] = total.get(topic, 0) + n
+        return total
+
+    def next_tick(self) -> Tick:
+        """Advance to the next tick. Call only when :meth:`ready_for_next` is true.
+
+        :returns: the new tick with the counts through the previous one.
+        :raises LockstepError: when some participant has not acknowledged.
+        """
+        missing = self.missing()
+        if missing:
+            raise LockstepError(f"tick {self._current} not acknowledged by {missing}")
+        self._current += 1
+        return Tick(self._current, self._current * self._period_ns, self.expected_counts())
+
+
+class LockstepInbox:
+    """A participant's buffer of counted (and external) input messages.
+
+    :param counted_topics: the topics this participant subscribes to.
+    """
+
+    def __init__(self, counted_topics: Iterable[str] = ()) -> None:
+        self._queues: dict[str, deque[Any]] = {}
+        self._delivered: dict[str, int] = {}
+        for topic in counted_topics:
+            self.add_topic(topic)
+
+    def add_topic(self, topic: str) -> None:
+        """Start buffering ``topic`` (idempotent)."""
+        self._queues.setdefault(topic, deque())
+        self._delivered.setdefault(topic, 0)
+
+    @property
+    def topics(self) -> tuple[str, ...]:
+        """Buffered topics, sorted (the delivery order across topics)."""
+        return tuple(sorted(self._queues))
+
+    def push(self, topic: str, message: Any) -> None:
+        """Buffer a received message (in arrival order per topic)."""
+        if topic not in self._queues:
+            raise LockstepError(f"topic={topic!r} is not one of the inbox topics {self.topics}")
+        self._queues[topic].append(message)
+
+    def received(self, topic: str) -> int:
+        """Messages received on ``topic`` so far (delivered + buffered)."""
+        return self._delivered[topic] + len(self._queues[topic])
+
+    def waiting_for(self, expected: Mapping[str, int]) -> dict[str, tuple[int, int]]:
+        """Topics still short of their expected count: ``{topic: (received, expected)}``."""
+        out = {}
+        for topic in self._queues:
+            want = expected.get(topic)
+            if want is not None and self.received(topic) < want:
+                out[topic] = (self.received(topic), want)
+        return out
+
+    def ready(self, expected: Mapping[str, int]) -> bool:
+        """True when every counted topic has at least its expected cumulative count."""
+        return not self.waiting_for(expected)
+
+    def take(self, expected: Mapping[str, int]) -> list[tuple[str, Any]]:
+        """Deliver the messages for a tick.
+
+        Per topic, in sorted topic order: up to the expected cumulative count for a counted topic,
+        everything buffered for a topic with no expected count (external publishers).
+
+        :returns: ``[(topic, message), ...]``.
+        :raises LockstepError: when called before :meth:`ready`.
+        """
+        short = self.waiting_for(expected)
+        if short:
+            raise LockstepError(f"inbox not ready: {short}")
+        out: list[tuple[str, Any]] = []
+        for topic in self.topics:
+            queue = self._queues[topic]
+            want = expected.get(topic)
+            n = len(queue) if want is None else want - self._delivered[topic]
+            for _ in range(max(0, n)):
+                out.append((topic, queue.popleft()))
+            self._delivered[topic] += max(0, n)
+        return out
+
+
+class PublishCounter:
+    """Cumulative published-message counts per topic, for a participant's acknowledgement."""
+
+    def __init__(self) -> None:
+        self._counts: dict[str, int] = {}
+
+    def add(self, topic: str, n: int = 1) -> None:
+        """Count ``n`` messages published on ``topic``."""
+        self._counts[topic] = self._counts.get(topic, 0) + n
+
+    def declare(self, topic: str) -> None:
+        """Make ``topic`` appear in the counts (with 0) before anything was published on it."""
+        self._counts.setdefault(topic, 0)
+
+    def snapshot(self) -> dict[str, int]:
+        """A copy of the counts."""
+        return dict(self._counts)
