@@ -48,7 +48,18 @@ _LAZY = {
     "PlayerCore": ".player",
 }
 
-__all__ = ["BagError", *_LAZY]
+__all__ = [
+    "BagError",
+    "BagMetadata",
+    "BagReader",
+    "BagWriter",
+    "DecodedMessage",
+    "PlayerCore",
+    "RawMessage",
+    "RecorderCore",
+    "RecorderStats",
+    "TopicInfo",
+]
 
 
 def __getattr__(name: str) -> Any:

@@ -149,7 +149,9 @@ class LockstepParticipant:
         self._ticks_seen = 0
 
     # -- wiring -------------------------------------------------------------------------------
-    def publisher(self, msg_type: Any, topic: str, qos: QoSProfile = LOCKSTEP_QOS) -> CountedPublisher:
+    def publisher(
+        self, msg_type: Any, topic: str, qos: QoSProfile = LOCKSTEP_QOS
+    ) -> CountedPublisher:
         """A counted publisher."""
         return CountedPublisher(self._node.create_publisher(msg_type, topic, qos), self._counter)
 

@@ -84,8 +84,10 @@ class ParamSpec:
         :returns: the value (ints promoted to float for float parameters).
         :raises ParameterError: naming the parameter, the value and the allowed range.
         """
-        if isinstance(self.default, float) and isinstance(value, int) and not isinstance(
-            value, bool
+        if (
+            isinstance(self.default, float)
+            and isinstance(value, int)
+            and not isinstance(value, bool)
         ):
             value = float(value)
         if isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -116,7 +118,10 @@ def declare_and_read(node: Node, specs: Sequence[ParamSpec]) -> dict[str, Any]:
                 "integer_array": Parameter.Type.INTEGER_ARRAY,
             }[spec.kind]
             node.declare_parameter(spec.name, ptype, spec.descriptor())
-            value = node.get_parameter(spec.name).value
+            try:
+                value = node.get_parameter(spec.name).value
+            except Exception:  # rclpy: ParameterUninitializedException (declared, not set)
+                value = None
             value = [] if value is None else list(value)
         else:
             try:

@@ -11,7 +11,6 @@ from __future__ import annotations
 import sys
 import time
 
-import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.clock import Clock, ClockType
@@ -54,12 +53,27 @@ PARAMS = [
         high=1000.0,
     ),
     ParamSpec("start_paused", False, "Wait for /sim/pause false before tick 0."),
-    ParamSpec("max_sim_time_s", 0.0, "Stop ticking at this simulated time [s]; 0 = never.",
-              low=0.0, high=1e7),
-    ParamSpec("startup_grace_s", 0.5, "Wall time between 'all participants ready' and tick 0 [s].",
-              low=0.0, high=60.0),
-    ParamSpec("stall_warn_s", 10.0, "Warn when a tick is unacknowledged this long (wall) [s].",
-              low=0.1, high=3600.0),
+    ParamSpec(
+        "max_sim_time_s",
+        0.0,
+        "Stop ticking at this simulated time [s]; 0 = never.",
+        low=0.0,
+        high=1e7,
+    ),
+    ParamSpec(
+        "startup_grace_s",
+        0.5,
+        "Wall time between 'all participants ready' and tick 0 [s].",
+        low=0.0,
+        high=60.0,
+    ),
+    ParamSpec(
+        "stall_warn_s",
+        10.0,
+        "Warn when a tick is unacknowledged this long (wall) [s].",
+        low=0.1,
+        high=3600.0,
+    ),
 ]
 
 

@@ -1,0 +1,38 @@
+# The E-Gripper test bench (001_48d883bd2c40a80c.txt Fig. 9, 11, 13) as the nodes and the
+# in-process bench (soft_gripper_ros.sim.bench) build it. Node-level ROS parameters are in
+# config/nodes.yaml; this file holds the nested device/model configuration they reference.
+tick_period_s: 0.002              # lockstep tick [s]; every hop between nodes costs one tick
+channels: [p1, p2, p3, load]      # valve channels (proportional + directional valve each)
+model: egripper.yaml              # plant physics + valves (valves: section)
+calibration: egripper_calibration.yaml   # fitted parameters merged on top (soft-gripper calibrate)
+# valve channel of each chamber, in the plant's chamber order f0_s1, f0_s2, f0_s3, f1_s1, ...
+chamber_channels: [p1, p2, p3, p1, p2, p3, p1, p2, p3, load]
+plant:
+  markers_period_ticks: 10        # /egripper/markers at 50 Hz (a camera-like rate)
+sensors:
+  seed: 1
+  pressure: {}                    # PressureTransducerConfig defaults (0-1 MPa abs, 1 kHz)
+  laser_fingertip:
+    # Looks at finger 0's fingertip horizontally from outside, towards the palm axis (-x), at
+    # the height of the unbent fingertip; long-range triangulation head (50-350 mm).
+    origin_m: [0.30, 0.0, 0.16]
+    beam_direction: [-1.0, 0.0, 0.0]
+    min_range_m: 0.05
+    max_range_m: 0.35
+    rate_hz: 2000.0
+    noise_sigma_m: 2.0e-5
+    resolution_m: 1.0e-5
+  laser_object:
+    # Looks down the palm axis through the palm at the sphere's rod target (the sphere centre
+    # moves with the sphere): the distance grows when the sphere slips away from the palm.
+    origin_m: [0.0, 0.0, 0.0]
+    beam_direction: [0.0, 0.0, 1.0]
+    min_range_m: 0.03
+    max_range_m: 0.20
+    rate_hz: 2000.0
+    noise_sigma_m: 2.0e-5
+    resolution_m: 1.0e-5
+  tension: {}                     # JHBM-10 kg defaults (98 N capacity, 1 kHz)
+controller:
+  sequences: sequences.yaml
+  cancel_action: hold

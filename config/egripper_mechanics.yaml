@@ -1,0 +1,84 @@
+# Grasp mechanics of the E-Gripper load test (soft_gripper_ros/models/contact.py,
+# MechanicsParams.from_dict). Included into config/egripper.yaml as its `mechanics:` section.
+# Flat keys, SI units (angles in deg at this edge only). Every key is optional (missing -> the
+# default in contact.py, which equals the value here); unknown keys and out-of-range values are
+# rejected with the field name, value and allowed range.
+# Paper: /work/shared/seeds/001_48d883bd2c40a80c.txt (Wu et al. 2019), cited as 001.
+mechanics:
+  # --- gripper geometry -----------------------------------------------------------------------
+  # Radius of the finger-base circle. Not given in 001 (design value). 55 mm: the palm must be
+  # smaller than the 90 mm sphere radius so the sphere seats on the palm face while the 35 deg
+  # outward-tilted finger roots lie almost tangent to it (root gap ~4.6 mm when straight, see
+  # skin/pad below). First-contact pressure sensitivity ~ +1 kPa per mm of palm radius.
+  palm_radius_m: 0.055
+  # Angle between finger axis and palm axis, 001 Sec. 2.2.2 ("the angle between the axis of a
+  # finger and that of the palm is 35 deg"), tilted outward (Fig. 4).
+  finger_tilt_deg: 35.0
+  # Height of the palm face (pad) above the finger-base plane. Not given in 001; 5 mm = a printed
+  # palm plate with a rubber pad around the finger sockets (estimate).
+  palm_pad_offset_m: 0.005
+  # Hinge line (D-H chain, marker line) to the inner finger surface. 001 Fig. 1: the hinge sits
+  # on the inner side under a silicone layer; 5 mm = endoskeleton half-rim + rubber (estimate).
+  skin_thickness_m: 0.005
+  # --- test object (001 Sec. 4.3.1: "an aluminous sphere of 180-mm diameter") ----------------
+  sphere_diameter_m: 0.18
+  # Hollow sphere: a solid 180 mm aluminium sphere weighs 8.2 kg, more than the 35 N (~3.5 kg)
+  # maximum grip, so it could not be the gripped reference object of Fig. 14/15b. 2 mm is a
+  # typical spun/pressed aluminium hollow-sphere wall -> 0.54 kg (5.3 N weight).
+  sphere_shell_thickness_m: 0.002
+  # Aluminium density [kg/m^3] (handbook value).
+  sphere_density_kg_m3: 2700.0
+  # --- normal contact: linear Hunt-Crossley penalty per contact point -------------------------
+  # 31 points per finger (joint + link midpoint of each of the 15 links + fingertip). Stiffness
+  # of a soft silicone skin patch: E ~ 0.2 MPa (Shore 10A, 001 Sec. 2.3.1) x patch 6 mm x 20 mm /
+  # 5 mm thickness -> ~5e3 N/m (mm-scale indentation at a few N, as the soft skin really does).
+  contact_stiffness_n_m: 5000.0
+  # Hunt-Crossley damping factor: N = k d (1 + c d_dot). Restitution ~0.5 at 0.1 m/s impact
+  # (c = 1.5 (1 - e) / v ~ 7 s/m) lowered to 2 s/m to keep the RK4 substep (0.25 ms) stable with
+  # light segment inertias.
+  contact_damping_s_m: 2.0
+  # Upper bound of the damping coefficient (normal and friction) per contact point. The tip
+  # segment is light (J_1 ~ 2e-6 kg m^2 in config/egripper.yaml): the explicit RK4 substep h
+  # stays stable while h * n_points * cap * lever^2 / J_1 < ~2 (5 points, lever ~ 30 mm,
+  # h = 0.25 ms -> cap < ~3 N s/m). Without it a fast tip impact diverges.
+  damping_cap_n_s_m: 1.0
+  # Palm face: rigid printed plate behind a thin pad (estimate); damping ~0.9 of critical for
+  # the 0.54 kg sphere (2 sqrt(k m) = 330 N s/m).
+  palm_stiffness_n_m: 100000.0
+  palm_damping_n_s_m: 300.0
+  # --- friction along the sphere surface (elasto-plastic bristles, Dupont et al. 2002) --------
+  # CALIBRATED on the 150 kPa / 35 N point of 001 Fig. 14 by the lead's calibration command
+  # (config/egripper_calibration.yaml overrides it). Physical default: silicone rubber on
+  # clean aluminium, 0.6-1.0. Must be > 0 (frictionless: use a small value).
+  mu_static: 0.8
+  # Kinetic coefficient (silicone sliding is ~20-30 % below static).
+  mu_kinetic: 0.6
+  # Stribeck velocity: the transition from static to kinetic friction (typical 1-10 mm/s).
+  stribeck_velocity_m_s: 0.005
+  # Pre-sliding (stick) compliance: tangential stiffness per point = N / this, i.e. full static
+  # friction after mu_static x 1 mm of elastic shear of the soft skin (shear modulus ~E/3).
+  stick_displacement_m: 0.001
+  # Purely elastic bristle range (no creep under a static pull) as a fraction of
+  # mu_kinetic * stick_displacement_m (Dupont's z_ba).
+  breakaway_ratio: 0.8
+  # Bristle damping: friction = N (z / stick + this * dz/dt); ~2 ms relative time constant.
+  friction_damping_s_m: 2.0
+  # Bristle reset time constant out of contact, and of the relaxation of a deflection beyond the
+  # Coulomb limit (numerical: fast vs the ~3 ms tip contact oscillation, >= 4 RK4 substeps).
+  bristle_relax_time_s: 0.001
+  # --- loading rig (001 Fig. 13: tension sensor + cylinder below the sphere) ------------------
+  # Below this pull the rig holds the sphere at the seat (or brings it back); above it, the
+  # sphere is free. 2 N: above the tension-sensor noise of a JHBM 10 kg cell, well below the
+  # 35 N of interest.
+  rig_release_force_n: 2.0
+  # Slip beyond which the sphere has left the grip ("separated from the gripper and moved
+  # downward", 001 Sec. 4.3.1); it then rests on the rig and the tension line is slack.
+  release_slip_m: 0.02
+  # Speed of the cylinder lifting the sphere back to the seat between pressure steps (estimate).
+  reseat_speed_m_s: 0.05
+  # Seat capture distance: reseat slows down inside it; the separation latch resets in it.
+  seat_tolerance_m: 0.001
+  # First-order servo of the rig-driven motion and of the separation latch (numerical; fast vs
+  # the 10 kPa pressure steps, slow enough for the 0.25 ms RK4 substep).
+  rig_time_constant_s: 0.002
+  latch_time_constant_s: 0.001

@@ -1,0 +1,274 @@
+"""Recording core: topic registry, per-topic statistics and a signal-safe finish.
+
+The rclpy recorder node subscribes with serialized (``raw=True``) subscriptions and forwards each
+message to :meth:`RecorderCore.record`; its SIGINT/SIGTERM handler calls
+:meth:`RecorderCore.finish`. All stamps are integer nanoseconds chosen by the node (sim time
+from ``/clock`` on the bench).
+
+Signal safety. Python runs a signal handler in the main thread between two bytecodes, so the
+handler can interrupt :meth:`RecorderCore.record` (or ``add_topic``) half-way through an MCAP write. Closing the file
+then would corrupt it. Every write and the finish therefore take one re-entrant lock, and a
+``finish()`` that finds a write in progress *in its own thread* (the handler interrupted it)
+only sets a flag; the interrupted write completes and then finishes the bag before returning.
+A ``finish()`` from another thread simply waits for the lock. Messages that arrive after the
+finish are dropped and counted, never raised (subscription callbacks may still fire while the
+node shuts down).
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from collections.abc import Collection, Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from . import BagError
+from .writer import BagWriter
+
+
+@dataclass(frozen=True)
+class TopicStats:
+    """Statistics of one recorded topic (times are log times in ns, ``None`` if no message)."""
+
+    type_name: str
+    message_count: int
+    byte_count: int
+    first_log_time_ns: int | None
+    last_log_time_ns: int | None
+
+
+@dataclass(frozen=True)
+class RecorderStats:
+    """Snapshot of a recording.
+
+    :param message_count: messages written.
+    :param byte_count: serialized payload bytes written.
+    :param dropped_count: messages offered after :meth:`RecorderCore.finish` (not written).
+    :param skipped_count: messages on topics the include/exclude filter rejects.
+    :param out_of_order_count: messages whose log time went backwards (written).
+    :param start_time_ns: first log time [ns] or ``None``.
+    :param end_time_ns: last log time [ns] or ``None``.
+    :param topics: per-topic statistics.
+    :param finished: whether the bag is closed.
+    """
+
+    message_count: int
+    byte_count: int
+    dropped_count: int
+    skipped_count: int
+    out_of_order_count: int
+    start_time_ns: int | None
+    end_time_ns: int | None
+    topics: Mapping[str, TopicStats]
+    finished: bool
+
+    @property
+    def duration_ns(self) -> int:
+        """Span of the log times written [ns] (0 with fewer than two messages)."""
+        if self.start_time_ns is None or self.end_time_ns is None:
+            return 0
+        return self.end_time_ns - self.start_time_ns
+
+
+class _TopicCounter:
+    """Mutable per-topic counters (private)."""
+
+    __slots__ = ("type_name", "count", "bytes", "first", "last")
+
+    def __init__(self, type_name: str) -> None:
+        self.type_name = type_name
+        self.count = 0
+        self.bytes = 0
+        self.first: int | None = None
+        self.last: int | None = None
+
+
+class RecorderCore:
+    """Topic registry + writer front end used by the recorder node.
+
+    :param writer: an open :class:`BagWriter` (the core finishes it).
+    :param include_topics: record only these topics (``None`` = every topic offered).
+    :param exclude_topics: never record these topics (wins over ``include_topics``).
+    """
+
+    def __init__(
+        self,
+        writer: BagWriter,
+        *,
+        include_topics: Collection[str] | None = None,
+        exclude_topics: Collection[str] = (),
+    ) -> None:
+        if writer.finished:
+            raise BagError(f"writer for {str(writer.path)!r} is already finished")
+        self._writer = writer
+        self._include = None if include_topics is None else frozenset(include_topics)
+        self._exclude = frozenset(exclude_topics)
+        self._lock = threading.RLock()
+        self._writing = False
+        self._finish_requested = False
+        self._finished = False
+        self._counters: dict[str, _TopicCounter] = {}
+        self._dropped = 0
+        self._skipped = 0
+        self._metadata: dict[str, Any] | None = None
+
+    @classmethod
+    def create(
+        cls,
+        dir_path: str | os.PathLike[str],
+        *,
+        include_topics: Collection[str] | None = None,
+        exclude_topics: Collection[str] = (),
+        **writer_options: Any,
+    ) -> RecorderCore:
+        """Open a :class:`BagWriter` on ``dir_path`` and wrap it.
+
+        :param dir_path: bag directory to create.
+        :param include_topics: see the class.
+        :param exclude_topics: see the class.
+        :param writer_options: keyword arguments of :class:`BagWriter`.
+        :returns: the recorder.
+        """
+        return cls(
+            BagWriter(dir_path, **writer_options),
+            include_topics=include_topics,
+            exclude_topics=exclude_topics,
+        )
+
+    @property
+    def writer(self) -> BagWriter:
+        """The underlying writer."""
+        return self._writer
+
+    @property
+    def finished(self) -> bool:
+        """True once the bag is closed."""
+        return self._finished
+
+    @property
+    def topics(self) -> dict[str, str]:
+        """Registered topics and their types."""
+        return {name: c.type_name for name, c in self._counters.items()}
+
+    def wants(self, topic: str) -> bool:
+        """Whether the include/exclude filter accepts ``topic`` (the node subscribes only then)."""
+        if topic in self._exclude:
+            return False
+        return self._include is None or topic in self._include
+
+    def add_topic(
+        self,
+        name: str,
+        type_name: str,
+        offered_qos_profiles: Iterable[Mapping[str, Any]] | str | None = None,
+    ) -> bool:
+        """Register a discovered topic (idempotent; filtered topics are ignored).
+
+        :param name: topic name.
+        :param type_name: ``pkg/msg/Type``.
+        :param offered_qos_profiles: publishers' offered QoS (see :mod:`.qos`).
+        :returns: True if the topic is newly recorded; False if known, filtered or finished.
+        :raises BagError: bad name/type, or the topic is known with another type.
+        """
+        if not self.wants(name):
+            return False
+        with self._lock:
+            if self._finished or self._finish_requested:
+                return False
+            self._writing = True
+            try:
+                added = self._writer.add_topic(name, type_name, offered_qos_profiles)
+                if added:
+                    self._counters[name] = _TopicCounter(self._writer.topic_type(name))
+            finally:
+                self._end_critical()
+            return added
+
+    def record(
+        self,
+        topic: str,
+        serialized: bytes,
+        log_time_ns: int,
+        publish_time_ns: int | None = None,
+    ) -> bool:
+        """Write one serialized message.
+
+        :param topic: a topic registered with :meth:`add_topic`.
+        :param serialized: CDR bytes.
+        :param log_time_ns: receive time [ns].
+        :param publish_time_ns: send time [ns] (default: ``log_time_ns``).
+        :returns: True if written; False if dropped (finished) or skipped (filtered topic).
+        :raises BagError: unknown (unfiltered) topic or bad payload/stamp.
+        """
+        with self._lock:
+            if self._finished or self._finish_requested:
+                self._dropped += 1
+                return False
+            counter = self._counters.get(topic)
+            if counter is None:
+                if not self.wants(topic):
+                    self._skipped += 1
+                    return False
+                raise BagError(f"record: topic={topic!r} was not registered with add_topic")
+            self._writing = True
+            try:
+                self._writer.write(topic, serialized, log_time_ns, publish_time_ns)
+                counter.count += 1
+                counter.bytes += len(serialized)
+                stamp = int(log_time_ns)
+                if counter.first is None or stamp < counter.first:
+                    counter.first = stamp
+                if counter.last is None or stamp > counter.last:
+                    counter.last = stamp
+            finally:
+                self._end_critical()
+            return True
+
+    def finish(self) -> bool:
+        """Close the bag; safe from a signal handler and from any thread; idempotent.
+
+        :returns: True if the bag is closed on return; False if the call interrupted a write in
+            the same thread, in which case that write closes the bag as soon as it completes.
+        """
+        with self._lock:
+            if self._finished:
+                return True
+            if self._writing:  # we interrupted add_topic/record in this very thread
+                self._finish_requested = True
+                return False
+            self._do_finish()
+            return True
+
+    def _end_critical(self) -> None:
+        """Leave a write section; run a finish that a signal handler deferred meanwhile."""
+        self._writing = False
+        if self._finish_requested:
+            self._do_finish()
+
+    def _do_finish(self) -> None:
+        """Finish the writer once (caller holds the lock)."""
+        if self._finished:
+            return
+        self._finished = True
+        self._finish_requested = False
+        self._metadata = self._writer.finish()
+
+    def stats(self) -> RecorderStats:
+        """A consistent snapshot of the counters."""
+        with self._lock:
+            writer = self._writer
+            return RecorderStats(
+                message_count=writer.message_count,
+                byte_count=writer.byte_count,
+                dropped_count=self._dropped,
+                skipped_count=self._skipped,
+                out_of_order_count=writer.out_of_order_count,
+                start_time_ns=writer.start_time_ns,
+                end_time_ns=writer.end_time_ns,
+                topics={
+                    name: TopicStats(c.type_name, c.count, c.bytes, c.first, c.last)
+                    for name, c in self._counters.items()
+                },
+                finished=self._finished,
+            )

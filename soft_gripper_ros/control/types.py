@@ -1,0 +1,66 @@
+"""What the grasp controller reads and writes (docs/CONTRACTS.md, controller contract).
+
+Pure data, no ROS: the controller node fills :class:`Measurements` from the transducer, laser,
+tension and joint-state topics and turns :class:`ValveCommands` into valve-bank messages.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+FINGER_CHANNELS: tuple[str, ...] = ("p1", "p2", "p3")
+"""Finger valve channels: segment 1 (tip), 2 (middle), 3 (root) of all three fingers."""
+
+LOAD_CHANNEL: str = "load"
+"""Valve channel of the loading cylinder (001_48d883bd2c40a80c.txt Fig. 13, items 10-12)."""
+
+CHANNELS: tuple[str, ...] = (*FINGER_CHANNELS, LOAD_CHANNEL)
+"""Every valve channel of the bench, in configuration order."""
+
+SEGMENT_NAMES: tuple[str, ...] = tuple(f"f{f}_s{s}" for f in range(3) for s in range(1, 4))
+"""The 9 finger chambers/segments in joint-state order f0_s1, f0_s2, f0_s3, f1_s1, ... f2_s3."""
+
+LASERS: tuple[str, ...] = ("fingertip", "object")
+"""Laser displacement sensors: distance to finger 0's fingertip, distance to the sphere bottom."""
+
+
+@dataclass(frozen=True)
+class Measurements:
+    """One tick of bench measurements as the controller sees them.
+
+    :param time_s: simulated time of the measurements [s].
+    :param channel_pressure_pa: absolute line pressure per valve channel [Pa] (transducers).
+    :param laser_distance_m: distance per laser ('fingertip', 'object') [m]; inf/nan when the
+        target is out of range.
+    :param tension_n: force in the tension-sensor line [N], + pulling the sphere off the palm.
+    :param segment_angle_rad: 9 segment bending angles [rad], order :data:`SEGMENT_NAMES`.
+    :param segment_velocity_rad_s: 9 segment angular velocities [rad/s].
+    :param segment_moment_nm: 9 moments the segments exert on the object [N m], ~0 when free.
+    """
+
+    time_s: float
+    channel_pressure_pa: Mapping[str, float]
+    laser_distance_m: Mapping[str, float]
+    tension_n: float
+    segment_angle_rad: Sequence[float]
+    segment_velocity_rad_s: Sequence[float]
+    segment_moment_nm: Sequence[float]
+
+
+@dataclass(frozen=True)
+class ValveCommands:
+    """Valve commands for one tick; a channel appears only when its command changes.
+
+    :param set_pressure_gauge_pa: proportional-valve setpoint per channel [Pa gauge].
+    :param directional_charge: solenoid directional valve per channel: True connects the
+        proportional valve to the chamber line, False vents the line to atmosphere.
+    """
+
+    set_pressure_gauge_pa: Mapping[str, float] = field(default_factory=dict)
+    directional_charge: Mapping[str, bool] = field(default_factory=dict)
+
+    @property
+    def empty(self) -> bool:
+        """True when the tick changes no valve."""
+        return not self.set_pressure_gauge_pa and not self.directional_charge

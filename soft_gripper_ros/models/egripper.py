@@ -1,0 +1,788 @@
+"""E-Gripper plant: 9 finger chambers + loading cylinder, pneumatics, segment dynamics, contact.
+
+Sources: 001_48d883bd2c40a80c.txt Eq. (5)-(13) (statics, via :mod:`yeoh`, :mod:`chamber`),
+Eq. (17)-(18) (segment dynamics), Eq. (19)-(22) (chamber pressure and orifice flow, via
+:mod:`pneumatics`). Contact and kinematics come from the mechanics model
+(``soft_gripper_ros.models.contact.GraspMechanics``) through the :class:`Mechanics` protocol.
+
+Chambers (docs/CONTRACTS.md): ``f{finger}_s{segment}`` in the order f0_s1, f0_s2, f0_s3, f1_s1,
+..., f2_s3 (index c = 3 finger + segment - 1), then ``load_cylinder`` (index 9). Segment 1 is the
+tip, 3 the root. Arrays of shape (3, 3) are indexed [finger, segment - 1] = chamber order
+reshaped row-major.
+
+State vector x (SI): ``x[0:10]`` chamber absolute pressures [Pa] (chamber order),
+``x[10:19]`` segment angles theta_j [rad], ``x[19:28]`` segment angular velocities [rad/s]
+(chamber order of the 9 finger chambers), ``x[28:]`` the mechanics model's own states.
+
+Dynamics per finger chamber c (segment j of finger f), 001 Eq. (17)-(19):
+J_j theta'' + C_j theta' = M_p(p) - M_theta(theta) + tau_contact,
+dp/dt = kappa R T_s Q_m / V - kappa p / V dV/dt, V = S_j theta + A_j L_j + V_dead,j,
+Q_m = Q(source -> chamber) - Q(chamber -> sink), each through the valve port area in series with
+the chamber's own inlet (c_d A_s). The loading cylinder is a fixed volume (stroke volume
+neglected) with pull force (p - P_ATM) A_piston, clipped at 0 (a line cannot push).
+
+001 gives J_j = 0.025-0.048 kg m^2 and C = 0.1 N m s/rad; with the chamber stiffness of
+Eq. (12) (~0.1-0.2 N m/rad) these give natural periods of seconds and time constants ~1 s,
+inconsistent with the 66-321 ms responses of 001 Table 2. J_j and C_j are therefore parameters,
+defaulted to physical estimates (config/egripper.yaml) and calibrated on Table 2 later.
+
+Integration: fixed RK4 substeps (``integration.substep_s``), ports held over a ``step``. The
+constructor rejects a substep too coarse for the fastest pressure mode
+(:meth:`EGripperPlant.pressure_stiffness_per_s`); results at 2.5e-4, 5e-4 and 1e-3 s agree to
+< 0.1 % in angle on the 150 kPa grasp with the default config.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+import yaml
+from numpy.typing import NDArray
+
+from soft_gripper_ros.models.chamber import (
+    ChamberGeometry,
+    WallQuadrature,
+    equilibrium_angle_rad,
+)
+from soft_gripper_ros.models.constants import (
+    KAPPA_AIR,
+    P_ATM_PA,
+    R_AIR_J_PER_KG_K,
+    T_SOURCE_K,
+    ModelError,
+)
+from soft_gripper_ros.models.integrators import rk4_step, substeps
+from soft_gripper_ros.models.pneumatics import (
+    DEFAULT_DISCHARGE_COEFFICIENT,
+    DEFAULT_LAMINAR_RATIO,
+    _orifice_kernel,
+    flow_function,
+)
+from soft_gripper_ros.models.yeoh import STRAIN_ENERGY_FORMS, YeohMaterial
+
+N_FINGERS: int = 3
+N_SEGMENTS: int = 3
+N_FINGER_CHAMBERS: int = N_FINGERS * N_SEGMENTS
+N_CHAMBERS: int = N_FINGER_CHAMBERS + 1
+LOAD_CYLINDER_INDEX: int = 9
+JOINTS_PER_SEGMENT: int = 5
+CHAMBER_NAMES: tuple[str, ...] = tuple(
+    f"f{f}_s{s}" for f in range(N_FINGERS) for s in range(1, N_SEGMENTS + 1)
+) + ("load_cylinder",)
+CHAMBER_CHANNELS: tuple[str, ...] = tuple(
+    f"p{s}" for _ in range(N_FINGERS) for s in range(1, N_SEGMENTS + 1)
+) + ("load",)
+"""Valve channel feeding each chamber (docs/CONTRACTS.md): f*_s1 -> p1, ..., cylinder -> load."""
+
+
+def channel_pressures_pa(chamber_pressure_pa: Sequence[float] | NDArray) -> dict[str, float]:
+    """Mean absolute pressure of the chambers on each valve channel [Pa].
+
+    This is the ``line_pressure_pa`` a ``ValveChannel`` regulates on (docs/CONTRACTS.md).
+
+    :param chamber_pressure_pa: (10,) chamber pressures in chamber order.
+    :returns: ``{"p1": ..., "p2": ..., "p3": ..., "load": ...}``.
+    """
+    p = np.asarray(chamber_pressure_pa, dtype=np.float64)
+    if p.shape != (N_CHAMBERS,):
+        raise ModelError(f"chamber_pressure_pa shape={p.shape} must be ({N_CHAMBERS},)")
+    return {
+        "p1": float(p[0:9:3].mean()),
+        "p2": float(p[1:9:3].mean()),
+        "p3": float(p[2:9:3].mean()),
+        "load": float(p[LOAD_CYLINDER_INDEX]),
+    }
+
+
+# ----------------------------------------------------------------------------- parameters
+
+
+def _number(path: str, value: Any, low: float, high: float, low_open: bool = False) -> float:
+    """Validate a real number in [low, high] (or (low, high]); message names the key path.
+
+    Numeric strings are accepted because PyYAML (YAML 1.1) reads ``1e-5`` as a string.
+    """
+    bracket = "(" if low_open else "["
+    if isinstance(value, bool):
+        raise ModelError(f"{path}={value!r} must be a number in {bracket}{low:g}, {high:g}]")
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ModelError(
+            f"{path}={value!r} must be a number in {bracket}{low:g}, {high:g}]"
+        ) from None
+    ok = math.isfinite(number) and (number > low if low_open else number >= low) and number <= high
+    if not ok:
+        raise ModelError(f"{path}={value!r} must be in {bracket}{low:g}, {high:g}]")
+    return number
+
+
+def _mapping(path: str, value: Any) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise ModelError(f"{path}={value!r} must be a mapping")
+    return value
+
+
+def _check_keys(path: str, data: Mapping[str, Any], allowed: Sequence[str]) -> None:
+    unknown = sorted(set(data) - set(allowed))
+    if unknown:
+        prefix = f"{path}." if path else ""
+        raise ModelError(
+            f"{prefix}{unknown[0]}: unknown key (allowed: {', '.join(sorted(allowed))})"
+        )
+
+
+# (field, low, high, low_open) for the numeric dataclass fields
+_SEGMENT_RANGES: dict[str, tuple[float, float, bool]] = {
+    "radius_m": (0.0, 0.1, True),
+    "height_m": (0.0, 0.1, False),
+    "length_m": (0.0, 1.0, True),
+    "wall_thickness_m": (0.0, 0.05, True),
+    "inlet_area_m2": (0.0, 1.0e-3, True),
+    "dead_volume_m3": (0.0, 1.0e-3, False),
+    "inertia_kg_m2": (0.0, 10.0, True),
+    "damping_nm_s_rad": (0.0, 100.0, False),
+}
+
+
+@dataclass(frozen=True)
+class SegmentParams:
+    """Equivalent chamber and dynamics of one finger segment (001 Sec. 3.3).
+
+    :param radius_m: r [m], (0, 0.1].
+    :param height_m: h [m], [0, 0.1].
+    :param length_m: L_j = 5 joint lengths [m], (0, 1].
+    :param wall_thickness_m: t [m], (0, 0.05].
+    :param inlet_area_m2: geometric inlet area A_s of the chamber [m^2], (0, 1e-3].
+    :param dead_volume_m3: line/fitting volume added to Eq. (20) [m^3], [0, 1e-3].
+    :param inertia_kg_m2: J_j [kg m^2], (0, 10].
+    :param damping_nm_s_rad: C_j [N m s/rad], [0, 100].
+    """
+
+    radius_m: float
+    height_m: float
+    length_m: float
+    wall_thickness_m: float
+    inlet_area_m2: float
+    dead_volume_m3: float
+    inertia_kg_m2: float
+    damping_nm_s_rad: float
+
+    def __post_init__(self) -> None:
+        for name, (low, high, low_open) in _SEGMENT_RANGES.items():
+            _number(name, getattr(self, name), low, high, low_open)
+
+    @property
+    def geometry(self) -> ChamberGeometry:
+        """The equivalent chamber (r, h, L, t)."""
+        return ChamberGeometry(self.radius_m, self.height_m, self.length_m, self.wall_thickness_m)
+
+    @property
+    def joint_length_m(self) -> float:
+        """Length of one of the 5 joints, L_j / 5 [m]."""
+        return self.length_m / JOINTS_PER_SEGMENT
+
+
+DEFAULT_SEGMENTS: tuple[SegmentParams, SegmentParams, SegmentParams] = (
+    SegmentParams(6.0e-3, 5.0e-3, 55.0e-3, 4.0e-3, 8.0e-8, 0.5e-6, 1.9e-6, 8.0e-4),
+    SegmentParams(7.0e-3, 6.0e-3, 60.0e-3, 4.5e-3, 8.0e-8, 0.5e-6, 4.8e-5, 5.1e-3),
+    SegmentParams(8.0e-3, 7.0e-3, 65.0e-3, 5.0e-3, 8.0e-8, 0.5e-6, 2.6e-4, 1.5e-2),
+)
+"""Defaults = config/egripper.yaml (see there for provenance)."""
+
+
+@dataclass(frozen=True)
+class PneumaticParams:
+    """Orifice-law options (:mod:`pneumatics`).
+
+    :param discharge_coefficient: c_d applied to every geometric inlet area [-], (0, 1].
+    :param laminar_ratio: pressure ratio of the laminar linearisation [-], (0.53, 1).
+    """
+
+    discharge_coefficient: float = DEFAULT_DISCHARGE_COEFFICIENT
+    laminar_ratio: float = DEFAULT_LAMINAR_RATIO
+
+    def __post_init__(self) -> None:
+        _number("discharge_coefficient", self.discharge_coefficient, 0.0, 1.0, low_open=True)
+        _number("laminar_ratio", self.laminar_ratio, 0.53, 0.99999)
+
+
+@dataclass(frozen=True)
+class LoadCylinderParams:
+    """Loading cylinder of the gripping-force bench (001 Fig. 13, item 12).
+
+    :param bore_m: piston diameter [m], (0, 0.5]; pull force = (p - P_ATM) pi bore^2 / 4.
+    :param dead_volume_m3: fixed chamber volume incl. hose [m^3], (0, 0.1].
+    :param inlet_area_m2: geometric inlet area [m^2], (0, 1e-3].
+    """
+
+    bore_m: float = 0.032
+    dead_volume_m3: float = 2.0e-5
+    inlet_area_m2: float = 2.0e-6
+
+    def __post_init__(self) -> None:
+        _number("bore_m", self.bore_m, 0.0, 0.5, low_open=True)
+        _number("dead_volume_m3", self.dead_volume_m3, 0.0, 0.1, low_open=True)
+        _number("inlet_area_m2", self.inlet_area_m2, 0.0, 1.0e-3, low_open=True)
+
+    @property
+    def piston_area_m2(self) -> float:
+        """A_piston = pi bore^2 / 4 [m^2]."""
+        return math.pi * self.bore_m**2 / 4.0
+
+
+@dataclass(frozen=True)
+class EGripperParams:
+    """All physical parameters of the plant (frozen tree), usually from config/egripper.yaml.
+
+    :param segments: segments 1 (tip) .. 3 (root).
+    :param material: Yeoh material (001 Eq. (6)-(7)).
+    :param pneumatics: orifice-law options.
+    :param load_cylinder: loading cylinder.
+    :param substep_s: fixed RK4 substep [s], (0, 0.01].
+    :param mechanics: ``contact.MechanicsParams`` (or the raw mapping if that module is absent).
+    """
+
+    segments: tuple[SegmentParams, SegmentParams, SegmentParams] = DEFAULT_SEGMENTS
+    material: YeohMaterial = field(default_factory=YeohMaterial)
+    pneumatics: PneumaticParams = field(default_factory=PneumaticParams)
+    load_cylinder: LoadCylinderParams = field(default_factory=LoadCylinderParams)
+    substep_s: float = 2.5e-4
+    mechanics: Any = None
+
+    def __post_init__(self) -> None:
+        if len(self.segments) != N_SEGMENTS:
+            raise ModelError(f"segments has {len(self.segments)} entries, must be {N_SEGMENTS}")
+        _number("integration.substep_s", self.substep_s, 0.0, 0.01, low_open=True)
+
+    @property
+    def segment_length_m(self) -> tuple[float, float, float]:
+        """(L_1, L_2, L_3) [m], segment 1 = tip."""
+        return tuple(s.length_m for s in self.segments)  # type: ignore[return-value]
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> EGripperParams:
+        """Build and validate from a nested mapping (the layout of config/egripper.yaml).
+
+        Missing keys take the defaults; unknown keys and out-of-range values raise
+        :class:`ModelError` naming the key path, the value and the range. The ``valves``
+        section is ignored here (it is read by ``devices.valves``).
+        """
+        data = _mapping("egripper", data)
+        _check_keys(
+            "",
+            data,
+            (
+                "segments",
+                "material",
+                "pneumatics",
+                "load_cylinder",
+                "integration",
+                "mechanics",
+                "valves",
+            ),
+        )
+        seg_data = _mapping("segments", data.get("segments", {}))
+        _check_keys("segments", seg_data, ("s1", "s2", "s3"))
+        segments = []
+        for index, default in enumerate(DEFAULT_SEGMENTS):
+            key = f"s{index + 1}"
+            raw = _mapping(f"segments.{key}", seg_data.get(key, {}))
+            _check_keys(f"segments.{key}", raw, tuple(_SEGMENT_RANGES))
+            values = {}
+            for name, (low, high, low_open) in _SEGMENT_RANGES.items():
+                values[name] = _number(
+                    f"segments.{key}.{name}",
+                    raw.get(name, getattr(default, name)),
+                    low,
+                    high,
+                    low_open,
+                )
+            segments.append(SegmentParams(**values))
+
+        mat = _mapping("material", data.get("material", {}))
+        _check_keys("material", mat, ("c10_pa", "c20_pa", "c30_pa", "strain_energy_form"))
+        default_mat = YeohMaterial()
+        form = mat.get("strain_energy_form", default_mat.strain_energy_form)
+        if form not in STRAIN_ENERGY_FORMS:
+            raise ModelError(
+                f"material.strain_energy_form={form!r} must be one of {STRAIN_ENERGY_FORMS}"
+            )
+        try:
+            material = YeohMaterial(
+                c10_pa=_number(
+                    "material.c10_pa", mat.get("c10_pa", default_mat.c10_pa), 0.0, 1.0e9, True
+                ),
+                c20_pa=_number(
+                    "material.c20_pa", mat.get("c20_pa", default_mat.c20_pa), -1.0e9, 1.0e9
+                ),
+                c30_pa=_number(
+                    "material.c30_pa", mat.get("c30_pa", default_mat.c30_pa), 0.0, 1.0e9
+                ),
+                strain_energy_form=form,
+            )
+        except ModelError as error:
+            raise ModelError(f"material.{error}") from None
+
+        pn = _mapping("pneumatics", data.get("pneumatics", {}))
+        _check_keys("pneumatics", pn, ("discharge_coefficient", "laminar_ratio"))
+        pneumatics = PneumaticParams(
+            discharge_coefficient=_number(
+                "pneumatics.discharge_coefficient",
+                pn.get("discharge_coefficient", DEFAULT_DISCHARGE_COEFFICIENT),
+                0.0,
+                1.0,
+                True,
+            ),
+            laminar_ratio=_number(
+                "pneumatics.laminar_ratio",
+                pn.get("laminar_ratio", DEFAULT_LAMINAR_RATIO),
+                0.53,
+                0.99999,
+            ),
+        )
+
+        lc = _mapping("load_cylinder", data.get("load_cylinder", {}))
+        _check_keys("load_cylinder", lc, ("bore_m", "dead_volume_m3", "inlet_area_m2"))
+        d_lc = LoadCylinderParams()
+        load_cylinder = LoadCylinderParams(
+            bore_m=_number("load_cylinder.bore_m", lc.get("bore_m", d_lc.bore_m), 0.0, 0.5, True),
+            dead_volume_m3=_number(
+                "load_cylinder.dead_volume_m3",
+                lc.get("dead_volume_m3", d_lc.dead_volume_m3),
+                0.0,
+                0.1,
+                True,
+            ),
+            inlet_area_m2=_number(
+                "load_cylinder.inlet_area_m2",
+                lc.get("inlet_area_m2", d_lc.inlet_area_m2),
+                0.0,
+                1.0e-3,
+                True,
+            ),
+        )
+
+        integ = _mapping("integration", data.get("integration", {}))
+        _check_keys("integration", integ, ("substep_s",))
+        substep = _number("integration.substep_s", integ.get("substep_s", 2.5e-4), 0.0, 0.01, True)
+
+        mechanics = _parse_mechanics(data.get("mechanics", {}))
+        return cls(
+            segments=tuple(segments),  # type: ignore[arg-type]
+            material=material,
+            pneumatics=pneumatics,
+            load_cylinder=load_cylinder,
+            substep_s=substep,
+            mechanics=mechanics,
+        )
+
+    @classmethod
+    def from_yaml(
+        cls, path: str | Path, overrides: Mapping[str, Any] | None = None
+    ) -> EGripperParams:
+        """Load config/egripper.yaml and merge ``overrides`` (same key paths) on top.
+
+        A file wrapped as ``/<node>: ros__parameters: {...}`` is unwrapped. ``overrides`` is
+        typically config/egripper_calibration.yaml (calibrated J, C, areas).
+        """
+        with open(path, encoding="utf-8") as stream:
+            data = yaml.safe_load(stream) or {}
+        data = _unwrap_ros(data)
+        if overrides:
+            data = deep_merge(data, _unwrap_ros(dict(overrides)))
+        return cls.from_dict(data)
+
+
+def _unwrap_ros(data: Any) -> Any:
+    """Strip a ``/<node>: ros__parameters:`` wrapper if present."""
+    if isinstance(data, Mapping) and len(data) == 1:
+        (inner,) = data.values()
+        if isinstance(inner, Mapping) and "ros__parameters" in inner:
+            return inner["ros__parameters"]
+    if isinstance(data, Mapping) and "ros__parameters" in data:
+        return data["ros__parameters"]
+    return data
+
+
+def deep_merge(base: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """Recursive dict merge: mappings merge key by key, other values replace (copies)."""
+    merged = copy.deepcopy(dict(base))
+    for key, value in overrides.items():
+        if isinstance(value, Mapping) and isinstance(merged.get(key), Mapping):
+            merged[key] = deep_merge(merged[key], value)
+        else:
+            merged[key] = copy.deepcopy(value)
+    return merged
+
+
+def _parse_mechanics(raw: Any) -> Any:
+    """``contact.MechanicsParams.from_dict(raw)``; the raw mapping if contact.py is absent."""
+    raw = _mapping("mechanics", raw if raw is not None else {})
+    try:
+        from soft_gripper_ros.models.contact import MechanicsParams
+    except ImportError:
+        return dict(raw)
+    return MechanicsParams.from_dict(raw)
+
+
+# ----------------------------------------------------------------------------- protocols
+
+
+class PortLike(Protocol):
+    """What a valve channel offers a chamber line (``devices.valves.PortState``)."""
+
+    source_pressure_pa: float
+    source_area_m2: float
+    sink_pressure_pa: float
+    sink_area_m2: float
+
+
+class MechanicsResult(Protocol):
+    """Result of :meth:`Mechanics.evaluate` (shapes in brackets)."""
+
+    segment_torque_nm: NDArray[np.float64]  # (3, 3) generalised contact torque on theta
+    normal_force_n: NDArray[np.float64]  # (3, 3)
+    in_contact: NDArray[np.bool_]  # (3, 3)
+    state_derivative: NDArray[np.float64]  # (n_states,)
+    object_position_m: NDArray[np.float64]  # (3,)
+    object_slip_m: float
+    pull_force_n: float
+    grip_capacity_n: float
+    marker_position_m: NDArray[np.float64]  # (3, 15, 3)
+    fingertip_position_m: NDArray[np.float64]  # (3, 3)
+
+
+class Mechanics(Protocol):
+    """Contact/kinematics model consumed by the plant (implemented by contact.GraspMechanics)."""
+
+    n_states: int
+
+    def initial_state(self) -> NDArray[np.float64]:
+        """Initial mechanics state, shape (n_states,)."""
+        ...
+
+    def evaluate(
+        self,
+        theta_rad: NDArray[np.float64],
+        omega_rad_s: NDArray[np.float64],
+        state: NDArray[np.float64],
+        pull_force_n: float,
+    ) -> MechanicsResult:
+        """Contact torques and derivatives at (theta, omega) [finger, segment-1]."""
+        ...
+
+
+# ----------------------------------------------------------------------------- plant
+
+
+@dataclass(frozen=True)
+class PlantOutputs:
+    """Plant outputs at ``time_s`` (arrays are copies). See docs/CONTRACTS.md."""
+
+    time_s: float
+    chamber_pressure_pa: NDArray[np.float64]  # (10,) absolute
+    segment_angle_rad: NDArray[np.float64]  # (3, 3) [finger, segment-1]
+    segment_velocity_rad_s: NDArray[np.float64]  # (3, 3)
+    segment_moment_nm: NDArray[np.float64]  # (3, 3) torque exerted on the object
+    marker_position_m: NDArray[np.float64]  # (3, 15, 3) palm frame
+    fingertip_position_m: NDArray[np.float64]  # (3, 3)
+    in_contact: NDArray[np.bool_]  # (3, 3)
+    normal_force_n: NDArray[np.float64]  # (3, 3)
+    object_position_m: NDArray[np.float64]  # (3,)
+    object_slip_m: float
+    pull_force_n: float
+    grip_capacity_n: float
+
+
+_I_P = slice(0, N_CHAMBERS)
+_I_THETA = slice(N_CHAMBERS, N_CHAMBERS + N_FINGER_CHAMBERS)
+_I_OMEGA = slice(N_CHAMBERS + N_FINGER_CHAMBERS, N_CHAMBERS + 2 * N_FINGER_CHAMBERS)
+N_PLANT_STATES: int = N_CHAMBERS + 2 * N_FINGER_CHAMBERS
+"""States owned by the plant itself (28); the mechanics states follow."""
+
+MAX_PRESSURE_STIFFNESS_STEP: float = 1.5
+"""Largest substep_s x pressure eigenvalue accepted (RK4's real-axis limit is 2.79; at ~2 the
+pressure mode couples with the tip's mechanics into a numerical limit cycle, so keep margin)."""
+
+
+class EGripperPlant:
+    """The E-Gripper plant (state, derivatives, fixed-step RK4, outputs).
+
+    :param params: physical parameters.
+    :param mechanics: optional mechanics model implementing :class:`Mechanics`; by default
+        ``contact.GraspMechanics(params.mechanics, segment_length_m=params.segment_length_m)``.
+    """
+
+    chamber_names: tuple[str, ...] = CHAMBER_NAMES
+
+    def __init__(self, params: EGripperParams, mechanics: Mechanics | None = None) -> None:
+        self.params = params
+        if mechanics is None:
+            from soft_gripper_ros.models.contact import GraspMechanics
+
+            mechanics = GraspMechanics(params.mechanics, segment_length_m=params.segment_length_m)
+        self._mechanics = mechanics
+        segs = [params.segments[c % N_SEGMENTS] for c in range(N_FINGER_CHAMBERS)]
+        self._quadrature = WallQuadrature([s.geometry for s in segs], params.material)
+        self._quadrature_segment = [
+            WallQuadrature([s.geometry], params.material) for s in params.segments
+        ]
+        cd = params.pneumatics.discharge_coefficient
+        lc = params.load_cylinder
+        first_moment = np.array([s.geometry.first_moment_m3 for s in segs])
+        self._first_moment_m3 = first_moment  # (9,) = dV/dtheta
+        self._dvdtheta_m3 = np.append(first_moment, 0.0)  # (10,) cylinder: fixed volume
+        self._volume_fixed_m3 = np.array(
+            [s.geometry.end_face_area_m2 * s.length_m + s.dead_volume_m3 for s in segs]
+            + [lc.dead_volume_m3]
+        )
+        self._inlet_area_m2 = cd * np.array([s.inlet_area_m2 for s in segs] + [lc.inlet_area_m2])
+        self._inertia = np.array([s.inertia_kg_m2 for s in segs])
+        self._damping = np.array([s.damping_nm_s_rad for s in segs])
+        self._piston_area_m2 = lc.piston_area_m2
+        self._laminar_ratio = params.pneumatics.laminar_ratio
+        self._phi_laminar = float(flow_function(self._laminar_ratio))
+        self._krt = KAPPA_AIR * R_AIR_J_PER_KG_K * T_SOURCE_K
+        self._n_mech = int(mechanics.n_states)
+        stiffness = self.pressure_stiffness_per_s()
+        worst = int(np.argmax(stiffness))
+        if params.substep_s * stiffness[worst] > MAX_PRESSURE_STIFFNESS_STEP:
+            raise ModelError(
+                f"integration.substep_s={params.substep_s} too large for chamber "
+                f"{CHAMBER_NAMES[worst]} (pressure eigenvalue {stiffness[worst]:.4g} 1/s): must be "
+                f"in (0, {MAX_PRESSURE_STIFFNESS_STEP / stiffness[worst]:.4g}] (or reduce its "
+                "inlet area)"
+            )
+        # ports, stacked for one orifice call: [source->chamber (10), chamber->sink (10)]
+        self._port_high = np.full(2 * N_CHAMBERS, P_ATM_PA)
+        self._port_area = np.zeros(2 * N_CHAMBERS)
+        self._p_pair = np.empty(2 * N_CHAMBERS)
+        self.reset()
+
+    def pressure_stiffness_per_s(self) -> NDArray[np.float64]:
+        """Largest pressure eigenvalue |d(dp/dt)/dp| per chamber [1/s], shape (10,).
+
+        The orifice law is steepest in its laminar zone, slope dQ/d(dp) = A c phi_lam / (1 - b),
+        and the port area in series can only lower A below the chamber inlet area, so
+        kappa R T_s A_inlet c phi_lam / ((1 - b) V_min) bounds the eigenvalue of 001 Eq. (19).
+        The constructor requires substep_s times this <= MAX_PRESSURE_STIFFNESS_STEP.
+        """
+        from soft_gripper_ros.models.pneumatics import _MASS_FLOW_COEFF
+
+        slope = (
+            self._inlet_area_m2 * _MASS_FLOW_COEFF * self._phi_laminar / (1.0 - self._laminar_ratio)
+        )
+        return self._krt * slope / self._volume_fixed_m3
+
+    # ---- state -------------------------------------------------------------------------
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time [s]."""
+        return self._time_s
+
+    @property
+    def n_states(self) -> int:
+        """Length of the state vector (28 + mechanics states)."""
+        return N_PLANT_STATES + self._n_mech
+
+    def state(self) -> NDArray[np.float64]:
+        """Copy of the state vector (layout in the module doc)."""
+        return self._x.copy()
+
+    def set_state(self, state: NDArray[np.float64]) -> None:
+        """Overwrite the state vector (tests, calibration warm starts)."""
+        x = np.asarray(state, dtype=np.float64)
+        if x.shape != (self.n_states,) or not np.all(np.isfinite(x)):
+            raise ModelError(
+                f"state shape={x.shape} must be ({self.n_states},) with finite entries"
+            )
+        self._x = x.copy()
+        self._outputs = None
+
+    def reset(self) -> None:
+        """Back to t = 0: chambers at atmosphere, fingers straight at rest, ports closed."""
+        self._time_s = 0.0
+        x = np.zeros(self.n_states)
+        x[_I_P] = P_ATM_PA
+        x[N_PLANT_STATES:] = np.asarray(self._mechanics.initial_state(), dtype=np.float64)
+        self._x = x
+        self._port_high[:] = P_ATM_PA
+        self._port_area[:] = 0.0
+        self._outputs: PlantOutputs | None = None
+
+    def set_ports(self, ports: Sequence[PortLike]) -> None:
+        """Valve ports, one per chamber (len 10, chamber order), held until the next call.
+
+        :raises ModelError: wrong length or non-finite/negative pressures or areas.
+        """
+        if len(ports) != N_CHAMBERS:
+            raise ModelError(f"len(ports)={len(ports)} must be {N_CHAMBERS}")
+        src_p = np.empty(N_CHAMBERS)
+        src_a = np.empty(N_CHAMBERS)
+        snk_p = np.empty(N_CHAMBERS)
+        snk_a = np.empty(N_CHAMBERS)
+        for i, port in enumerate(ports):
+            values = (
+                port.source_pressure_pa,
+                port.source_area_m2,
+                port.sink_pressure_pa,
+                port.sink_area_m2,
+            )
+            if not all(math.isfinite(v) and v >= 0.0 for v in values):
+                raise ModelError(
+                    f"ports[{i}] ({CHAMBER_NAMES[i]})={port} must have finite values >= 0"
+                )
+            src_p[i], src_a[i], snk_p[i], snk_a[i] = values
+        self._port_high[:N_CHAMBERS] = src_p
+        self._port_high[N_CHAMBERS:] = snk_p
+        inv_inlet2 = 1.0 / self._inlet_area_m2**2
+        with np.errstate(divide="ignore"):
+            # series with the inlet, 1/A^2 = 1/A_port^2 + 1/A_inlet^2; A_port = 0 closes
+            self._port_area[:N_CHAMBERS] = np.where(
+                src_a > 0.0, 1.0 / np.sqrt(1.0 / np.maximum(src_a, 1e-300) ** 2 + inv_inlet2), 0.0
+            )
+            self._port_area[N_CHAMBERS:] = np.where(
+                snk_a > 0.0, 1.0 / np.sqrt(1.0 / np.maximum(snk_a, 1e-300) ** 2 + inv_inlet2), 0.0
+            )
+
+    # ---- dynamics ----------------------------------------------------------------------
+
+    def chamber_volume_m3(self, theta_rad: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Volumes of the 10 chambers [m^3] for finger angles (9,), 001 Eq. (20) + dead volume."""
+        return self._volume_fixed_m3 + self._dvdtheta_m3 * np.append(theta_rad, 0.0)
+
+    def pull_force_command_n(self, cylinder_pressure_pa: float) -> float:
+        """Cylinder pull force (p - P_ATM) A_piston, clipped at 0 [N]."""
+        return max(cylinder_pressure_pa - P_ATM_PA, 0.0) * self._piston_area_m2
+
+    def derivatives(self, t_s: float, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """dx/dt with the current ports held (001 Eq. (17)-(19)); layout in the module doc."""
+        del t_s  # autonomous between port updates
+        p = x[_I_P]
+        theta = x[_I_THETA]
+        omega = x[_I_OMEGA]
+        n9 = N_FINGER_CHAMBERS
+        volume = self._volume_fixed_m3.copy()
+        volume[:n9] += self._first_moment_m3 * theta
+        p_pair = self._p_pair
+        p_pair[:N_CHAMBERS] = p
+        p_pair[N_CHAMBERS:] = p
+        flow = _orifice_kernel(
+            self._port_high,
+            p_pair,
+            self._port_area,
+            laminar_ratio=self._laminar_ratio,
+            phi_laminar=self._phi_laminar,
+        )
+        out = np.empty_like(x)
+        # flow[:10] = source -> chamber (+ in); flow[10:] = sink -> chamber (+ in); Eq. (19)
+        dp = out[_I_P]
+        np.add(flow[:N_CHAMBERS], flow[N_CHAMBERS:], out=dp)
+        dp *= self._krt
+        dp[:n9] -= KAPPA_AIR * p[:n9] * (self._first_moment_m3 * omega)
+        dp /= volume
+        m_net = (p[:n9] - P_ATM_PA) * self._first_moment_m3  # M_p, Eq. (9) corrected
+        m_net -= self._quadrature.resistance_moment_nm(theta)  # M_theta, Eq. (12)
+        result = self._mechanics.evaluate(
+            theta.reshape(N_FINGERS, N_SEGMENTS),
+            omega.reshape(N_FINGERS, N_SEGMENTS),
+            x[N_PLANT_STATES:],
+            self.pull_force_command_n(float(p[LOAD_CYLINDER_INDEX])),
+        )
+        m_net += np.asarray(result.segment_torque_nm, dtype=np.float64).reshape(-1)
+        m_net -= self._damping * omega
+        out[_I_THETA] = omega
+        np.divide(m_net, self._inertia, out=out[_I_OMEGA])  # Eq. (17)-(18)
+        out[N_PLANT_STATES:] = result.state_derivative
+        return out
+
+    def step(self, dt_s: float) -> None:
+        """Advance by dt_s with fixed RK4 substeps (the last one shortened), ports held."""
+        x = self._x
+        t = self._time_s
+        for h in substeps(dt_s, self.params.substep_s):
+            x = rk4_step(self.derivatives, t, x, h)
+            t += h
+        if not np.all(np.isfinite(x)):
+            raise ModelError(
+                f"state became non-finite at t={t:.6f} s (substep_s={self.params.substep_s} "
+                "too large for the contact stiffness?)"
+            )
+        self._x = x
+        self._time_s = t
+        self._outputs = None
+
+    # ---- outputs -----------------------------------------------------------------------
+
+    def outputs(self) -> PlantOutputs:
+        """Outputs at the current time (mechanics evaluated at the current state)."""
+        if self._outputs is None:
+            x = self._x
+            theta = x[_I_THETA].reshape(N_FINGERS, N_SEGMENTS)
+            omega = x[_I_OMEGA].reshape(N_FINGERS, N_SEGMENTS)
+            r = self._mechanics.evaluate(
+                theta,
+                omega,
+                x[N_PLANT_STATES:],
+                self.pull_force_command_n(float(x[LOAD_CYLINDER_INDEX])),
+            )
+            self._outputs = PlantOutputs(
+                time_s=self._time_s,
+                chamber_pressure_pa=x[_I_P].copy(),
+                segment_angle_rad=theta.copy(),
+                segment_velocity_rad_s=omega.copy(),
+                segment_moment_nm=-np.array(r.segment_torque_nm, dtype=np.float64).reshape(3, 3),
+                marker_position_m=np.array(r.marker_position_m, dtype=np.float64),
+                fingertip_position_m=np.array(r.fingertip_position_m, dtype=np.float64),
+                in_contact=np.array(r.in_contact, dtype=bool).reshape(3, 3),
+                normal_force_n=np.array(r.normal_force_n, dtype=np.float64).reshape(3, 3),
+                object_position_m=np.array(r.object_position_m, dtype=np.float64),
+                object_slip_m=float(r.object_slip_m),
+                pull_force_n=float(r.pull_force_n),
+                grip_capacity_n=float(r.grip_capacity_n),
+            )
+        return self._outputs
+
+    # ---- statics -----------------------------------------------------------------------
+
+    def equilibrium(self, p_gauge_pa: Sequence[float] | NDArray[np.float64]) -> NDArray:
+        """Static free-finger segment angles theta_j [rad], shape (3,), 001 Eq. (8), (13).
+
+        :param p_gauge_pa: gauge pressure of segments 1..3 [Pa], shape (3,).
+        """
+        p = np.asarray(p_gauge_pa, dtype=np.float64)
+        if p.shape != (N_SEGMENTS,):
+            raise ModelError(f"p_gauge_pa shape={p.shape} must be ({N_SEGMENTS},)")
+        return np.array(
+            [
+                equilibrium_angle_rad(
+                    float(p[j]), seg.geometry, self.params.material, self._quadrature_segment[j]
+                )
+                for j, seg in enumerate(self.params.segments)
+            ]
+        )
+
+
+__all__ = [
+    "CHAMBER_CHANNELS",
+    "CHAMBER_NAMES",
+    "EGripperParams",
+    "EGripperPlant",
+    "LoadCylinderParams",
+    "Mechanics",
+    "MechanicsResult",
+    "PlantOutputs",
+    "PneumaticParams",
+    "PortLike",
+    "SegmentParams",
+    "channel_pressures_pa",
+    "deep_merge",
+]

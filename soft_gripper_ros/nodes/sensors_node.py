@@ -1,0 +1,154 @@
+"""``bench_sensors``: chamber pressure transducers, laser displacement sensors, tension sensor.
+
+Subscribes (counted): ``/egripper/line_pressure`` (Float64MultiArray, Pa abs per channel),
+``/egripper/fingertips`` (PoseArray, m), ``/egripper/object_pose`` (PoseStamped, m),
+``/egripper/load_line`` (WrenchStamped, N). Publishes each device when it samples:
+``/sensors/pressure/<ch>`` (FluidPressure, Pa abs, with variance), ``/sensors/laser/<name>``
+(Range, m; +inf/-inf out of range per REP 117), ``/sensors/tension`` (WrenchStamped, force.z in
+N), and ``/diagnostics`` (DiagnosticArray, every ``diagnostics_period_s``).
+
+Device parameters are read from the ``sensors`` section of ``bench_config`` (a YAML file in
+config/), validated by the device config classes (field, value and range in the error).
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseArray, PoseStamped, WrenchStamped
+from rclpy.node import Node
+from sensor_msgs.msg import FluidPressure, Range
+from std_msgs.msg import Float64MultiArray
+
+from soft_gripper_ros.control.types import CHANNELS
+from soft_gripper_ros.nodes.diagnostics import diagnostic_array
+from soft_gripper_ros.nodes.lockstep_ros import LockstepParticipant
+from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
+from soft_gripper_ros.nodes.runner import run_node
+from soft_gripper_ros.sim.config import load_bench_config
+from soft_gripper_ros.sim.sensors import LASER_TARGETS, SensorsParticipant
+
+PARAMS = [
+    ParamSpec("participant_name", "bench_sensors", "Name in the sim_clock participants list."),
+    ParamSpec("bench_config", "bench.yaml", "Bench configuration (file in config/ or a path)."),
+    ParamSpec("seed", 1, "Seed of every sensor's noise generator.", low=0, high=2**62),
+    ParamSpec(
+        "diagnostics_period_s",
+        1.0,
+        "Diagnostics period in simulated time [s].",
+        low=0.001,
+        high=3600.0,
+    ),
+    ParamSpec("frame_id", "palm", "Frame of the published measurements."),
+]
+
+
+def stamp_msg(stamp_ns: int) -> Time:
+    """builtin_interfaces/Time of a stamp [ns]."""
+    return Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
+
+
+def labels(msg: Float64MultiArray) -> list[str]:
+    """Channel names from the first layout dimension's label (comma-separated)."""
+    return msg.layout.dim[0].label.split(",") if msg.layout.dim else []
+
+
+class BenchSensorsNode(Node):
+    """Thin adapter around :class:`SensorsParticipant`."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("bench_sensors", **kwargs)
+        p = declare_and_read(self, PARAMS)
+        cfg = dict(load_bench_config(p["bench_config"])["sensors"])
+        cfg["seed"] = p["seed"]
+        self.core = SensorsParticipant(cfg)
+        self._frame = p["frame_id"]
+        self._diag_period_ns = int(p["diagnostics_period_s"] * 1e9)
+        self._next_diag_ns = 0
+        self.lock = LockstepParticipant(
+            self, p["participant_name"], self._on_tick, required_inputs=["/egripper/line_pressure"]
+        )
+        self._h = {
+            self.lock.subscribe(Float64MultiArray, "/egripper/line_pressure"): self._on_line,
+            self.lock.subscribe(PoseArray, "/egripper/fingertips"): self._on_tips,
+            self.lock.subscribe(PoseStamped, "/egripper/object_pose"): self._on_object,
+            self.lock.subscribe(WrenchStamped, "/egripper/load_line"): self._on_load,
+        }
+        self._pub_p = {
+            ch: self.lock.publisher(FluidPressure, f"/sensors/pressure/{ch}") for ch in CHANNELS
+        }
+        self._pub_l = {n: self.lock.publisher(Range, f"/sensors/laser/{n}") for n in LASER_TARGETS}
+        self._pub_t = self.lock.publisher(WrenchStamped, "/sensors/tension")
+        self._pub_diag = self.lock.publisher(DiagnosticArray, "/diagnostics")
+
+    def _on_line(self, msg: Float64MultiArray) -> None:
+        self.core.truth.line_pressure_pa = dict(zip(labels(msg), msg.data, strict=False))
+
+    def _on_tips(self, msg: PoseArray) -> None:
+        if msg.poses:
+            q = msg.poses[0].position
+            self.core.truth.fingertip_m = np.array([q.x, q.y, q.z])
+
+    def _on_object(self, msg: PoseStamped) -> None:
+        q = msg.pose.position
+        self.core.truth.object_top_m = np.array([q.x, q.y, q.z])
+
+    def _on_load(self, msg: WrenchStamped) -> None:
+        self.core.truth.pull_force_n = msg.wrench.force.z
+
+    def _on_tick(self, tick, delivered) -> None:
+        for topic, msg in delivered:
+            self._h[topic](msg)
+        if tick.index == 0:
+            samples = {}
+        else:
+            samples = self.core.step(self.lock_dt_s(tick))
+        for key, s in samples.items():
+            kind, _, name = key.partition("/")
+            stamp = stamp_msg(int(round(s.stamp_s * 1e9)))
+            if kind == "pressure":
+                m = FluidPressure(
+                    fluid_pressure=float(s.value),
+                    variance=float(self.core.transducers[name].variance_pa2),
+                )
+                m.header.stamp, m.header.frame_id = stamp, f"{name}_line"
+                self._pub_p[name].publish(m)
+            elif kind == "laser":
+                dev = self.core.lasers[name]
+                m = Range(
+                    radiation_type=Range.INFRARED,
+                    field_of_view=float(dev.field_of_view_rad),
+                    min_range=float(dev.min_range_m),
+                    max_range=float(dev.max_range_m),
+                    range=float(s.value),
+                )
+                m.header.stamp, m.header.frame_id = stamp, f"laser_{name}"
+                self._pub_l[name].publish(m)
+            else:
+                m = WrenchStamped()
+                m.header.stamp, m.header.frame_id = stamp, "tension_sensor"
+                m.wrench.force.z = float(s.value)
+                self._pub_t.publish(m)
+        if tick.stamp_ns >= self._next_diag_ns:
+            self._next_diag_ns = tick.stamp_ns + self._diag_period_ns
+            self._pub_diag.publish(
+                diagnostic_array(self.core.statuses(), "bench_sensors", stamp_msg(tick.stamp_ns))
+            )
+
+    def lock_dt_s(self, tick) -> float:
+        """Simulated time since the previous tick [s]."""
+        prev = getattr(self, "_prev_ns", 0)
+        self._prev_ns = tick.stamp_ns
+        return (tick.stamp_ns - prev) * 1e-9
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``bench_sensors``."""
+    return run_node(BenchSensorsNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

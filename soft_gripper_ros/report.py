@@ -1,0 +1,191 @@
+"""The comparison with the papers: summary rows, the printed table, JSON, and checks.
+
+Row format (the same for every report of the project): ``paper`` (seed file name),
+``quantity``, ``paper_value``, ``value``, ``unit`` (the same for both values), ``error``
+(relative, ``(value - paper_value) / paper_value``), ``tolerance`` (the relative tolerance
+claimed, or None) and ``role`` (``calibration``: fitted to it; ``prediction``: a claim nothing was
+fitted to; ``reported``: shown with no claim).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from soft_gripper_ros.control.metrics import MetricError, linear_fit_r2
+from soft_gripper_ros.paths import config_path
+
+PAPER_001 = "001_48d883bd2c40a80c.txt"
+
+
+def load_reference(path: Path | None = None) -> dict[str, Any]:
+    """The papers' reported values (config/paper_reference.yaml)."""
+    with open(path or config_path("paper_reference.yaml"), encoding="utf-8") as f:
+        return yaml.safe_load(f)
+
+
+def _row(
+    quantity: str,
+    paper_value: float | None,
+    value: float | None,
+    unit: str,
+    tolerance: float | None,
+    role: str,
+    paper: str = PAPER_001,
+) -> dict[str, Any]:
+    error = None
+    if paper_value not in (None, 0) and value is not None:
+        error = (value - paper_value) / paper_value
+    return {
+        "paper": paper,
+        "quantity": quantity,
+        "paper_value": paper_value,
+        "value": value,
+        "unit": unit,
+        "error": error,
+        "tolerance": tolerance,
+        "role": role,
+    }
+
+
+def _by_pressure(results: Iterable[Mapping[str, Any]], quantity: str) -> dict[float, float]:
+    out: dict[float, float] = {}
+    for r in results:
+        if r.get("quantity") == quantity and "pressure_kpa" in (r.get("condition") or {}):
+            out[float(r["condition"]["pressure_kpa"])] = float(r["value"])
+    return out
+
+
+def summary_rows(
+    results: Sequence[Mapping[str, Any]], reference: Mapping[str, Any] | None = None
+) -> list[dict[str, Any]]:
+    """Build the comparison rows from the controller's result rows.
+
+    :param results: result rows as published on ``/grasp/result`` (dicts with ``quantity``,
+        ``condition``, ``value``, ``unit``).
+    :param reference: the papers' values (default: config/paper_reference.yaml).
+    """
+    ref = (reference or load_reference())[PAPER_001]
+    rows: list[dict[str, Any]] = []
+
+    rt = _by_pressure(results, "response_time")
+    rt_ref = ref["response_time"]
+    for point in rt_ref["points"]:
+        p = float(point["pressure_kpa"])
+        rows.append(
+            _row(
+                f"response time at {p:g} kPa",
+                float(point["value"]),
+                rt.get(p),
+                "s",
+                float(rt_ref["tolerance"]),
+                rt_ref["role"],
+            )
+        )
+
+    force = _by_pressure(results, "gripping_force")
+    f_ref = ref["gripping_force"]
+    calibrated = {float(pt["pressure_kpa"]): float(pt["value"]) for pt in f_ref["points"]}
+    for p in sorted(force):
+        if p in calibrated:
+            rows.append(
+                _row(
+                    f"gripping force at {p:g} kPa",
+                    calibrated[p],
+                    force[p],
+                    "N",
+                    float(f_ref["tolerance"]),
+                    f_ref["role"],
+                )
+            )
+        else:
+            rows.append(_row(f"gripping force at {p:g} kPa", None, force[p], "N", None, "reported"))
+
+    contact = [r for r in results if r.get("quantity") == "first_contact_pressure"]
+    c_ref = ref["first_contact_pressure"]
+    c_value = float(contact[-1]["value"]) if contact else None
+    rows.append(
+        _row(
+            "first contact pressure (enveloping grip)",
+            float(c_ref["value"]),
+            c_value,
+            "Pa",
+            float(c_ref["tolerance_abs"]) / float(c_ref["value"]),
+            c_ref["role"],
+        )
+    )
+
+    r2 = None
+    if c_value is not None:
+        xs = [p for p in sorted(force) if p * 1e3 >= c_value - 1e-9 and force[p] > 0]
+        try:
+            r2 = linear_fit_r2(xs, [force[p] for p in xs])[2]
+        except MetricError:
+            r2 = None
+    rows.append(
+        _row(
+            f"gripping force linearity R^2, contact..150 kPa (need >= "
+            f"{ref['gripping_force_linearity']['min_r2']})",
+            None,
+            r2,
+            "-",
+            None,
+            ref["gripping_force_linearity"]["role"],
+        )
+    )
+    return rows
+
+
+def checks(rows: Sequence[Mapping[str, Any]], reference: Mapping[str, Any] | None = None) -> dict:
+    """Pass/fail of every claimed row: ``{quantity: bool | None}`` (None: no value)."""
+    ref = (reference or load_reference())[PAPER_001]
+    out: dict[str, bool | None] = {}
+    for r in rows:
+        if r["value"] is None:
+            out[r["quantity"]] = None if r["role"] == "reported" else False
+        elif r["quantity"].startswith("gripping force linearity"):
+            out[r["quantity"]] = r["value"] >= ref["gripping_force_linearity"]["min_r2"]
+        elif r["tolerance"] is not None and r["error"] is not None:
+            out[r["quantity"]] = abs(r["error"]) <= r["tolerance"] + 1e-12
+    return out
+
+
+def format_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The summary as a fixed-width text table (kPa/ms shown where they read better)."""
+    verdict = checks(rows)
+
+    def show(v: Any, unit: str) -> str:
+        if v is None:
+            return "-"
+        if unit == "s":
+            return f"{v * 1e3:8.1f} ms"
+        if unit == "Pa":
+            return f"{v / 1e3:7.1f} kPa"
+        if unit == "N":
+            return f"{v:8.2f} N"
+        return f"{v:10.4f}"
+
+    lines = [
+        f"{'quantity':<58} {'paper':>12} {'model':>12} {'error':>8} {'tol':>6} {'role':<11} ok",
+        "-" * 116,
+    ]
+    for r in rows:
+        err = "-" if r["error"] is None else f"{r['error'] * 100:+6.1f}%"
+        tol = "-" if r["tolerance"] is None else f"{r['tolerance'] * 100:4.1f}%"
+        ok = verdict.get(r["quantity"])
+        mark = "" if ok is None and r["role"] == "reported" else ("yes" if ok else "NO")
+        lines.append(
+            f"{r['quantity']:<58} {show(r['paper_value'], r['unit']):>12} "
+            f"{show(r['value'], r['unit']):>12} {err:>8} {tol:>6} {r['role']:<11} {mark}"
+        )
+    return "\n".join(lines)
+
+
+def write_json(rows: Sequence[Mapping[str, Any]], path: Path) -> None:
+    """Write the rows as a JSON list of objects."""
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    Path(path).write_text(json.dumps(list(rows), indent=2) + "\n", encoding="utf-8")

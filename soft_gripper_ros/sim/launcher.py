@@ -1,0 +1,160 @@
+"""Start the bench's executables as separate processes and stop them by PID, always.
+
+There is no ``ros2 launch`` in the PyPI wheels; this small launcher does what the demo and the
+multi-process tests need: each node in its own process on a private ``ROS_DOMAIN_ID`` with
+localhost-only discovery, stdout/stderr to a log file per node, and a stop that sends SIGINT,
+then SIGTERM, then SIGKILL, only to the processes it started. Use it as a context manager so the
+processes are stopped even when the caller fails.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import TracebackType
+
+from soft_gripper_ros.sim.domain import allocate_domain_id, local_ros_env, release_domain_id
+
+
+class LaunchError(RuntimeError):
+    """A process could not be started or ended badly."""
+
+
+@dataclass
+class ProcessSpec:
+    """One process: an executable of this package and its arguments.
+
+    :param name: label (log file name).
+    :param executable: console-script name (``valve_bank``) or an absolute path.
+    :param args: arguments (``--ros-args -p x:=1 --params-file f.yaml``).
+    """
+
+    name: str
+    executable: str
+    args: list[str] = field(default_factory=list)
+
+
+def resolve_executable(name: str) -> list[str]:
+    """Command line prefix for a console script: the venv's script, else ``python -c`` entry."""
+    if os.path.isabs(name):
+        return [name]
+    bindir = Path(sys.executable).parent
+    candidate = bindir / name
+    if candidate.exists():
+        return [str(candidate)]
+    found = shutil.which(name)
+    if found:
+        return [found]
+    raise LaunchError(
+        f"executable {name!r} not found next to {sys.executable} or on PATH: run `make venv` "
+        "(pip install -e .) or source your ROS 2 workspace"
+    )
+
+
+class Launcher:
+    """A set of processes sharing one private ROS domain.
+
+    :param log_dir: directory for ``<name>.log`` files.
+    :param domain_id: ROS_DOMAIN_ID; allocated (and released on exit) when None.
+    """
+
+    def __init__(self, log_dir: Path, domain_id: int | None = None) -> None:
+        self.log_dir = Path(log_dir)
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        self._own_domain = domain_id is None
+        self.domain_id = allocate_domain_id() if domain_id is None else domain_id
+        self.env = local_ros_env(self.domain_id)
+        self.procs: dict[str, subprocess.Popen[bytes]] = {}
+        self._logs: dict[str, object] = {}
+
+    def start(self, spec: ProcessSpec) -> subprocess.Popen[bytes]:
+        """Start one process."""
+        if spec.name in self.procs:
+            raise LaunchError(f"process name {spec.name!r} already started")
+        cmd = resolve_executable(spec.executable) + list(spec.args)
+        log = open(self.log_dir / f"{spec.name}.log", "wb")  # noqa: SIM115 - closed in stop()
+        self._logs[spec.name] = log
+        proc = subprocess.Popen(
+            cmd, stdout=log, stderr=subprocess.STDOUT, env=self.env, stdin=subprocess.DEVNULL
+        )
+        self.procs[spec.name] = proc
+        return proc
+
+    def poll_failures(self) -> dict[str, int]:
+        """Processes that already exited, with their return codes."""
+        return {n: p.returncode for n, p in self.procs.items() if p.poll() is not None}
+
+    def log_tail(self, name: str, n_bytes: int = 3000) -> str:
+        """The end of a process's log (for error messages)."""
+        path = self.log_dir / f"{name}.log"
+        try:
+            data = path.read_bytes()[-n_bytes:]
+        except OSError:
+            return ""
+        return data.decode(errors="replace")
+
+    def stop(self, name: str, timeout_s: float = 10.0) -> int | None:
+        """Stop one process: SIGINT, then SIGTERM, then SIGKILL. Returns its exit code."""
+        proc = self.procs.get(name)
+        if proc is None:
+            return None
+        for sig, wait_s in (
+            (signal.SIGINT, timeout_s),
+            (signal.SIGTERM, 5.0),
+            (signal.SIGKILL, 5.0),
+        ):
+            if proc.poll() is not None:
+                break
+            try:
+                proc.send_signal(sig)
+            except ProcessLookupError:
+                break
+            try:
+                proc.wait(timeout=wait_s)
+            except subprocess.TimeoutExpired:
+                continue
+        log = self._logs.pop(name, None)
+        if log is not None:
+            log.close()  # type: ignore[attr-defined]
+        return proc.returncode
+
+    def stop_all(self, order: list[str] | None = None) -> dict[str, int | None]:
+        """Stop every process (``order`` first, then the rest, newest first)."""
+        names = list(order or []) + [
+            n for n in reversed(list(self.procs)) if n not in (order or [])
+        ]
+        return {n: self.stop(n) for n in names if n in self.procs}
+
+    def __enter__(self) -> Launcher:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        try:
+            self.stop_all()
+        finally:
+            if self._own_domain:
+                release_domain_id(self.domain_id)
+
+
+def wait_for(predicate, timeout_s: float, poll_s: float = 0.05, what: str = "condition") -> None:
+    """Wait until ``predicate()`` is true, at most ``timeout_s`` wall seconds.
+
+    :raises TimeoutError: naming ``what``.
+    """
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        time.sleep(poll_s)
+    raise TimeoutError(f"timed out after {timeout_s:g} s waiting for {what}")

@@ -1,0 +1,112 @@
+"""The bench-sensors participant: chamber transducers, two lasers, the tension sensor.
+
+Pure (no rclpy). Inputs each tick are the plant's true values of the previous tick (line
+pressure per channel, finger 0's fingertip, the sphere's top point, the pull force); outputs are
+the samples the devices took during the step (each device samples on its own grid).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from soft_gripper_ros.control.types import CHANNELS
+from soft_gripper_ros.devices.noise import make_generator
+from soft_gripper_ros.devices.sensors import (
+    LaserDisplacementConfig,
+    LaserDisplacementSensor,
+    PressureTransducer,
+    PressureTransducerConfig,
+    Sample,
+    TensionSensor,
+    TensionSensorConfig,
+)
+from soft_gripper_ros.devices.status import DeviceStatus
+from soft_gripper_ros.models.constants import P_ATM_PA
+
+LASER_TARGETS = ("fingertip", "object")
+"""Laser names and what they look at: finger 0's fingertip; the sphere's top (palm side)."""
+
+
+@dataclass
+class SensorTruth:
+    """True values the sensors measure (from the plant's last outputs).
+
+    :param line_pressure_pa: absolute line pressure per channel [Pa].
+    :param fingertip_m: finger 0's fingertip in the palm frame [m], (3,).
+    :param object_top_m: the sphere's top point (towards the palm) [m], (3,).
+    :param pull_force_n: force in the tension line [N].
+    """
+
+    line_pressure_pa: dict[str, float]
+    fingertip_m: np.ndarray
+    object_top_m: np.ndarray
+    pull_force_n: float = 0.0
+
+    @classmethod
+    def at_rest(cls) -> SensorTruth:
+        """Before the plant's first output: atmosphere, targets unknown (nan)."""
+        nan3 = np.full(3, np.nan)
+        return cls({ch: P_ATM_PA for ch in CHANNELS}, nan3.copy(), nan3.copy(), 0.0)
+
+
+class SensorsParticipant:
+    """All bench sensors.
+
+    :param config: ``{"seed": int, "pressure": {...}, "laser_fingertip": {...},
+        "laser_object": {...}, "tension": {...}}``; each device section is its config's
+        ``from_dict`` input, ``pressure`` applies to every channel's transducer.
+    :param channels: valve channels with a transducer.
+    """
+
+    def __init__(self, config: Mapping[str, Any], channels: Sequence[str] = CHANNELS) -> None:
+        seed = int(config.get("seed", 0))
+        p_cfg = PressureTransducerConfig.from_dict(config.get("pressure", {}))
+        self.transducers = {
+            ch: PressureTransducer(p_cfg, make_generator(seed, f"pressure/{ch}")) for ch in channels
+        }
+        self.lasers = {
+            name: LaserDisplacementSensor(
+                LaserDisplacementConfig.from_dict(config.get(f"laser_{name}", {})),
+                make_generator(seed, f"laser/{name}"),
+            )
+            for name in LASER_TARGETS
+        }
+        self.tension = TensionSensor(
+            TensionSensorConfig.from_dict(config.get("tension", {})),
+            make_generator(seed, "tension"),
+        )
+        self.truth = SensorTruth.at_rest()
+
+    def step(self, dt_s: float) -> dict[str, Sample]:
+        """Advance every device by ``dt_s`` on the current truth.
+
+        :returns: the new samples: keys ``pressure/<ch>``, ``laser/<name>``, ``tension``.
+        """
+        out: dict[str, Sample] = {}
+        for ch, dev in self.transducers.items():
+            dev.step(dt_s, self.truth.line_pressure_pa.get(ch, P_ATM_PA))
+            s = dev.read()
+            if s.new:
+                out[f"pressure/{ch}"] = s
+        targets = {"fingertip": self.truth.fingertip_m, "object": self.truth.object_top_m}
+        for name, dev in self.lasers.items():
+            dev.step(dt_s, targets[name])
+            s = dev.read()
+            if s.new:
+                out[f"laser/{name}"] = s
+        self.tension.step(dt_s, self.truth.pull_force_n)
+        s = self.tension.read()
+        if s.new:
+            out["tension"] = s
+        return out
+
+    def statuses(self) -> dict[str, DeviceStatus]:
+        """Health of every device."""
+        st = {f"pressure/{ch}": d.status() for ch, d in self.transducers.items()}
+        st.update({f"laser/{n}": d.status() for n, d in self.lasers.items()})
+        st["tension"] = self.tension.status()
+        return st

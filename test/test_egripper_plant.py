@@ -1,0 +1,274 @@
+"""Tests of the E-Gripper plant (001_48d883bd2c40a80c.txt Eq. (17)-(22) assembled)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from soft_gripper_ros.models.constants import KAPPA_AIR, P_ATM_PA, ModelError
+from soft_gripper_ros.models.egripper import (
+    CHAMBER_CHANNELS,
+    CHAMBER_NAMES,
+    N_PLANT_STATES,
+    EGripperParams,
+    EGripperPlant,
+    channel_pressures_pa,
+)
+
+CONFIG = Path(__file__).resolve().parents[1] / "config" / "egripper.yaml"
+
+
+@dataclass(frozen=True)
+class Port:
+    source_pressure_pa: float
+    source_area_m2: float
+    sink_pressure_pa: float
+    sink_area_m2: float
+
+
+@dataclass
+class StubResult:
+    segment_torque_nm: np.ndarray
+    state_derivative: np.ndarray
+    normal_force_n: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    in_contact: np.ndarray = field(default_factory=lambda: np.zeros((3, 3), bool))
+    object_position_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    object_slip_m: float = 0.0
+    pull_force_n: float = 0.0
+    grip_capacity_n: float = 0.0
+    marker_position_m: np.ndarray = field(default_factory=lambda: np.zeros((3, 15, 3)))
+    fingertip_position_m: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+
+
+class FreeFinger:
+    """Free-finger stub of the mechanics protocol with one 'clock' state (derivative 1)."""
+
+    n_states = 1
+
+    def __init__(self, torque_nm: np.ndarray | None = None) -> None:
+        self.torque = np.zeros((3, 3)) if torque_nm is None else torque_nm
+        self.pulls: list[float] = []
+
+    def initial_state(self) -> np.ndarray:
+        return np.zeros(1)
+
+    def evaluate(self, theta, omega, state, pull_force_n):  # noqa: ANN001, ANN201
+        assert theta.shape == (3, 3) and omega.shape == (3, 3)
+        self.pulls.append(pull_force_n)
+        return StubResult(
+            segment_torque_nm=self.torque.copy(),
+            state_derivative=np.ones(1),
+            pull_force_n=pull_force_n,
+        )
+
+
+def fast_params(**segment_overrides: float) -> EGripperParams:
+    """Config with big inlets and a coarse substep so the tests settle quickly."""
+    seg = {"inlet_area_m2": 5.0e-7, **segment_overrides}
+    return EGripperParams.from_yaml(
+        CONFIG,
+        overrides={
+            "segments": {"s1": seg, "s2": seg, "s3": seg},
+            "integration": {"substep_s": 5.0e-4},
+        },
+    )
+
+
+def source_ports(gauge_pa: list[float], area: float = 1e-5) -> list[Port]:
+    """Regulated sources at the given gauge pressure per chamber (source = sink)."""
+    return [Port(P_ATM_PA + g, area, P_ATM_PA + g, area) for g in gauge_pa]
+
+
+def test_names_channels_and_state_layout() -> None:
+    plant = EGripperPlant(fast_params(), mechanics=FreeFinger())
+    assert plant.chamber_names == CHAMBER_NAMES
+    assert CHAMBER_NAMES[:4] == ("f0_s1", "f0_s2", "f0_s3", "f1_s1")
+    assert CHAMBER_NAMES[9] == "load_cylinder"
+    assert CHAMBER_CHANNELS[:3] == ("p1", "p2", "p3") and CHAMBER_CHANNELS[9] == "load"
+    assert plant.n_states == N_PLANT_STATES + 1 == 29
+    x = plant.state()
+    np.testing.assert_allclose(x[:10], P_ATM_PA)
+    np.testing.assert_allclose(x[10:], 0.0)
+
+
+def test_zero_pressure_stays_at_rest() -> None:
+    plant = EGripperPlant(fast_params(), mechanics=FreeFinger())
+    for ports in (None, source_ports([0.0] * 10)):
+        plant.reset()
+        if ports is not None:
+            plant.set_ports(ports)
+        for _ in range(20):
+            plant.step(0.002)
+        out = plant.outputs()
+        np.testing.assert_allclose(out.chamber_pressure_pa, P_ATM_PA, atol=1e-9)
+        np.testing.assert_allclose(out.segment_angle_rad, 0.0, atol=1e-12)
+        np.testing.assert_allclose(out.segment_velocity_rad_s, 0.0, atol=1e-12)
+        assert out.time_s == pytest.approx(0.04)
+
+
+def test_steady_state_equals_equilibrium_and_symmetry() -> None:
+    plant = EGripperPlant(fast_params(), mechanics=FreeFinger())
+    gauge = [40e3, 80e3, 120e3]
+    plant.set_ports(source_ports(gauge * 3 + [0.0]))
+    for _ in range(150):
+        plant.step(0.01)
+    out = plant.outputs()
+    expected = plant.equilibrium(gauge)
+    for finger in range(3):
+        np.testing.assert_allclose(out.segment_angle_rad[finger], expected, rtol=2e-4)
+    np.testing.assert_allclose(out.chamber_pressure_pa[:9], P_ATM_PA + np.tile(gauge, 3), rtol=1e-6)
+    # symmetric inputs: the three fingers are identical to round-off
+    np.testing.assert_allclose(out.segment_angle_rad[1], out.segment_angle_rad[0], rtol=1e-13)
+    np.testing.assert_allclose(out.segment_angle_rad[2], out.segment_angle_rad[0], rtol=1e-13)
+    assert np.all(np.abs(out.segment_velocity_rad_s) < 1e-4)
+    np.testing.assert_allclose(out.segment_moment_nm, 0.0)
+
+
+def test_equilibrium_monotone_and_tens_of_degrees() -> None:
+    plant = EGripperPlant(EGripperParams.from_yaml(CONFIG), mechanics=FreeFinger())
+    angles = np.array([plant.equilibrium([p, p, p]) for p in np.linspace(0, 150e3, 6)])
+    assert np.all(np.diff(angles, axis=0) > 0)
+    assert np.all(np.degrees(angles[-1]) > 20) and np.all(np.degrees(angles[-1]) < 120)
+    with pytest.raises(ModelError, match="p_gauge_pa shape"):
+        plant.equilibrium([1.0, 2.0])
+
+
+def test_closed_chambers_compress_isentropically() -> None:
+    """Ports closed, pressurised start: while the finger bends, p V^kappa is constant."""
+    plant = EGripperPlant(fast_params(), mechanics=FreeFinger())
+    x = plant.state()
+    x[:9] = P_ATM_PA + 100e3
+    plant.set_state(x)
+    v0 = plant.chamber_volume_m3(x[10:19])
+    for _ in range(25):
+        plant.step(0.002)
+    x1 = plant.state()
+    assert np.all(x1[10:19] > 0.05)  # it moved
+    v1 = plant.chamber_volume_m3(x1[10:19])
+    np.testing.assert_allclose(x1[:9] * v1[:9] ** KAPPA_AIR, x[:9] * v0[:9] ** KAPPA_AIR, rtol=1e-6)
+    assert np.all(x1[:9] < x[:9])
+
+
+def test_contact_torque_enters_dynamics_and_moment_output() -> None:
+    torque = np.full((3, 3), -0.01)
+    plant = EGripperPlant(fast_params(), mechanics=FreeFinger(torque))
+    plant.set_ports(source_ports([0.0] * 10))  # lines open to atmosphere
+    for _ in range(100):
+        plant.step(0.01)
+    out = plant.outputs()
+    assert np.all(out.segment_angle_rad < 0)  # pushed backwards at zero pressure
+    np.testing.assert_allclose(out.segment_moment_nm, 0.01)
+    quad_m = plant._quadrature.resistance_moment_nm(out.segment_angle_rad.ravel())
+    np.testing.assert_allclose(quad_m, -0.01, rtol=1e-3)
+
+
+def test_load_cylinder_pull_force_and_mechanics_state() -> None:
+    mech = FreeFinger()
+    plant = EGripperPlant(fast_params(), mechanics=mech)
+    plant.set_ports(source_ports([0.0] * 9 + [50e3], area=1e-5))
+    for _ in range(100):
+        plant.step(0.01)
+    out = plant.outputs()
+    area = np.pi * 0.032**2 / 4
+    assert out.chamber_pressure_pa[9] == pytest.approx(P_ATM_PA + 50e3, rel=1e-6)
+    assert out.pull_force_n == pytest.approx(50e3 * area, rel=1e-6)
+    assert plant.state()[-1] == pytest.approx(1.0)  # mechanics 'clock' state integrated
+    assert plant.pull_force_command_n(P_ATM_PA - 1e4) == 0.0
+
+
+def test_step_not_a_multiple_of_substep() -> None:
+    plant = EGripperPlant(fast_params(), mechanics=FreeFinger())
+    plant.step(0.0013)
+    assert plant.time_s == pytest.approx(0.0013, abs=1e-15)
+    assert plant.state()[-1] == pytest.approx(0.0013, rel=1e-12)
+
+
+def test_line_fill_is_choked_through_inlet() -> None:
+    """Default (thin) inlets: a 500 kPa line fills a chamber at the closed-form choked rate."""
+    params = EGripperParams.from_yaml(CONFIG)
+    plant = EGripperPlant(params, mechanics=FreeFinger())
+    plant.set_ports([Port(5e5, 1.0, P_ATM_PA, 0.0)] * 10)
+    plant.step(0.002)
+    seg = params.segments[2]
+    from soft_gripper_ros.models.pneumatics import choked_mass_flow_kg_s
+
+    q = choked_mass_flow_kg_s(5e5, float(0.8 * seg.inlet_area_m2))
+    v0 = seg.geometry.end_face_area_m2 * seg.length_m + seg.dead_volume_m3
+    rate = 1.4 * 287.1 * 298.5 * q / v0
+    dp = plant.state()[2] - P_ATM_PA
+    assert dp == pytest.approx(rate * 0.002, rel=0.01)  # volume barely grows in 2 ms
+
+
+def test_from_yaml_overrides_and_ros_wrapper(tmp_path: Path) -> None:
+    base = EGripperParams.from_yaml(CONFIG)
+    assert base.segments[0].length_m == pytest.approx(0.055)
+    assert base.segment_length_m == pytest.approx((0.055, 0.060, 0.065))
+    cal = EGripperParams.from_yaml(CONFIG, overrides={"segments": {"s2": {"inertia_kg_m2": 1e-4}}})
+    assert cal.segments[1].inertia_kg_m2 == 1e-4
+    assert cal.segments[1].radius_m == base.segments[1].radius_m
+    wrapped = tmp_path / "wrapped.yaml"
+    wrapped.write_text("/plant:\n  ros__parameters:\n    integration: {substep_s: 1.0e-4}\n")
+    assert EGripperParams.from_yaml(wrapped).substep_s == 1e-4
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("segments: {s1: {radius_m: -0.01}}", r"segments\.s1\.radius_m=-0\.01 must be in \(0"),
+        ("segments: {s4: {}}", r"segments\.s4: unknown key"),
+        ("material: {strain_energy_form: mooney}", r"material\.strain_energy_form='mooney'"),
+        ("integration: {substep_s: 0.5}", r"integration\.substep_s=0\.5 must be in"),
+        ("load_cylinder: {bore_m: abc}", r"load_cylinder\.bore_m='abc' must be a number"),
+        ("bogus: 1", r"bogus: unknown key"),
+    ],
+)
+def test_invalid_config_names_field(tmp_path: Path, text: str, message: str) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text + "\n")
+    with pytest.raises(ModelError, match=message):
+        EGripperParams.from_yaml(bad)
+
+
+def test_substep_too_coarse_for_inlet_is_rejected() -> None:
+    params = fast_params(inlet_area_m2=2.0e-6)
+    with pytest.raises(ModelError, match=r"integration\.substep_s=0\.0005 too large for chamber"):
+        EGripperPlant(params, mechanics=FreeFinger())
+    default = EGripperPlant(EGripperParams.from_yaml(CONFIG), mechanics=FreeFinger())
+    assert np.all(default.pressure_stiffness_per_s() * 5.0e-4 < 1.5)
+
+
+def test_set_ports_validation() -> None:
+    plant = EGripperPlant(fast_params(), mechanics=FreeFinger())
+    with pytest.raises(ModelError, match="len"):
+        plant.set_ports(source_ports([0.0] * 9))
+    bad = source_ports([0.0] * 10)
+    bad[3] = Port(float("nan"), 1e-6, P_ATM_PA, 0.0)
+    with pytest.raises(ModelError, match=r"ports\[3\] \(f1_s1\)"):
+        plant.set_ports(bad)
+
+
+def test_with_real_grasp_mechanics_at_rest() -> None:
+    contact = pytest.importorskip("soft_gripper_ros.models.contact")
+    params = EGripperParams.from_yaml(CONFIG)
+    assert isinstance(params.mechanics, contact.MechanicsParams)
+    plant = EGripperPlant(params)
+    for _ in range(5):
+        plant.step(0.002)
+    out = plant.outputs()
+    assert out.marker_position_m.shape == (3, 15, 3)
+    assert out.fingertip_position_m.shape == (3, 3)
+    np.testing.assert_allclose(out.chamber_pressure_pa, P_ATM_PA)
+    assert np.all(np.isfinite(out.segment_angle_rad))
+
+
+def test_channel_pressures_follow_the_chamber_map() -> None:
+    p = np.arange(10, dtype=float) * 1e3 + P_ATM_PA
+    lines = channel_pressures_pa(p)
+    for name in ("p1", "p2", "p3", "load"):
+        members = [i for i, c in enumerate(CHAMBER_CHANNELS) if c == name]
+        assert lines[name] == pytest.approx(p[members].mean())
+    with pytest.raises(ModelError, match="chamber_pressure_pa shape"):
+        channel_pressures_pa(p[:9])
