@@ -13,9 +13,12 @@ sensors:
   seed: 1
   pressure: {}                    # PressureTransducerConfig defaults (0-1 MPa abs, 1 kHz)
   laser_fingertip:
-    # Looks at finger 0's fingertip horizontally from outside, towards the palm axis (-x), at
-    # the height of the unbent fingertip; long-range triangulation head (50-350 mm).
-    origin_m: [0.30, 0.0, 0.16]
+    # Looks at finger 0's fingertip horizontally from outside, towards the palm axis (-x);
+    # long-range triangulation head (50-350 mm). Reading = 0.25 m - x_tip: the free fingertip's
+    # x falls monotonically over the whole bending range (x_tip = 158 mm straight, 4 mm at
+    # 90 kPa, -34 mm at 150 kPa where the free finger has curled ~150 deg), so the reading rises
+    # monotonically from 0.092 to 0.284 m, inside the measuring range with margin for overshoot.
+    origin_m: [0.25, 0.0, 0.15]
     beam_direction: [-1.0, 0.0, 0.0]
     min_range_m: 0.05
     max_range_m: 0.35

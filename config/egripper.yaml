@@ -5,61 +5,76 @@
 # are merged on top by EGripperParams.from_yaml(path, overrides).
 # Numbers use an explicit exponent sign (1.0e-3, 5.0e+3): PyYAML reads "1e-3" as a string.
 #
-# GEOMETRY: 001 gives no chamber dimensions. Chosen for a finger that envelops the 180 mm
-# sphere: 15 joints in 3 segments of 5 (001 Sec. 2.2), segment lengths 55/60/65 mm -> finger
-# 180 mm, joints 11/12/13 mm (tip smallest .. root largest: the taper of 001 Fig. 2), r 6-8 mm,
-# h 5-7 mm, wall 4-5 mm (inner silicone layer + fibre + outer layer, 001 Sec. 2.3.2, Fig. 5).
-# The wall thickens towards the root so that every segment bends about the same angle for the
-# same pressure (uniform curl, the enveloping design): with the Yeoh material below the static
-# model (001 Eq. 8-13, planar_tension form) predicts per segment
-#   p [kPa]      30    43    60    90    120   150
-#   theta [deg]  12.7  18.8  27.2  42.9  57.8  70.3   (s1 12.8..71.8, s3 12.6..68.9)
-# i.e. ~210 deg of free fingertip bending at 150 kPa ("large bending", 001 Fig. 10; tens of
-# degrees per segment) and ~56 deg at the 43 kPa first-contact pressure of 001 Sec. 4.3.1.
+# GEOMETRY: 001 gives no chamber dimensions. One consistent design, chosen by the rules below
+# (nothing here is fitted to a paper result; the calibration file only rescales the inlet area
+# and sets mu_static):
+# 1. Envelope: the finger wraps the 180 mm sphere (001 Sec. 4.3.1). 15 joints in 3 segments of 5
+#    (001 Sec. 2.2); segment lengths 55/60/65 mm (tip .. root, the taper of 001 Fig. 2) -> a
+#    180 mm finger. Laid on the sphere (hinge line at R + skin = 95 mm) it covers ~108 deg of
+#    arc: from the root tangent point (55 deg from the palm-side pole, set by the 35 deg tilt of
+#    001 Sec. 2.2.2) to ~163 deg, well past the equator, so the pull is also held by the wedge.
+# 2. Curl: free bending must stay within the finger's range (001 Sec. 2.2.1, joints -45..180 deg):
+#    the whole free finger <= ~180 deg at the 150 kPa maximum working pressure. To first order
+#    the free angle ~ p L / (E t) does not depend on the chamber size, so the wall t fixes it:
+#    t = 6 / 6.5 / 7 mm (inner silicone layer + fibre + outer layer, 001 Sec. 2.3.2, Fig. 5;
+#    thicker towards the root, like the taper) with L/t ~ 9.2 gives, from the static model
+#    (001 Eq. 8-13, planar_tension form), per segment
+#      p [kPa]      30    60    90    120   150
+#      theta [deg]  10.1  22.0  33.5  42.6  49.4   (s1; s2, s3 within 1.5 deg)
+#    i.e. ~150 deg for the free finger at 150 kPa.
+# 3. Load: the chamber (r, h) sets the moment M_p = p S (S = first moment of the end face,
+#    001 Eq. 9/20). Design load 35 N (3.5 kg) with a silicone/aluminium friction coefficient
+#    inside its physical range (0.6-1.0): the quasi-static grip capacity at rest
+#    sum N (mu |t_z| + n_z) must reach the design load at 150 kPa with mu <= 0.8. Chambers
+#    r = 12 / 14 / 16 mm, h = 10 / 11 / 12 mm (S = 4.6 / 6.9 / 9.9 cm^3, M_p = 0.69 / 1.04 /
+#    1.48 N m at 150 kPa) give a capacity of 34.6 N at mu = 0.8. The finger is then
+#    2 (r + t) = 36-46 mm wide and ~30-35 mm thick: a finger proportioned to a 180 mm sphere;
+#    chamber volumes 25.6 / 37.0 / 51.1 cm^3.
+# First-contact pressure, force-pressure linearity and the response-time shape are predictions
+# of this design (see config/egripper_calibration.yaml `fit:` and the report).
 segments:
   s1:                                # tip
-    radius_m: 6.0e-3                 # r
-    height_m: 5.0e-3                 # h
+    radius_m: 12.0e-3                # r
+    height_m: 10.0e-3                # h
     length_m: 55.0e-3                # L_1 = 5 joints x 11 mm (equivalent chamber, 001 Sec. 3.3)
-    wall_thickness_m: 4.0e-3         # t
+    wall_thickness_m: 6.0e-3         # t
     # Inlet: the chamber is fed through a thin air tube embedded in the endoskeleton (001 Fig.
-    # 5b). Geometric-equivalent area 8e-8 m^2 (0.32 mm equivalent orifice: a ~1 mm tube a few
-    # hundred mm long has a much smaller effective area than its bore). Chosen so that a choked
-    # fill from a 400 kPa line takes ~2 ms/kPa for the root chamber, the slope of 001 Table 2
-    # (66 ms at 30 kPa ... 321 ms at 150 kPa). Calibration target (response_time).
-    inlet_area_m2: 8.0e-8
+    # 5b). Default 2e-7 m^2 (0.5 mm equivalent orifice: a ~2 mm tube a few hundred mm long has a
+    # much smaller effective area than its bore): a choked fill of the 51 cm^3 root chamber from
+    # the 400 kPa line then takes ~2 ms/kPa, the order of 001 Table 2. CALIBRATED: one scale
+    # factor for the three inlets, fitted to Table 2 (config/egripper_calibration.yaml).
+    inlet_area_m2: 2.0e-7
     dead_volume_m3: 0.5e-6           # embedded tube + fitting (~1 mm bore x 0.3 m + fitting)
     # J, C: 001 prints J = 0.025-0.048 kg m^2, C = 0.1 N m s/rad, inconsistent with its own
-    # Table 2 (natural periods of seconds with the ~0.1-0.2 N m/rad chamber stiffness). Physical
-    # estimates instead: segment mass = silicone wall (1100 kg/m^3, wall cross-section 141/185/
-    # 235 mm^2) + PLA endoskeleton strip (1240 kg/m^3, (2r+2t) x 3 mm) = 12.6 / 17.3 / 23.1 g.
+    # Table 2 (natural periods of seconds with the ~1 N m/rad chamber stiffness). Physical
+    # estimates instead: segment mass = silicone wall (1100 kg/m^3, wall cross-section 403/495/
+    # 597 mm^2) + PLA endoskeleton strip (1240 kg/m^3, (2r+2t) x 3 mm) = 31.7 / 41.8 / 53.8 g.
     # A segment bending at constant curvature has J_self = m L^2 / 20; the distal segments ride
     # on it as rigid bodies at lever (L_j/2 + distance of their centroid):
-    #   J_1 = m1 L1^2/20 = 1.9e-6; J_2 = m2 L2^2/20 + m1 ((L2+L1)/2)^2 + m1 L1^2/12 = 4.8e-5;
-    #   J_3 = ... = 2.6e-4 kg m^2.
+    #   J_1 = m1 L1^2/20 = 4.8e-6; J_2 = m2 L2^2/20 + m1 ((L2+L1)/2)^2 + m1 L1^2/12 = 1.2e-4;
+    #   J_3 = ... = 6.5e-4 kg m^2.
     # C_j = 2 sqrt(k_j J_j) (critical damping at the small-angle stiffness k_j = dM_theta/dtheta
-    # = 0.083 / 0.136 / 0.210 N m/rad): soft silicone fingers settle without visible overshoot.
-    # Both are calibration targets (Table 2).
-    inertia_kg_m2: 1.9e-6
-    damping_nm_s_rad: 8.0e-4
+    # = 0.86 / 1.24 / 1.72 N m/rad): soft silicone fingers settle without visible overshoot.
+    inertia_kg_m2: 4.8e-6
+    damping_nm_s_rad: 4.1e-3
   s2:                                # middle
-    radius_m: 7.0e-3
-    height_m: 6.0e-3
+    radius_m: 14.0e-3
+    height_m: 11.0e-3
     length_m: 60.0e-3                # 5 joints x 12 mm
-    wall_thickness_m: 4.5e-3
-    inlet_area_m2: 8.0e-8
+    wall_thickness_m: 6.5e-3
+    inlet_area_m2: 2.0e-7
     dead_volume_m3: 0.5e-6
-    inertia_kg_m2: 4.8e-5
-    damping_nm_s_rad: 5.1e-3
+    inertia_kg_m2: 1.2e-4
+    damping_nm_s_rad: 2.4e-2
   s3:                                # root
-    radius_m: 8.0e-3
-    height_m: 7.0e-3
+    radius_m: 16.0e-3
+    height_m: 12.0e-3
     length_m: 65.0e-3                # 5 joints x 13 mm
-    wall_thickness_m: 5.0e-3
-    inlet_area_m2: 8.0e-8
+    wall_thickness_m: 7.0e-3
+    inlet_area_m2: 2.0e-7
     dead_volume_m3: 0.5e-6
-    inertia_kg_m2: 2.6e-4
-    damping_nm_s_rad: 1.5e-2
+    inertia_kg_m2: 6.5e-4
+    damping_nm_s_rad: 6.7e-2
 
 material:
   # Yeoh coefficients of PS6600-10A, 001 text after Eq. (26), printed without unit: MPa inferred
@@ -86,7 +101,10 @@ load_cylinder:
   inlet_area_m2: 2.0e-6              # hose/fittings; the throttle valve (item 9) is in the valve
 
 integration:
-  substep_s: 2.5e-4                  # fixed RK4 substep; 8 per 2 ms tick
+  # fixed RK4 substep; 2 per 2 ms tick. Results agree with 2.5e-4 s to < 0.3 % in angle and
+  # grip capacity on the 20-150 kPa grasps; the loading cylinder's pressure mode limits it to
+  # ~1.02e-3 s (EGripperPlant constructor check).
+  substep_s: 1.0e-3
 
 # Contact/object/rig parameters: keys and provenance owned by models/contact.py
 # (MechanicsParams, provenance in config/egripper_mechanics.yaml). Missing keys = defaults.

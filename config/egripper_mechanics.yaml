@@ -21,6 +21,10 @@ mechanics:
   # on the inner side under a silicone layer; 5 mm = endoskeleton half-rim + rubber (estimate).
   skin_thickness_m: 0.005
   # --- test object (001 Sec. 4.3.1: "an aluminous sphere of 180-mm diameter") ----------------
+  # true: the sphere hangs in the loading rig (001 Fig. 13, the load test). false: no object on
+  # the bench, the free-finger rig of the response-time test (001 Sec. 4.2, Fig. 11); the plant
+  # can also switch it at run time (EGripperPlant.set_object_mounted).
+  object_mounted: true
   sphere_diameter_m: 0.18
   # Hollow sphere: a solid 180 mm aluminium sphere weighs 8.2 kg, more than the 35 N (~3.5 kg)
   # maximum grip, so it could not be the gripped reference object of Fig. 14/15b. 2 mm is a
@@ -38,9 +42,9 @@ mechanics:
   # light segment inertias.
   contact_damping_s_m: 2.0
   # Upper bound of the damping coefficient (normal and friction) per contact point. The tip
-  # segment is light (J_1 ~ 2e-6 kg m^2 in config/egripper.yaml): the explicit RK4 substep h
-  # stays stable while h * n_points * cap * lever^2 / J_1 < ~2 (5 points, lever ~ 30 mm,
-  # h = 0.25 ms -> cap < ~3 N s/m). Without it a fast tip impact diverges.
+  # segment is light (J_1 ~ 4.8e-6 kg m^2 in config/egripper.yaml): the explicit RK4 substep h
+  # stays stable while h * n_points * cap * lever^2 / J_1 < ~2 (~5 points in contact, lever
+  # ~ 30 mm, h = 1 ms -> cap < ~2 N s/m). Without it a fast tip impact diverges.
   damping_cap_n_s_m: 1.0
   # Palm face: rigid printed plate behind a thin pad (estimate); damping ~0.9 of critical for
   # the 0.54 kg sphere (2 sqrt(k m) = 330 N s/m).

@@ -88,3 +88,31 @@ sequences:
         on_reseat_timeout: continue
       - {kind: release, channels: [p1, p2, p3, load]}
       - {kind: hold, duration_s: 0.3}
+
+  load_test_150:
+    description: >-
+      Calibration point of 001 Sec. 4.3.1 / Fig. 14 (35 N at 150 kPa): reseat the sphere, close
+      the grip on the same slow 50 kPa/s ramp as the contact ramp to 150 kPa, then one pull-off
+      point at 150 kPa with the load-test settings of sphere_grasp_load_test (soft-gripper
+      calibrate fits mu_static on it).
+    steps:
+      - {kind: release, name: reseat, channels: [p1, p2, p3, load]}
+      - {kind: wait, name: wait_seated, condition: settled, laser: object, tolerance_m: 0.0005,
+         window_s: 0.1, timeout_s: 2.0, on_timeout: continue}
+      - {kind: ramp, name: close_ramp, channels: [p1, p2, p3], from_kpa: 0, to_kpa: 150,
+         rate_kpa_s: 50, charge: true}
+      - kind: load_test
+        grip_channels: [p1, p2, p3]
+        pull_channel: load
+        pressures_kpa: [150]
+        settle_s: 0.3
+        pull_target_kpa: 75
+        pull_time_constant_s: 0.3
+        pull_timeout_s: 1.5
+        slip_threshold_m: 0.005
+        laser: object
+        reseat_tolerance_m: 0.002
+        reseat_hold_s: 0.05
+        reseat_timeout_s: 1.0
+        on_reseat_timeout: continue
+      - {kind: release, channels: [p1, p2, p3, load]}

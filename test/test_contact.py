@@ -61,7 +61,9 @@ def test_yaml_snippet_matches_defaults_and_covers_every_key() -> None:
     with open(ROOT / "config" / "egripper_mechanics.yaml", encoding="utf-8") as stream:
         section = yaml.safe_load(stream)["mechanics"]
     assert set(section) == set(MechanicsParams().to_dict())
-    assert all(isinstance(v, float) for v in section.values())  # no "1e-3" strings
+    # no "1e-3" strings; the one switch is a bool
+    assert all(isinstance(v, float) for k, v in section.items() if k != "object_mounted")
+    assert section["object_mounted"] is True
     assert MechanicsParams.from_dict(section) == MechanicsParams()
 
 

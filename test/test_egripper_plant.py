@@ -233,11 +233,12 @@ def test_invalid_config_names_field(tmp_path: Path, text: str, message: str) -> 
 
 
 def test_substep_too_coarse_for_inlet_is_rejected() -> None:
-    params = fast_params(inlet_area_m2=2.0e-6)
+    params = fast_params(inlet_area_m2=2.0e-5)
     with pytest.raises(ModelError, match=r"integration\.substep_s=0\.0005 too large for chamber"):
         EGripperPlant(params, mechanics=FreeFinger())
     default = EGripperPlant(EGripperParams.from_yaml(CONFIG), mechanics=FreeFinger())
-    assert np.all(default.pressure_stiffness_per_s() * 5.0e-4 < 1.5)
+    # the configured substep (1 ms) is accepted with margin
+    assert np.all(default.pressure_stiffness_per_s() * default.params.substep_s < 1.5)
 
 
 def test_set_ports_validation() -> None:

@@ -66,6 +66,7 @@ import enum
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -181,6 +182,8 @@ class MechanicsParams:
     :param seat_tolerance_m: seat capture distance (reseat slow-down, latch reset) [m].
     :param rig_time_constant_s: velocity time constant of the rig servo [s].
     :param latch_time_constant_s: time constant of the separation latch [s].
+    :param object_mounted: True: the sphere hangs in the loading rig (001 Fig. 13); False: no
+        object on the bench (the free-finger response-time bench of 001 Fig. 11), no contact.
     """
 
     palm_radius_m: float = _FIELDS["palm_radius_m"][0]
@@ -208,8 +211,15 @@ class MechanicsParams:
     seat_tolerance_m: float = _FIELDS["seat_tolerance_m"][0]
     rig_time_constant_s: float = _FIELDS["rig_time_constant_s"][0]
     latch_time_constant_s: float = _FIELDS["latch_time_constant_s"][0]
+    object_mounted: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.object_mounted, bool | np.bool_):
+            raise MechanicsError(
+                f"mechanics.object_mounted={self.object_mounted!r} must be a bool (true: the "
+                "sphere hangs in the rig, false: no object, the free-finger bench of 001 Fig. 11)"
+            )
+        object.__setattr__(self, "object_mounted", bool(self.object_mounted))
         for name, (_, low, high, low_incl, high_incl) in _FIELDS.items():
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | float):
@@ -249,14 +259,15 @@ class MechanicsParams:
         """
         if not isinstance(d, Mapping):
             raise MechanicsError(f"mechanics={d!r} must be a mapping of parameter names")
-        unknown = sorted(set(d) - set(_FIELDS))
+        unknown = sorted(set(d) - set(_FIELDS) - {"object_mounted"})
         if unknown:
             raise MechanicsError(
-                f"mechanics has unknown key(s) {unknown}; allowed keys: {sorted(_FIELDS)}"
+                f"mechanics has unknown key(s) {unknown}; allowed keys: "
+                f"{sorted([*_FIELDS, 'object_mounted'])}"
             )
         return cls(**dict(d))  # type: ignore[arg-type]
 
-    def to_dict(self) -> dict[str, float]:
+    def to_dict(self) -> dict[str, float | bool]:
         """:returns: the flat mapping accepted by :meth:`from_dict`."""
         return dataclasses.asdict(self)
 
@@ -375,8 +386,25 @@ class GraspMechanics:
         self._base: NDArray[np.float64] = self.kinematics.base_m[:, None, :]  # (3, 1, 3)
         self._weight_n: float = self.sphere_mass_kg * GRAVITY_M_S2
         self._inv_stick: float = 1.0 / params.stick_displacement_m
+        self._inv_relax: float = 1.0 / params.bristle_relax_time_s
+        self.object_mounted: bool = params.object_mounted
+        """False: no object on the bench (no contact at all); see :meth:`set_object_mounted`."""
+        self._local_pt: NDArray[np.complex128] = local  # (P,) along + i skin
+        # (P, 3): torque of point i's moment on segment s = sum of its joints j <= link(i)
+        self._mask_segment: NDArray[np.float64] = self._mask @ SEGMENT_TO_JOINT
 
     # ------------------------------------------------------------------ state helpers
+    def set_object_mounted(self, mounted: bool) -> None:
+        """Mount (True) or remove (False) the sphere: the response-time test of 001 Sec. 4.2
+        (Fig. 11) runs with free fingers, the load test of Sec. 4.3.1 (Fig. 13) with the sphere.
+
+        :param mounted: whether the sphere hangs in the rig.
+        :raises MechanicsError: if ``mounted`` is not a bool.
+        """
+        if not isinstance(mounted, bool | np.bool_):
+            raise MechanicsError(f"mounted={mounted!r} must be a bool")
+        self.object_mounted = bool(mounted)
+
     def initial_state(self) -> NDArray[np.float64]:
         """:returns: (n_states,) sphere at the seat, at rest, not separated, bristles relaxed."""
         return np.zeros(self.n_states)
@@ -449,7 +477,7 @@ class GraspMechanics:
         state: ArrayLike,
         pull_force_n: float,
     ) -> MechanicsResult:
-        """Contact forces, generalised torques and state derivative.
+        """Contact forces, generalised torques, state derivative and the output quantities.
 
         :param theta_rad: (3, 3) segment angles [rad] [finger, segment-1].
         :param omega_rad_s: (3, 3) segment angular velocities [rad/s].
@@ -461,48 +489,131 @@ class GraspMechanics:
         theta = np.asarray(theta_rad, dtype=np.float64).reshape(N_FINGERS, N_SEGMENTS)
         omega = np.asarray(omega_rad_s, dtype=np.float64).reshape(N_FINGERS, N_SEGMENTS)
         x = np.asarray(state, dtype=np.float64)
+        torque, deriv, normal, normal_dir, chain, line_force, phase = self._core(
+            theta, omega, x, float(pull_force_n)
+        )
+        slip = float(x[IDX_SLIP])
+        if normal is None:
+            normal_seg = np.zeros((N_FINGERS, N_SEGMENTS))
+            capacity = 0.0
+        else:
+            normal_seg = normal @ self._pt_segment
+            n_ez = normal_dir * self._ez.conjugate()  # n_axial = real, t_axial = -imag
+            capacity = float((normal * (p.mu_static * np.abs(n_ez.imag) + n_ez.real)).sum())
+            capacity = max(capacity, 0.0)
+        palm_xyz = self._base + (chain[:, :, None] * self._frame).real  # (3, 16, 3)
+        return MechanicsResult(
+            segment_torque_nm=torque.reshape(N_FINGERS, N_SEGMENTS),
+            normal_force_n=normal_seg,
+            in_contact=normal_seg > 0.0,
+            state_derivative=deriv,
+            object_position_m=np.array([0.0, 0.0, self.seat_height_m + slip]),
+            object_slip_m=slip,
+            pull_force_n=line_force,
+            grip_capacity_n=capacity,
+            marker_position_m=palm_xyz[:, :N_JOINTS, :],
+            fingertip_position_m=palm_xyz[:, N_JOINTS, :].copy(),
+            rig_phase=phase,
+        )
+
+    def torques_and_rates(
+        self,
+        theta_rad: NDArray[np.float64],
+        omega_rad_s: NDArray[np.float64],
+        state: NDArray[np.float64],
+        pull_force_n: float,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Hot path of the plant's derivatives: only what the ODE needs (no output quantities).
+
+        Same physics as :meth:`evaluate` (identical numbers); skips the markers, the fingertips,
+        the per-segment normal forces and the grip capacity.
+
+        :param theta_rad: (9,) or (3, 3) segment angles [rad], chamber order. Not validated.
+        :param omega_rad_s: (9,) or (3, 3) segment rates [rad/s].
+        :param state: (n_states,) mechanics state.
+        :param pull_force_n: cylinder force on the tension line [N].
+        :returns: ``(segment_torque_nm (9,), state_derivative (n_states,))``.
+        """
+        torque, deriv, *_ = self._core(
+            theta_rad.reshape(N_FINGERS, N_SEGMENTS),
+            omega_rad_s.reshape(N_FINGERS, N_SEGMENTS),
+            state,
+            pull_force_n,
+        )
+        return torque.reshape(-1), deriv
+
+    def _core(
+        self,
+        theta: NDArray[np.float64],
+        omega: NDArray[np.float64],
+        x: NDArray[np.float64],
+        pull: float,
+    ) -> tuple[Any, ...]:
+        """Forces and derivative (the model of the module docstring), shared by both entries.
+
+        :returns: ``(segment_torque (3, 3), state_derivative, normal (3, P) or None,
+            normal_dir (3, P) or None, chain (3, 16), line_force, phase)``; ``normal`` is None
+            when no contact point penetrates the sphere (all contact forces are then exactly 0).
+        """
+        p = self.params
         slip = float(x[IDX_SLIP])
         slip_v = float(x[IDX_SLIP_VELOCITY])
         latch = float(x[IDX_SEPARATED])
         bristle = x[IDX_BRISTLE:].reshape(N_FINGERS, self.n_points)
-        pull = float(pull_force_n)
+        deriv = np.empty(self.n_states)
 
-        chain, q, v_q = self._chain(theta, omega)
+        # chain (001 Eq. 14-16): joint angles theta_segment / 5, cumulated along the finger
+        angle = theta @ self._s2j_t
+        np.cumsum(angle, axis=1, out=angle)
+        unit = np.exp(1j * angle)  # (3, 15) link directions
+        chain = np.zeros((N_FINGERS, N_JOINTS + 1), dtype=np.complex128)
+        np.cumsum(self._len * unit, axis=1, out=chain[:, 1:])
+        link = self._pt_link
+        unit_pt = unit[:, link]
+        q = chain[:, link] + unit_pt * self._local_pt  # (3, P) contact points
         offset = q - self._centre_planar(slip)
-        dist = np.maximum(np.abs(offset), 1e-9)
-        normal_dir = offset / dist  # unit normal n, sphere centre -> finger point; tangent t = i n
+        dist = np.abs(offset)
         pen = p.sphere_radius_m - dist
         touching = pen > 0.0
-        # sphere surface velocity relative to the finger point, in the (n, t) basis
-        rel = (slip_v * self._ez - v_q) * normal_dir.conj()
-        pen_rate = rel.real
-        v_rel = rel.imag
-        # normal contact: penalty, unilateral, N = k d + c d_dot with the Hunt-Crossley damping
-        # c = k c_hc d saturated at damping_cap_n_s_m (RK4 stability with light segments)
-        spring = p.contact_stiffness_n_m * np.maximum(pen, 0.0)
-        damping = np.minimum(p.contact_damping_s_m * spring, p.damping_cap_n_s_m)
-        normal = np.maximum(spring + damping * pen_rate, 0.0)
-        # friction: elasto-plastic bristle along t, k_t = N / stick, damping saturated likewise
-        bristle_dot = self._bristle_rate(bristle, v_rel, touching)
-        # the elastic part is bounded by the Coulomb limit mu_static N (a bristle that re-enters
-        # contact still deflected cannot exceed it)
-        elastic = np.minimum(np.maximum(bristle * self._inv_stick, -p.mu_static), p.mu_static)
-        friction = normal * elastic + (
-            np.minimum(p.friction_damping_s_m * normal, p.damping_cap_n_s_m) * bristle_dot
-        )
-        # force on the finger points: normal pushes out along n, friction drags along +v_rel (t)
-        force = normal_dir * (normal + 1j * friction)
-        # generalised torques J^T F (001 Eq. 25): tau_j = sum_{i: link(i) >= j} (q_i - o_j) x F_i
-        sum_m = (q.conj() * force).imag @ self._mask
-        sum_f = force @ self._mask
-        tau_joint = sum_m - (chain[:, :N_JOINTS].conj() * sum_f).imag
-        segment_torque = tau_joint @ SEGMENT_TO_JOINT  # (3, 3), Eq. (14) chain rule
-
-        # axial resultant on the sphere (reaction of the finger forces), grip capacity
-        finger_axial = -(complex(force.sum()) * self._ez.conjugate()).real
-        n_ez = normal_dir * self._ez.conjugate()  # n_axial = real, t_axial = -imag
-        capacity = float((normal * (p.mu_static * np.abs(n_ez.imag) + n_ez.real)).sum())
-        capacity = max(capacity, 0.0)
+        if not (self.object_mounted and touching.any()):
+            # early out: every normal and friction force is exactly 0 (no penetration)
+            torque = np.zeros((N_FINGERS, N_SEGMENTS))
+            finger_axial = 0.0
+            normal = normal_dir = None
+            np.multiply(bristle, -self._inv_relax, out=deriv[IDX_BRISTLE:].reshape(bristle.shape))
+        else:
+            rate = omega @ self._s2j_t
+            np.cumsum(rate, axis=1, out=rate)
+            dunit = (1j * rate) * unit  # time derivative of the link directions
+            dchain = np.zeros((N_FINGERS, N_JOINTS + 1), dtype=np.complex128)
+            np.cumsum(self._len * dunit, axis=1, out=dchain[:, 1:])
+            v_q = dchain[:, link] + dunit[:, link] * self._local_pt
+            normal_dir = offset / np.maximum(dist, 1e-9)  # n: centre -> point; tangent t = i n
+            # sphere surface velocity relative to the finger point, in the (n, t) basis
+            rel = (slip_v * self._ez - v_q) * normal_dir.conj()
+            pen_rate = rel.real
+            v_rel = rel.imag
+            # normal contact: N = k d + c d_dot, Hunt-Crossley c = k c_hc d saturated at the cap
+            spring = p.contact_stiffness_n_m * np.maximum(pen, 0.0)
+            damping = np.minimum(p.contact_damping_s_m * spring, p.damping_cap_n_s_m)
+            normal = np.maximum(spring + damping * pen_rate, 0.0)
+            # friction: elasto-plastic bristle along t, k_t = N / stick, damping saturated
+            bristle_dot = self._bristle_rate(bristle, v_rel, touching)
+            # the elastic part is bounded by the Coulomb limit mu_static N
+            elastic = np.clip(bristle * self._inv_stick, -p.mu_static, p.mu_static)
+            friction = normal * elastic
+            friction += (
+                np.minimum(p.friction_damping_s_m * normal, p.damping_cap_n_s_m) * bristle_dot
+            )
+            # force on the finger points: normal pushes out along n, friction along +v_rel (t)
+            force = normal_dir * (normal + 1j * friction)
+            # generalised torques J^T F (001 Eq. 25): tau_j = sum_{i: link(i) >= j}
+            # (q_i - o_j) x F_i, mapped to the segments with the chain rule of Eq. (14)
+            torque = (q.conj() * force).imag @ self._mask_segment
+            torque -= (chain[:, :N_JOINTS].conj() * (force @ self._mask)).imag @ SEGMENT_TO_JOINT
+            # axial resultant on the sphere (reaction of the finger forces)
+            finger_axial = -(complex(force.sum()) * self._ez.conjugate()).real
+            deriv[IDX_BRISTLE:] = bristle_dot.ravel()
 
         # sphere + rig
         phase = self._phase(slip, latch, pull)
@@ -525,28 +636,10 @@ class GraspMechanics:
             latch_dot = -latch / p.latch_time_constant_s
         else:
             latch_dot = 0.0
-
-        deriv = np.empty(self.n_states)
         deriv[IDX_SLIP] = slip_v
         deriv[IDX_SLIP_VELOCITY] = accel
         deriv[IDX_SEPARATED] = latch_dot
-        deriv[IDX_BRISTLE:] = bristle_dot.ravel()
-
-        normal_seg = normal @ self._pt_segment
-        palm_xyz = self._base + (chain[:, :, None] * self._frame).real  # (3, 16, 3)
-        return MechanicsResult(
-            segment_torque_nm=segment_torque,
-            normal_force_n=normal_seg,
-            in_contact=normal_seg > 0.0,
-            state_derivative=deriv,
-            object_position_m=np.array([0.0, 0.0, self.seat_height_m + slip]),
-            object_slip_m=slip,
-            pull_force_n=line_force,
-            grip_capacity_n=capacity,
-            marker_position_m=palm_xyz[:, :N_JOINTS, :],
-            fingertip_position_m=palm_xyz[:, N_JOINTS, :],
-            rig_phase=phase,
-        )
+        return torque, deriv, normal, normal_dir, chain, line_force, phase
 
     def _bristle_rate(
         self,

@@ -190,9 +190,9 @@ class SegmentParams:
 
 
 DEFAULT_SEGMENTS: tuple[SegmentParams, SegmentParams, SegmentParams] = (
-    SegmentParams(6.0e-3, 5.0e-3, 55.0e-3, 4.0e-3, 8.0e-8, 0.5e-6, 1.9e-6, 8.0e-4),
-    SegmentParams(7.0e-3, 6.0e-3, 60.0e-3, 4.5e-3, 8.0e-8, 0.5e-6, 4.8e-5, 5.1e-3),
-    SegmentParams(8.0e-3, 7.0e-3, 65.0e-3, 5.0e-3, 8.0e-8, 0.5e-6, 2.6e-4, 1.5e-2),
+    SegmentParams(12.0e-3, 10.0e-3, 55.0e-3, 6.0e-3, 2.0e-7, 0.5e-6, 4.8e-6, 4.1e-3),
+    SegmentParams(14.0e-3, 11.0e-3, 60.0e-3, 6.5e-3, 2.0e-7, 0.5e-6, 1.2e-4, 2.4e-2),
+    SegmentParams(16.0e-3, 12.0e-3, 65.0e-3, 7.0e-3, 2.0e-7, 0.5e-6, 6.5e-4, 6.7e-2),
 )
 """Defaults = config/egripper.yaml (see there for provenance)."""
 
@@ -253,7 +253,7 @@ class EGripperParams:
     material: YeohMaterial = field(default_factory=YeohMaterial)
     pneumatics: PneumaticParams = field(default_factory=PneumaticParams)
     load_cylinder: LoadCylinderParams = field(default_factory=LoadCylinderParams)
-    substep_s: float = 2.5e-4
+    substep_s: float = 1.0e-3
     mechanics: Any = None
 
     def __post_init__(self) -> None:
@@ -371,7 +371,7 @@ class EGripperParams:
 
         integ = _mapping("integration", data.get("integration", {}))
         _check_keys("integration", integ, ("substep_s",))
-        substep = _number("integration.substep_s", integ.get("substep_s", 2.5e-4), 0.0, 0.01, True)
+        substep = _number("integration.substep_s", integ.get("substep_s", 1.0e-3), 0.0, 0.01, True)
 
         mechanics = _parse_mechanics(data.get("mechanics", {}))
         return cls(
@@ -390,13 +390,15 @@ class EGripperParams:
         """Load config/egripper.yaml and merge ``overrides`` (same key paths) on top.
 
         A file wrapped as ``/<node>: ros__parameters: {...}`` is unwrapped. ``overrides`` is
-        typically config/egripper_calibration.yaml (calibrated J, C, areas).
+        typically config/egripper_calibration.yaml (calibrated inlet areas, damping, mu_static);
+        its top-level ``fit:`` record (what was fitted to what) is ignored.
         """
         with open(path, encoding="utf-8") as stream:
             data = yaml.safe_load(stream) or {}
         data = _unwrap_ros(data)
         if overrides:
-            data = deep_merge(data, _unwrap_ros(dict(overrides)))
+            extra = {k: v for k, v in _unwrap_ros(dict(overrides)).items() if k != "fit"}
+            data = deep_merge(data, extra)
         return cls.from_dict(data)
 
 
@@ -529,6 +531,9 @@ class EGripperPlant:
 
             mechanics = GraspMechanics(params.mechanics, segment_length_m=params.segment_length_m)
         self._mechanics = mechanics
+        # optional hot path (contact.GraspMechanics.torques_and_rates): same numbers as
+        # evaluate() without the output-only quantities (markers, fingertips, capacity)
+        self._fast_mechanics = getattr(mechanics, "torques_and_rates", None)
         segs = [params.segments[c % N_SEGMENTS] for c in range(N_FINGER_CHAMBERS)]
         self._quadrature = WallQuadrature([s.geometry for s in segs], params.material)
         self._quadrature_segment = [
@@ -659,6 +664,20 @@ class EGripperPlant:
         """Volumes of the 10 chambers [m^3] for finger angles (9,), 001 Eq. (20) + dead volume."""
         return self._volume_fixed_m3 + self._dvdtheta_m3 * np.append(theta_rad, 0.0)
 
+    def set_object_mounted(self, mounted: bool) -> None:
+        """Mount (True) or remove (False) the test sphere (mechanics ``set_object_mounted``).
+
+        The response-time test of 001 Sec. 4.2 (Fig. 11) runs with free fingers, the load test
+        of Sec. 4.3.1 (Fig. 13) with the sphere in the rig.
+
+        :raises ModelError: if the mechanics model has no object to mount.
+        """
+        setter = getattr(self._mechanics, "set_object_mounted", None)
+        if setter is None:
+            raise ModelError("mounted: this plant's mechanics model has no object to mount")
+        setter(mounted)
+        self._outputs = None
+
     def pull_force_command_n(self, cylinder_pressure_pa: float) -> float:
         """Cylinder pull force (p - P_ATM) A_piston, clipped at 0 [N]."""
         return max(cylinder_pressure_pa - P_ATM_PA, 0.0) * self._piston_area_m2
@@ -691,17 +710,23 @@ class EGripperPlant:
         dp /= volume
         m_net = (p[:n9] - P_ATM_PA) * self._first_moment_m3  # M_p, Eq. (9) corrected
         m_net -= self._quadrature.resistance_moment_nm(theta)  # M_theta, Eq. (12)
-        result = self._mechanics.evaluate(
-            theta.reshape(N_FINGERS, N_SEGMENTS),
-            omega.reshape(N_FINGERS, N_SEGMENTS),
-            x[N_PLANT_STATES:],
-            self.pull_force_command_n(float(p[LOAD_CYLINDER_INDEX])),
-        )
-        m_net += np.asarray(result.segment_torque_nm, dtype=np.float64).reshape(-1)
+        pull = max(float(p[LOAD_CYLINDER_INDEX]) - P_ATM_PA, 0.0) * self._piston_area_m2
+        if self._fast_mechanics is not None:
+            torque, mech_rate = self._fast_mechanics(theta, omega, x[N_PLANT_STATES:], pull)
+        else:
+            result = self._mechanics.evaluate(
+                theta.reshape(N_FINGERS, N_SEGMENTS),
+                omega.reshape(N_FINGERS, N_SEGMENTS),
+                x[N_PLANT_STATES:],
+                pull,
+            )
+            torque = np.asarray(result.segment_torque_nm, dtype=np.float64).reshape(-1)
+            mech_rate = result.state_derivative
+        m_net += torque
         m_net -= self._damping * omega
         out[_I_THETA] = omega
         np.divide(m_net, self._inertia, out=out[_I_OMEGA])  # Eq. (17)-(18)
-        out[N_PLANT_STATES:] = result.state_derivative
+        out[N_PLANT_STATES:] = mech_rate
         return out
 
     def step(self, dt_s: float) -> None:

@@ -128,7 +128,7 @@ class GraspControllerNode(Node):
         self._handlers[t] = lambda m: self.core.on_tension(m.wrench.force.z)
         t = self.lock.subscribe(JointState, "/egripper/joint_states")
         self._handlers[t] = self._on_joint_state
-        t = self.lock.subscribe(String, COMMAND_TOPIC, COMMAND_QOS)
+        t = self.lock.subscribe(String, COMMAND_TOPIC, COMMAND_QOS, external=True)
         self._handlers[t] = self._on_command
         self._setpoint_pub = {
             ch: self.lock.publisher(Float64, f"/valves/{ch}/set_pressure") for ch in CHANNELS
@@ -185,7 +185,8 @@ class GraspControllerNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Console script ``grasp_controller``."""
-    return run_node(GraspControllerNode, args)
+    # SingleThreadedExecutor: /grasp/command needs MessageInfo (see LockstepParticipant)
+    return run_node(GraspControllerNode, args, executor="single")
 
 
 if __name__ == "__main__":

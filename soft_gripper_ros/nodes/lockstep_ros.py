@@ -32,6 +32,9 @@ from soft_gripper_ros.sim.lockstep import (
     Tick,
 )
 
+EXTERNAL_SUFFIX = "#external"
+"""Inbox key suffix of messages from publishers outside the lockstep."""
+
 TICK_TOPIC = "/sim/tick"
 ACK_TOPIC = "/sim/ack"
 
@@ -73,20 +76,34 @@ def encode_counts(counts: dict[str, int]) -> list[KeyValue]:
     return [KeyValue(key=k, value=str(v)) for k, v in sorted(counts.items())]
 
 
+NODES_KEY = "@nodes"
+"""Key of the tick message's entry listing the participants' node names (comma-separated)."""
+
+
 def decode_counts(values: Sequence[KeyValue]) -> dict[str, int]:
-    """Inverse of :func:`encode_counts`."""
-    return {kv.key: int(kv.value) for kv in values}
+    """Inverse of :func:`encode_counts` (entries whose key starts with '@' are not counts)."""
+    return {kv.key: int(kv.value) for kv in values if not kv.key.startswith("@")}
 
 
-def tick_to_msg(tick: Tick) -> DiagnosticStatus:
-    """The ``/sim/tick`` message of a tick."""
+def tick_to_msg(tick: Tick, node_names: Sequence[str] = ()) -> DiagnosticStatus:
+    """The ``/sim/tick`` message of a tick (with the participants' node names)."""
+    values = encode_counts(dict(tick.expected_counts))
+    values.append(KeyValue(key=NODES_KEY, value=",".join(sorted(node_names))))
     return DiagnosticStatus(
         level=DiagnosticStatus.OK,
         name="tick",
         hardware_id=str(tick.index),
         message=str(tick.stamp_ns),
-        values=encode_counts(dict(tick.expected_counts)),
+        values=values,
     )
+
+
+def msg_node_names(msg: DiagnosticStatus) -> set[str]:
+    """The participants' node names carried by a tick message."""
+    for kv in msg.values:
+        if kv.key == NODES_KEY:
+            return {n for n in kv.value.split(",") if n}
+    return set()
 
 
 def msg_to_tick(msg: DiagnosticStatus) -> Tick:
@@ -124,6 +141,7 @@ class LockstepParticipant:
     :param on_tick: called once per tick with the tick and the delivered ``(topic, msg)`` list;
         it applies the inputs, steps and publishes through :meth:`publisher` publishers.
     :param required_inputs: topics that must have a publisher before this participant is ready.
+    :param ready_check: an extra condition for readiness (e.g. the recorder has subscribed).
     """
 
     def __init__(
@@ -132,8 +150,10 @@ class LockstepParticipant:
         name: str,
         on_tick: OnTick,
         required_inputs: Sequence[str] = (),
+        ready_check: Callable[[], bool] | None = None,
     ) -> None:
         self._node = node
+        self._ready_check = ready_check
         self.name = name
         self._on_tick = on_tick
         self._required = list(required_inputs)
@@ -147,6 +167,9 @@ class LockstepParticipant:
         self._ready_timer = node.create_timer(0.1, self._send_ready, clock=steady)
         self._wait_report_timer = node.create_timer(5.0, self._report_waiting, clock=steady)
         self._ticks_seen = 0
+        self._gid_is_participant: dict[bytes, bool] = {}
+        self._gid_node: dict[bytes, str] = {}
+        self._participant_nodes: set[str] = set()
 
     # -- wiring -------------------------------------------------------------------------------
     def publisher(
@@ -156,10 +179,20 @@ class LockstepParticipant:
         return CountedPublisher(self._node.create_publisher(msg_type, topic, qos), self._counter)
 
     def subscribe(
-        self, msg_type: Any, topic: str, qos: QoSProfile = LOCKSTEP_QOS, raw: bool = False
+        self,
+        msg_type: Any,
+        topic: str,
+        qos: QoSProfile = LOCKSTEP_QOS,
+        raw: bool = False,
+        external: bool = False,
     ) -> str:
         """Buffer ``topic`` in the inbox; its messages reach ``on_tick``.
 
+        :param external: the topic may also be published by nodes outside the lockstep (a user's
+            ``ros2 topic pub`` while the controller publishes it too). Each message's publisher
+            (``MessageInfo.publisher_gid``, looked up in the graph) decides: a participant's
+            message is counted, anyone else's is delivered at the next tick. Needs an executor
+            that passes MessageInfo (``SingleThreadedExecutor``; see ``runner.py``).
         :returns: the resolved topic name (the key in the delivered list).
         """
         holder: dict[str, str] = {}
@@ -169,10 +202,36 @@ class LockstepParticipant:
             if self._pending is not None:
                 self._try_run()
 
-        sub = self._node.create_subscription(msg_type, topic, callback, qos, raw=raw)
+        def callback_with_info(msg: Any, info: dict) -> None:
+            name = holder["topic"]
+            if not self._from_participant(name, info):
+                name = name + EXTERNAL_SUFFIX
+            self._inbox.push(name, msg)
+            if self._pending is not None:
+                self._try_run()
+
+        cb = callback_with_info if external else callback
+        sub = self._node.create_subscription(msg_type, topic, cb, qos, raw=raw)
         holder["topic"] = sub.topic_name
         self._inbox.add_topic(sub.topic_name)
+        if external:
+            self._inbox.add_topic(sub.topic_name + EXTERNAL_SUFFIX)
         return sub.topic_name
+
+    def _from_participant(self, topic: str, info: dict) -> bool:
+        gid = bytes((info.get("publisher_gid") or {}).get("data", b""))
+        known = self._gid_is_participant.get(gid)
+        if known is None:
+            for endpoint in self._node.get_publishers_info_by_topic(topic):
+                g = bytes(bytearray(endpoint.endpoint_gid))[: len(gid)]
+                self._gid_node[g] = endpoint.node_name
+            node = self._gid_node.get(gid)
+            if node is None:
+                return True  # not in the graph cache yet: assume a participant
+            known = node in self._participant_nodes
+            if self._participant_nodes:
+                self._gid_is_participant[gid] = known
+        return known
 
     @property
     def last_tick_index(self) -> int:
@@ -181,6 +240,8 @@ class LockstepParticipant:
 
     # -- protocol -----------------------------------------------------------------------------
     def _inputs_matched(self) -> bool:
+        if self._ready_check is not None and not self._ready_check():
+            return False
         return all(self._node.count_publishers(t) > 0 for t in self._required)
 
     def _send_ready(self) -> None:
@@ -195,12 +256,15 @@ class LockstepParticipant:
             DiagnosticStatus(
                 level=DiagnosticStatus.OK,
                 name=self.name,
+                message=self._node.get_name(),
                 hardware_id=str(index),
                 values=encode_counts(self._counter.snapshot()),
             )
         )
 
     def _on_tick_msg(self, msg: DiagnosticStatus) -> None:
+        if not self._participant_nodes:
+            self._participant_nodes = msg_node_names(msg)
         tick = msg_to_tick(msg)
         if tick.index <= self._last_index:
             return  # transient-local history replay of an old tick
@@ -212,7 +276,10 @@ class LockstepParticipant:
         if tick is None or not self._inbox.ready(tick.expected_counts):
             return
         self._pending = None
-        delivered = self._inbox.take(tick.expected_counts)
+        delivered = [
+            (t[: -len(EXTERNAL_SUFFIX)] if t.endswith(EXTERNAL_SUFFIX) else t, m)
+            for t, m in self._inbox.take(tick.expected_counts)
+        ]
         self._on_tick(tick, delivered)
         self._last_index = tick.index
         self._ticks_seen += 1

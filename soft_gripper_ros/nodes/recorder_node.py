@@ -112,7 +112,11 @@ class RecorderNode(Node):
         self.lock: LockstepParticipant | None = None
         if p["lockstep"]:
             self.lock = LockstepParticipant(
-                self, p["participant_name"], self._on_tick, required_inputs=self._explicit
+                self,
+                p["participant_name"],
+                self._on_tick,
+                required_inputs=self._explicit,
+                ready_check=lambda: all(t in self._subs for t in self._explicit),
             )
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._discover()

@@ -16,14 +16,15 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 
-def make_executor() -> Any:
+def make_executor(kind: str | None = None) -> Any:
     """The executor for a node process.
 
     ``EventsExecutor`` (rclpy.experimental) measured 2-3x the throughput and half the latency of
     ``SingleThreadedExecutor`` across processes on this 2-core machine; set
     ``SOFT_GRIPPER_EXECUTOR=single`` to fall back.
     """
-    if os.environ.get("SOFT_GRIPPER_EXECUTOR", "events") == "single":
+    kind = kind or os.environ.get("SOFT_GRIPPER_EXECUTOR", "events")
+    if kind == "single":
         return SingleThreadedExecutor()
     from rclpy.experimental import EventsExecutor
 
@@ -40,12 +41,14 @@ def run_node(
     factory: Callable[..., Node],
     args: Sequence[str] | None = None,
     use_sim_time: bool = True,
+    executor: str | None = None,
 ) -> int:
     """Create the node, spin it until shutdown, close it cleanly.
 
     :param factory: the node class (or a callable returning the node).
     :param args: command-line arguments (``sys.argv`` when None).
     :param use_sim_time: default ``use_sim_time`` to true (overridable with ``-p``).
+    :param executor: ``events`` or ``single`` (default: $SOFT_GRIPPER_EXECUTOR or events).
     :returns: the process exit code.
     """
     from soft_gripper_ros.nodes.params import ParameterError
@@ -61,14 +64,17 @@ def run_node(
             name = getattr(factory, "__name__", "node")
             print(f"[{name}] invalid configuration: {exc}", file=sys.stderr, flush=True)
             return 2
-        executor = make_executor()
-        executor.add_node(node)
+        ex = make_executor(executor)
+        ex.add_node(node)
         try:
-            executor.spin()
+            # spin_once in a loop: rclpy 9.1's EventsExecutor.spin() did not deliver
+            # subscriptions across processes here (measured), spin_once does.
+            while rclpy.ok():
+                ex.spin_once(timeout_sec=0.1)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:
-            executor.shutdown()
+            ex.shutdown()
     except Exception as exc:  # noqa: BLE001 - last-resort report with context, then exit 1
         print(f"[{getattr(factory, '__name__', 'node')}] fatal: {exc!r}", file=sys.stderr)
         code = 1

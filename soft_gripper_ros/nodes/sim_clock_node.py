@@ -94,6 +94,7 @@ class SimClockNode(Node):
         self._stall_warn_s = p["stall_warn_s"]
         self._paused = bool(p["start_paused"])
         self._coord = TickCoordinator(p["participants"], self._period_ns)
+        self._node_names: dict[str, str] = {}
         self._clock_pub = self.create_publisher(ClockMsg, "/clock", CLOCK_QOS)
         self._tick_pub = self.create_publisher(DiagnosticStatus, TICK_TOPIC, SYNC_QOS)
         self.create_subscription(DiagnosticStatus, ACK_TOPIC, self._on_ack, SYNC_QOS)
@@ -129,6 +130,8 @@ class SimClockNode(Node):
         return response
 
     def _on_ack(self, msg: DiagnosticStatus) -> None:
+        if msg.message:
+            self._node_names[msg.name] = msg.message
         try:
             self._coord.on_ack(msg.name, int(msg.hardware_id), decode_counts(msg.values))
         except LockstepError as exc:
@@ -171,7 +174,7 @@ class SimClockNode(Node):
         tick = self._coord.next_tick()
         self._last_progress_wall = now
         self._clock_pub.publish(ClockMsg(clock=_time_msg(tick.stamp_ns)))
-        self._tick_pub.publish(tick_to_msg(tick))
+        self._tick_pub.publish(tick_to_msg(tick, self._node_names.values()))
 
 
 def _time_msg(stamp_ns: int) -> Time:

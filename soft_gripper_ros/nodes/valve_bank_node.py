@@ -73,9 +73,11 @@ class ValveBankNode(Node):
         )
         self._h = {self.lock.subscribe(Float64MultiArray, "/egripper/line_pressure"): self._on_line}
         for ch in self.core.channels:
-            t = self.lock.subscribe(Float64, f"/valves/{ch}/set_pressure", COMMAND_QOS)
+            t = self.lock.subscribe(
+                Float64, f"/valves/{ch}/set_pressure", COMMAND_QOS, external=True
+            )
             self._h[t] = lambda m, ch=ch: self._command(ch, "set_pressure", m.data)
-            t = self.lock.subscribe(Bool, f"/valves/{ch}/directional", COMMAND_QOS)
+            t = self.lock.subscribe(Bool, f"/valves/{ch}/directional", COMMAND_QOS, external=True)
             self._h[t] = lambda m, ch=ch: self._command(ch, "directional", m.data)
         self._pub_ports = self.lock.publisher(Float64MultiArray, "/valve_bank/ports")
         self._pub_diag = self.lock.publisher(DiagnosticArray, "/diagnostics")
@@ -110,7 +112,8 @@ class ValveBankNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Console script ``valve_bank``."""
-    return run_node(ValveBankNode, args)
+    # SingleThreadedExecutor: the command subscriptions need MessageInfo (see LockstepParticipant)
+    return run_node(ValveBankNode, args, executor="single")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,84 @@
+"""Cost of one plant tick: ``EGripperPlant.step(0.002)`` with and without finger contact.
+
+Builds the plant from the bench's model + calibration files (config/bench.yaml) and times N
+ticks in two states:
+
+* ``free``: every chamber line open to a 10 kPa (gauge) source; the fingers bend a little but
+  stay well clear of the seated 180 mm sphere (no contact point near the surface);
+* ``contact``: every finger chamber charged at 150 kPa and held for 0.5 s first, so the three
+  fingers grip the seated sphere (the load-test state of 001_48d883bd2c40a80c.txt Sec. 4.3.1).
+
+Prints mean and median per tick [ms] and ticks/s. A figure for comparison, not a test (the
+demo target is <= 0.6 ms per tick on the 2-core CI machine)::
+
+    .venv/bin/python bench/bench_plant.py [--ticks 2000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from soft_gripper_ros.devices.valves import PortState  # noqa: E402
+from soft_gripper_ros.models.constants import P_ATM_PA  # noqa: E402
+from soft_gripper_ros.models.egripper import N_CHAMBERS, EGripperPlant  # noqa: E402
+from soft_gripper_ros.sim.config import load_bench_config, plant_params  # noqa: E402
+
+TICK_S: float = 0.002
+"""Lockstep tick of config/bench.yaml [s]."""
+
+
+def charged_ports(gauge_pa: float) -> list[PortState]:
+    """Finger chambers fed from a regulated ``gauge_pa`` source, loading cylinder closed."""
+    finger = PortState(P_ATM_PA + gauge_pa, 1.0e-6, P_ATM_PA, 0.0)
+    closed = PortState(P_ATM_PA, 0.0, P_ATM_PA, 0.0)
+    return [finger] * (N_CHAMBERS - 1) + [closed]
+
+
+def time_ticks(plant: EGripperPlant, ticks: int) -> list[float]:
+    """Wall time of ``ticks`` calls of ``plant.step(TICK_S)`` + ``outputs()`` [s each]."""
+    durations = []
+    clock = time.perf_counter
+    for _ in range(ticks):
+        start = clock()
+        plant.step(TICK_S)
+        plant.outputs()
+        durations.append(clock() - start)
+    return durations
+
+
+def scenario(name: str, gauge_pa: float, ticks: int, warmup_s: float) -> tuple[str, list[float]]:
+    """Build a fresh plant, charge it at ``gauge_pa``, warm up, then time ``ticks`` ticks."""
+    plant = EGripperPlant(plant_params(load_bench_config()))
+    plant.set_ports(charged_ports(gauge_pa))
+    for _ in range(int(round(warmup_s / TICK_S))):
+        plant.step(TICK_S)
+    out = plant.outputs()
+    label = f"{name} ({int(out.in_contact.sum())}/9 segments in contact)"
+    return label, time_ticks(plant, ticks)
+
+
+def main() -> None:
+    """Time the two scenarios and print a table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ticks", type=int, default=2000, help="timed ticks per scenario")
+    args = parser.parse_args()
+    params = plant_params(load_bench_config())
+    print(f"substep_s = {params.substep_s:g}, tick = {TICK_S * 1e3:g} ms, {args.ticks} ticks")
+    print(f"{'scenario':44s} {'mean ms':>8s} {'median ms':>10s} {'ticks/s':>9s}")
+    for name, gauge_pa, warmup_s in (("free", 10.0e3, 0.3), ("contact", 150.0e3, 0.5)):
+        label, durations = scenario(name, gauge_pa, args.ticks, warmup_s)
+        mean = statistics.fmean(durations)
+        print(
+            f"{label:44s} {mean * 1e3:8.3f} {statistics.median(durations) * 1e3:10.3f} "
+            f"{1.0 / mean:9.0f}"
+        )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,631 @@
+"""``soft-gripper calibrate``: fit the E-Gripper's calibrated parameters on the in-process bench.
+
+Every evaluation runs the real bench (:class:`soft_gripper_ros.sim.bench.Bench`: valves -> plant
+-> sensors -> controller, one tick per hop), so what is calibrated is what the demo shows. Two
+independent fits, in this order, each on one published result of 001_48d883bd2c40a80c.txt:
+
+1. **Response time** (001 Sec. 4.2, Table 2, E-Gripper row: 66, 138, 192, 277, 321 ms at 30 ..
+   150 kPa). Sequence ``response_time_test`` with no object on the bench (the free-finger rig of
+   001 Fig. 11: ``mechanics.object_mounted: false``). Two scale factors on the nominal values of
+   config/egripper.yaml, the same for the three segments: the chamber inlet area A_s (001 Eq. 21;
+   the fill rate) and the segment damping C_j (001 Eq. 17; the nominal C_j is critical damping, a
+   guess). Least squares on the relative errors ``t_model / t_paper - 1``
+   (``scipy.optimize.least_squares``, trust-region reflective, log-scaled factors, bounds).
+2. **Gripping force** (001 Sec. 4.3.1, Fig. 14: 35 N at 150 kPa). Sequence ``load_test_150``
+   (reseat, close to 150 kPa, pull until slip), the sphere mounted. One parameter, the static
+   friction coefficient ``mu_static`` (``mu_kinetic`` kept at 0.75 ``mu_static``, the 20-30 %
+   drop of silicone sliding), root of ``F(mu) - 35 N`` with ``scipy.optimize.brentq`` inside the
+   physical range [0.2, 1.0] of silicone rubber on aluminium.
+
+Nothing else is fitted: the first-contact pressure, the force at the other pressures (linearity)
+and the response-time shape are predictions of the geometry in config/egripper.yaml.
+
+The result is written to config/egripper_calibration.yaml under the key paths of
+config/egripper.yaml (merged on top of it by the bench and by ``EGripperParams.from_yaml``), plus
+a ``fit:`` section (ignored by the model) recording the targets, residuals, optimizer, command and
+date. ``--check`` compares the current file with the targets and writes nothing (exit 1 when a
+value is outside the tolerance of config/paper_reference.yaml); ``--quick`` warm-starts from the
+current file with a small evaluation budget.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import datetime
+import math
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from scipy.optimize import brentq, least_squares
+
+from soft_gripper_ros.paths import config_path
+from soft_gripper_ros.report import PAPER_001, load_reference
+from soft_gripper_ros.sim.config import load_bench_config, read_yaml
+
+SEGMENT_KEYS: tuple[str, ...] = ("s1", "s2", "s3")
+"""Segments of config/egripper.yaml (s1 = tip)."""
+
+RESPONSE_SEQUENCE: str = "response_time_test"
+"""Sequence run for the response-time fit (001 Sec. 4.2)."""
+
+FORCE_SEQUENCE: str = "load_test_150"
+"""Sequence run for the friction fit (the 150 kPa point of 001 Sec. 4.3.1)."""
+
+FORCE_PRESSURE_KPA: float = 150.0
+"""Grip pressure of the force target [kPa gauge] (001 Sec. 4.3.1, Fig. 14)."""
+
+MU_BOUNDS: tuple[float, float] = (0.2, 1.0)
+"""Physical range of the static friction coefficient of silicone rubber on aluminium [-]."""
+
+MU_KINETIC_RATIO: float = 0.75
+"""mu_kinetic / mu_static (silicone sliding friction 20-30 % below static; kept fixed)."""
+
+SCALE_BOUNDS: tuple[float, float] = (0.05, 20.0)
+"""Bounds of the inlet-area and damping scale factors [-]."""
+
+DEFAULT_OUTPUT: str = "egripper_calibration.yaml"
+"""Calibration file name in config/ (config/bench.yaml ``calibration``)."""
+
+
+NDArrayLike = Any
+"""numpy array (kept loose for the annotations of the bench helpers)."""
+
+
+class CalibrationError(ValueError):
+    """A calibration input is unusable (missing target, bad file, bench run without result)."""
+
+
+# ----------------------------------------------------------------------------- parameters
+
+
+@dataclass(frozen=True)
+class CalibratedValues:
+    """The fitted quantities, as scale factors on config/egripper.yaml plus the friction.
+
+    :param inlet_area_scale: factor on the three nominal ``segments.s*.inlet_area_m2`` [-].
+    :param damping_scale: factor on the three nominal ``segments.s*.damping_nm_s_rad`` [-].
+    :param mu_static: static friction coefficient sphere/finger skin [-], in :data:`MU_BOUNDS`.
+    """
+
+    inlet_area_scale: float = 1.0
+    damping_scale: float = 1.0
+    mu_static: float = 0.8
+
+    def __post_init__(self) -> None:
+        low, high = SCALE_BOUNDS
+        for name in ("inlet_area_scale", "damping_scale"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and low <= value <= high):
+                raise CalibrationError(f"{name}={value!r} must be in [{low:g}, {high:g}]")
+        low, high = MU_BOUNDS
+        if not (math.isfinite(self.mu_static) and low <= self.mu_static <= high):
+            raise CalibrationError(f"mu_static={self.mu_static!r} must be in [{low:g}, {high:g}]")
+
+
+def nominal_model(bench_config: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """config/egripper.yaml as written (no calibration merged): the base of every scale factor.
+
+    :param bench_config: the bench configuration (default config/bench.yaml).
+    """
+    cfg = bench_config if bench_config is not None else load_bench_config()
+    return read_yaml(cfg["model"])
+
+
+def model_overrides(
+    values: CalibratedValues, nominal: Mapping[str, Any], object_mounted: bool = True
+) -> dict[str, Any]:
+    """Absolute key-path overrides for :class:`Bench` (they replace any calibration file value).
+
+    :param values: the calibrated quantities.
+    :param nominal: config/egripper.yaml as loaded by :func:`nominal_model`.
+    :param object_mounted: False for the free-finger response-time rig (001 Fig. 11).
+    :returns: ``{"segments": {...}, "mechanics": {...}}`` in the layout of config/egripper.yaml.
+    """
+    segments = {}
+    for key in SEGMENT_KEYS:
+        seg = nominal["segments"][key]
+        segments[key] = {
+            "inlet_area_m2": float(seg["inlet_area_m2"]) * values.inlet_area_scale,
+            "damping_nm_s_rad": float(seg["damping_nm_s_rad"]) * values.damping_scale,
+        }
+    return {
+        "segments": segments,
+        "mechanics": {
+            "mu_static": values.mu_static,
+            "mu_kinetic": MU_KINETIC_RATIO * values.mu_static,
+            "object_mounted": object_mounted,
+        },
+    }
+
+
+def values_from_file(data: Mapping[str, Any], nominal: Mapping[str, Any]) -> CalibratedValues:
+    """Recover the scale factors and mu from a calibration mapping (the written file).
+
+    :raises CalibrationError: when a key is missing or the segments disagree on a factor.
+    """
+    try:
+        segs = data["segments"]
+        inlet = [
+            float(segs[k]["inlet_area_m2"]) / float(nominal["segments"][k]["inlet_area_m2"])
+            for k in SEGMENT_KEYS
+        ]
+        damping = [
+            float(segs[k]["damping_nm_s_rad"]) / float(nominal["segments"][k]["damping_nm_s_rad"])
+            for k in SEGMENT_KEYS
+        ]
+        mu = float(data["mechanics"]["mu_static"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise CalibrationError(f"calibration file lacks a fitted key: {exc!r}") from None
+    for name, factors in (("inlet_area_m2", inlet), ("damping_nm_s_rad", damping)):
+        if max(factors) - min(factors) > 1e-6 * max(factors):
+            raise CalibrationError(
+                f"segments.*.{name} scale factors {factors} must be equal (one factor is fitted)"
+            )
+    return CalibratedValues(float(np.mean(inlet)), float(np.mean(damping)), mu)
+
+
+# ----------------------------------------------------------------------------- bench runs
+
+
+@dataclass(frozen=True)
+class Targets:
+    """The published values fitted to (config/paper_reference.yaml, 001 rows).
+
+    :param pressures_kpa: Table 2 pressures [kPa].
+    :param response_time_s: Table 2 E-Gripper response times [s].
+    :param response_tolerance: relative tolerance claimed for them [-].
+    :param force_n: gripping force at :data:`FORCE_PRESSURE_KPA` [N].
+    :param force_tolerance: relative tolerance claimed for it [-].
+    """
+
+    pressures_kpa: tuple[float, ...]
+    response_time_s: tuple[float, ...]
+    response_tolerance: float
+    force_n: float
+    force_tolerance: float
+
+    @classmethod
+    def from_reference(cls, reference: Mapping[str, Any] | None = None) -> Targets:
+        """Read the targets from config/paper_reference.yaml.
+
+        :raises CalibrationError: when a target is missing.
+        """
+        ref = (reference or load_reference())[PAPER_001]
+        rt = ref["response_time"]
+        force = {
+            float(p["pressure_kpa"]): float(p["value"]) for p in ref["gripping_force"]["points"]
+        }
+        if FORCE_PRESSURE_KPA not in force:
+            raise CalibrationError(
+                f"paper_reference.yaml has no gripping force at {FORCE_PRESSURE_KPA:g} kPa"
+            )
+        return cls(
+            pressures_kpa=tuple(float(p["pressure_kpa"]) for p in rt["points"]),
+            response_time_s=tuple(float(p["value"]) for p in rt["points"]),
+            response_tolerance=float(rt["tolerance"]),
+            force_n=force[FORCE_PRESSURE_KPA],
+            force_tolerance=float(ref["gripping_force"]["tolerance"]),
+        )
+
+
+@dataclass
+class BenchRunner:
+    """Runs the bench sequences for a set of calibrated values (counts the runs).
+
+    :param nominal: config/egripper.yaml (see :func:`nominal_model`).
+    :param targets: the published values.
+    :param log: progress printer (``print`` by default; a no-op in tests).
+    """
+
+    nominal: Mapping[str, Any]
+    targets: Targets
+    log: Callable[[str], None] = print
+    runs: int = 0
+    bench_wall_s: float = 0.0
+    history: list[tuple[str, CalibratedValues, Any]] = field(default_factory=list)
+
+    def _run(self, sequence: str, overrides: dict[str, Any]) -> list[Any]:
+        from soft_gripper_ros.sim.bench import Bench
+
+        start = time.monotonic()
+        bench = Bench(model_overrides=overrides, autostart=[sequence])
+        result = bench.run(max_sim_time_s=120.0)
+        self.runs += 1
+        self.bench_wall_s += time.monotonic() - start
+        return result.results
+
+    def response_times_s(
+        self, values: CalibratedValues, pressures_kpa: Sequence[float] | None = None
+    ) -> NDArrayLike:
+        """Response times [s] of ``response_time_test`` (no object), ordered as the targets.
+
+        :param pressures_kpa: the pressures to return (default: all Table 2 points); the whole
+            sequence always runs.
+        :returns: (n,) times; nan where the bench gave no value.
+        """
+        rows = self._run(RESPONSE_SEQUENCE, model_overrides(values, self.nominal, False))
+        measured = {
+            float(r.condition["pressure_kpa"]): float(r.value)
+            for r in rows
+            if r.quantity == "response_time"
+        }
+        wanted = self.targets.pressures_kpa if pressures_kpa is None else tuple(pressures_kpa)
+        times = np.array([measured.get(float(p), math.nan) for p in wanted])
+        self.history.append(("response_time", values, times))
+        self.log(
+            f"  run {self.runs:3d}: inlet x{values.inlet_area_scale:.4f} damping "
+            f"x{values.damping_scale:.4f} -> " + ", ".join(f"{t * 1e3:.1f}" for t in times) + " ms"
+        )
+        return times
+
+    def gripping_force_n(self, values: CalibratedValues) -> float:
+        """Pull-off force [N] of ``load_test_150`` (nan when the bench gave no value)."""
+        rows = self._run(FORCE_SEQUENCE, model_overrides(values, self.nominal, True))
+        force = math.nan
+        for r in rows:
+            if r.quantity == "gripping_force":
+                force = float(r.value)
+            elif r.quantity == "gripping_force_lower_bound":
+                force = float(r.value)  # no slip: the grip held at least this
+        self.history.append(("gripping_force", values, force))
+        self.log(f"  run {self.runs:3d}: mu_static {values.mu_static:.4f} -> {force:.2f} N")
+        return force
+
+
+# ----------------------------------------------------------------------------- fits
+
+
+@dataclass(frozen=True)
+class ResponseFit:
+    """Result of the response-time fit."""
+
+    inlet_area_scale: float
+    damping_scale: float
+    model_s: tuple[float, ...]
+    relative_residuals: tuple[float, ...]
+    nfev: int
+    status: str
+
+
+@dataclass(frozen=True)
+class ForceFit:
+    """Result of the friction fit."""
+
+    mu_static: float
+    model_n: float
+    residual_n: float
+    evaluations: int
+    status: str
+
+
+def fit_response(
+    runner: BenchRunner,
+    start: CalibratedValues,
+    max_nfev: int = 40,
+    tolerance: float = 1e-3,
+) -> ResponseFit:
+    """Least squares on the Table 2 relative errors over (log inlet scale, log damping scale).
+
+    :param runner: the bench runner.
+    :param start: starting values (``mu_static`` is carried through).
+    :param max_nfev: evaluation budget of ``least_squares``.
+    :param tolerance: ``xtol``/``ftol`` of ``least_squares``.
+    """
+    targets = np.array(runner.targets.response_time_s)
+    cache: dict[tuple[float, float], np.ndarray] = {}
+
+    def residuals(z: np.ndarray) -> np.ndarray:
+        key = (round(float(z[0]), 12), round(float(z[1]), 12))
+        if key not in cache:
+            values = CalibratedValues(float(np.exp(z[0])), float(np.exp(z[1])), start.mu_static)
+            times = runner.response_times_s(values)
+            # a missing point counts as a 100 % error (keeps the optimizer away from it)
+            cache[key] = np.where(np.isfinite(times), times / targets - 1.0, 1.0)
+        return cache[key]
+
+    low, high = (math.log(b) for b in SCALE_BOUNDS)
+    z0 = np.clip(np.log([start.inlet_area_scale, start.damping_scale]), low + 1e-9, high - 1e-9)
+    sol = least_squares(
+        residuals,
+        z0,
+        bounds=([low, low], [high, high]),
+        method="trf",
+        diff_step=0.02,
+        x_scale=1.0,
+        xtol=tolerance,
+        ftol=tolerance,
+        max_nfev=max_nfev,
+    )
+    best = residuals(sol.x)
+    values = CalibratedValues(float(np.exp(sol.x[0])), float(np.exp(sol.x[1])), start.mu_static)
+    return ResponseFit(
+        inlet_area_scale=values.inlet_area_scale,
+        damping_scale=values.damping_scale,
+        model_s=tuple(float(t) for t in (best + 1.0) * targets),
+        relative_residuals=tuple(float(r) for r in best),
+        nfev=int(sol.nfev),
+        status=str(sol.message),
+    )
+
+
+def fit_friction(
+    runner: BenchRunner,
+    start: CalibratedValues,
+    bracket: tuple[float, float] = MU_BOUNDS,
+    xtol: float = 2e-3,
+) -> ForceFit:
+    """Root of ``F(mu_static) - F_paper`` on ``load_test_150`` (Brent), within ``bracket``.
+
+    When the target is outside what the bracket can give, the bound nearer to it is returned
+    (mu stays physical) and the residual says by how much the target is missed.
+
+    :param runner: the bench runner.
+    :param start: carries the response-fit values.
+    :param bracket: search interval of mu_static, inside :data:`MU_BOUNDS`.
+    :param xtol: absolute tolerance on mu_static.
+    """
+    target = runner.targets.force_n
+    cache: dict[float, float] = {}
+
+    def force(mu: float) -> float:
+        key = round(mu, 9)
+        if key not in cache:
+            values = CalibratedValues(start.inlet_area_scale, start.damping_scale, mu)
+            cache[key] = runner.gripping_force_n(values)
+        return cache[key]
+
+    low, high = bracket
+    f_low, f_high = force(low) - target, force(high) - target
+    if not (math.isfinite(f_low) and math.isfinite(f_high)):
+        raise CalibrationError(
+            f"load_test_150 gave no force at mu_static={low:g} or {high:g} "
+            f"({f_low + target}, {f_high + target})"
+        )
+    if f_low * f_high > 0.0:
+        mu = low if abs(f_low) < abs(f_high) else high
+        status = f"target {target:g} N not bracketed by mu_static in [{low:g}, {high:g}]"
+    else:
+        mu = float(brentq(lambda m: force(m) - target, low, high, xtol=xtol))
+        status = "converged (brentq)"
+    value = force(mu)
+    return ForceFit(mu, value, value - target, len(cache), status)
+
+
+# ----------------------------------------------------------------------------- the file
+
+
+def calibration_document(
+    response: ResponseFit,
+    friction: ForceFit,
+    nominal: Mapping[str, Any],
+    targets: Targets,
+    command: str,
+    wall_s: float,
+    runs: int,
+    date: str | None = None,
+) -> dict[str, Any]:
+    """The calibration mapping: fitted values at their key paths + the ``fit:`` record."""
+    values = CalibratedValues(response.inlet_area_scale, response.damping_scale, friction.mu_static)
+    doc = model_overrides(values, nominal, True)
+    del doc["mechanics"]["object_mounted"]  # a bench set-up choice, not a fitted value
+    today = date or datetime.date.today().isoformat()
+    doc["fit"] = {
+        "paper": PAPER_001,
+        "command": command,
+        "date": today,
+        "bench": "soft_gripper_ros.sim.bench.Bench (valves -> plant -> sensors -> controller)",
+        "runs": runs,
+        "wall_s": round(wall_s, 1),
+        "response_time": {
+            "fitted": [
+                "segments.s1/s2/s3.inlet_area_m2 = inlet_area_scale x config/egripper.yaml",
+                "segments.s1/s2/s3.damping_nm_s_rad = damping_scale x config/egripper.yaml",
+            ],
+            "target": "001 Sec. 4.2, Table 2, E-Gripper row",
+            "sequence": f"{RESPONSE_SEQUENCE} (mechanics.object_mounted: false, 001 Fig. 11)",
+            "inlet_area_scale": round(response.inlet_area_scale, 6),
+            "damping_scale": round(response.damping_scale, 6),
+            "pressures_kpa": list(targets.pressures_kpa),
+            "paper_s": list(targets.response_time_s),
+            "model_s": [round(t, 5) for t in response.model_s],
+            "relative_residuals": [round(r, 4) for r in response.relative_residuals],
+            "tolerance": targets.response_tolerance,
+            "optimizer": (
+                "scipy.optimize.least_squares (trf, log-scaled factors, bounds "
+                f"{list(SCALE_BOUNDS)}, residual t_model/t_paper - 1)"
+            ),
+            "nfev": response.nfev,
+            "status": response.status,
+        },
+        "gripping_force": {
+            "fitted": [
+                "mechanics.mu_static",
+                f"mechanics.mu_kinetic = {MU_KINETIC_RATIO} x mu_static (fixed ratio)",
+            ],
+            "target": "001 Sec. 4.3.1, Fig. 14: 35 N at 150 kPa",
+            "sequence": FORCE_SEQUENCE,
+            "pressure_kpa": FORCE_PRESSURE_KPA,
+            "paper_n": targets.force_n,
+            "model_n": round(friction.model_n, 3),
+            "residual_n": round(friction.residual_n, 3),
+            "tolerance": targets.force_tolerance,
+            "mu_static": round(friction.mu_static, 5),
+            "mu_bounds": list(MU_BOUNDS),
+            "optimizer": "scipy.optimize.brentq on F(mu_static) - 35 N",
+            "evaluations": friction.evaluations,
+            "status": friction.status,
+        },
+        "not_fitted": (
+            "first-contact pressure, force at the other pressures (linearity) and the "
+            "response-time shape are predictions of config/egripper.yaml"
+        ),
+    }
+    return doc
+
+
+HEADER = """\
+# Calibrated parameters of the E-Gripper plant, written by `soft-gripper calibrate`
+# (soft_gripper_ros/calibration/egripper.py). Same key paths as config/egripper.yaml, merged on
+# top of it by the bench and EGripperParams.from_yaml; the `fit:` section records what each value
+# was fitted to (001_48d883bd2c40a80c.txt Table 2 and Sec. 4.3.1) and is ignored by the model.
+# Do not edit by hand: rerun the command.
+"""
+
+
+def dump_calibration(doc: Mapping[str, Any]) -> str:
+    """The calibration mapping as YAML text (header comment + block style, key order kept).
+
+    Floats are written with a decimal point and a signed exponent (``2.0e-07``), which PyYAML's
+    YAML 1.1 resolver reads back as floats.
+    """
+    return HEADER + yaml.safe_dump(dict(doc), sort_keys=False, default_flow_style=None, width=99)
+
+
+def write_calibration(doc: Mapping[str, Any], path: Path) -> None:
+    """Write :func:`dump_calibration` to ``path`` (parent directories created)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(dump_calibration(doc), encoding="utf-8")
+
+
+def load_calibration(path: Path) -> dict[str, Any]:
+    """Read a calibration file back.
+
+    :raises CalibrationError: when the file is missing or not a mapping.
+    """
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise CalibrationError(
+            f"calibration file {str(path)!r} not found (run: soft-gripper calibrate)"
+        ) from None
+    if not isinstance(data, Mapping):
+        raise CalibrationError(f"calibration file {str(path)!r} must hold a mapping")
+    return copy.deepcopy(dict(data))
+
+
+# ----------------------------------------------------------------------------- command
+
+
+def check(runner: BenchRunner, values: CalibratedValues) -> bool:
+    """Run both targets with ``values`` and print the comparison; True when all within tolerance.
+
+    :param runner: the bench runner.
+    :param values: the calibrated values to check.
+    """
+    t = runner.targets
+    times = runner.response_times_s(values)
+    ok = True
+    for p, paper, model in zip(t.pressures_kpa, t.response_time_s, times, strict=True):
+        err = model / paper - 1.0 if math.isfinite(model) else math.inf
+        good = abs(err) <= t.response_tolerance
+        ok &= good
+        runner.log(
+            f"response time {p:5.0f} kPa: paper {paper * 1e3:6.1f} ms, model "
+            f"{model * 1e3:6.1f} ms, {err * 100:+6.1f} % ({'ok' if good else 'OUTSIDE'} "
+            f"+-{t.response_tolerance * 100:.0f} %)"
+        )
+    force = runner.gripping_force_n(values)
+    err = force / t.force_n - 1.0 if math.isfinite(force) else math.inf
+    good = abs(err) <= t.force_tolerance
+    ok &= good
+    runner.log(
+        f"gripping force {FORCE_PRESSURE_KPA:g} kPa: paper {t.force_n:.1f} N, model {force:.2f} N, "
+        f"{err * 100:+6.1f} % ({'ok' if good else 'OUTSIDE'} +-{t.force_tolerance * 100:.0f} %)"
+    )
+    return bool(ok)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``soft-gripper calibrate [--check] [--output FILE] [--quick]``.
+
+    :param argv: command-line arguments (default ``sys.argv[1:]``).
+    :returns: 0 on success; 1 when ``--check`` finds a value outside its tolerance.
+    """
+    parser = argparse.ArgumentParser(
+        prog="soft-gripper calibrate", description=__doc__.splitlines()[0]
+    )
+    parser.add_argument(
+        "--check",
+        action="store_true",
+        help="compare the current calibration with the targets, write nothing (exit 1 if outside)",
+    )
+    parser.add_argument(
+        "--output",
+        type=Path,
+        default=None,
+        help=f"calibration file to write (default config/{DEFAULT_OUTPUT})",
+    )
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="warm start from the current file with a small evaluation budget",
+    )
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    bench_config = load_bench_config()
+    nominal = nominal_model(bench_config)
+    targets = Targets.from_reference()
+    runner = BenchRunner(nominal, targets)
+    current_path = config_path(str(bench_config.get("calibration", DEFAULT_OUTPUT)))
+    output = args.output if args.output is not None else current_path
+    started = time.monotonic()
+
+    if args.check:
+        values = values_from_file(load_calibration(current_path), nominal)
+        print(
+            f"checking {current_path}: inlet x{values.inlet_area_scale:.4f}, damping "
+            f"x{values.damping_scale:.4f}, mu_static {values.mu_static:.4f}"
+        )
+        ok = check(runner, values)
+        print(
+            f"{'within' if ok else 'OUTSIDE'} tolerance ({runner.runs} bench runs, "
+            f"{time.monotonic() - started:.1f} s)"
+        )
+        return 0 if ok else 1
+
+    if args.quick:
+        try:
+            start = values_from_file(load_calibration(current_path), nominal)
+        except CalibrationError:
+            start = CalibratedValues()
+        budget, tol, mu_bracket = (
+            6,
+            1e-2,
+            (
+                max(MU_BOUNDS[0], start.mu_static - 0.1),
+                min(MU_BOUNDS[1], start.mu_static + 0.1),
+            ),
+        )
+    else:
+        start, budget, tol, mu_bracket = CalibratedValues(), 40, 1e-3, MU_BOUNDS
+
+    print(f"response-time fit ({RESPONSE_SEQUENCE}, no object, Table 2 of {PAPER_001})")
+    response = fit_response(runner, start, max_nfev=budget, tolerance=tol)
+    print(
+        f"  -> inlet x{response.inlet_area_scale:.4f}, damping x{response.damping_scale:.4f}, "
+        "residuals " + ", ".join(f"{r * 100:+.1f} %" for r in response.relative_residuals)
+    )
+    fitted = CalibratedValues(response.inlet_area_scale, response.damping_scale, start.mu_static)
+    print(f"friction fit ({FORCE_SEQUENCE}, {targets.force_n:g} N at {FORCE_PRESSURE_KPA:g} kPa)")
+    friction = fit_friction(runner, fitted, bracket=mu_bracket)
+    print(
+        f"  -> mu_static {friction.mu_static:.4f}: {friction.model_n:.2f} N "
+        f"({friction.residual_n:+.2f} N, {friction.status})"
+    )
+    command = "soft-gripper calibrate" + (" --quick" if args.quick else "")
+    doc = calibration_document(
+        response, friction, nominal, targets, command, time.monotonic() - started, runner.runs
+    )
+    write_calibration(doc, output)
+    print(f"wrote {output} ({runner.runs} bench runs, {time.monotonic() - started:.1f} s wall)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,251 @@
+"""``soft-gripper demo``: the full E-Gripper bench, every node in its own process.
+
+Starts ``sim_clock``, ``valve_bank``, ``egripper_plant``, ``bench_sensors``, ``grasp_controller``
+and ``recorder`` on a private ROS domain (localhost-only discovery), runs the response-time test
+and the sphere grasp with load test (001_48d883bd2c40a80c.txt Table 2, Sec. 4.3), shows progress,
+records a bag, then prints the comparison with the paper, writes the summary rows as JSON and a
+plot (PNG) of pressures, angles and force over time. As fast as possible (lockstep) by default.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+from soft_gripper_ros.paths import config_path
+from soft_gripper_ros.sim.config import load_bench_config
+from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec
+
+PARTICIPANTS = ["valve_bank", "egripper_plant", "bench_sensors", "grasp_controller", "recorder"]
+DEFAULT_SEQUENCES = ["response_time_test", "sphere_grasp_load_test"]
+
+BENCH_TOPICS = [
+    "/valves/p1/set_pressure",
+    "/valves/p2/set_pressure",
+    "/valves/p3/set_pressure",
+    "/valves/load/set_pressure",
+    "/valves/p1/directional",
+    "/valves/p2/directional",
+    "/valves/p3/directional",
+    "/valves/load/directional",
+    "/valve_bank/ports",
+    "/egripper/joint_states",
+    "/egripper/line_pressure",
+    "/egripper/chamber_pressure",
+    "/egripper/fingertips",
+    "/egripper/object_pose",
+    "/egripper/load_line",
+    "/egripper/contact",
+    "/egripper/markers",
+    "/sensors/pressure/p1",
+    "/sensors/pressure/p2",
+    "/sensors/pressure/p3",
+    "/sensors/pressure/load",
+    "/sensors/laser/fingertip",
+    "/sensors/laser/object",
+    "/sensors/tension",
+    "/grasp/status",
+    "/grasp/result",
+    "/diagnostics",
+]
+"""Every topic of the bench (what the demo records)."""
+
+
+def bench_processes(
+    out_dir: Path,
+    sequences: list[str],
+    real_time_factor: float,
+    seed: int,
+    record: bool = True,
+    max_sim_time_s: float = 0.0,
+    overrides: dict[str, dict[str, Any]] | None = None,
+) -> list[ProcessSpec]:
+    """The process list of a bench run (used by the demo and the multi-process tests).
+
+    Writes ``<out_dir>/params.yaml``: config/nodes.yaml with this run's values (a params file
+    takes precedence over ``-p`` overrides in rcl, so the run's values go into the file), and
+    keeps it beside the bag as the record of how the run was configured.
+    """
+    import yaml
+
+    bench = load_bench_config()
+    with open(config_path("nodes.yaml"), encoding="utf-8") as f:
+        params = yaml.safe_load(f)
+    participants = [p for p in PARTICIPANTS if record or p != "recorder"]
+    run = {
+        "sim_clock": {
+            "participants": participants,
+            "tick_period_s": float(bench["tick_period_s"]),
+            "real_time_factor": float(real_time_factor),
+            "max_sim_time_s": float(max_sim_time_s),
+        },
+        "bench_sensors": {"seed": int(seed)},
+        "grasp_controller": {"autostart": list(sequences)} if sequences else {},
+        "recorder": {"output": str(out_dir / "bag"), "topics": BENCH_TOPICS},
+    }
+    for node, values in list(run.items()) + list((overrides or {}).items()):
+        params.setdefault(f"/{node}", {}).setdefault("ros__parameters", {}).update(values)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    params_path = out_dir / "params.yaml"
+    with open(params_path, "w", encoding="utf-8") as f:
+        yaml.safe_dump(params, f, sort_keys=False)
+    names = ["sim_clock", "valve_bank", "egripper_plant", "bench_sensors", "grasp_controller"]
+    if record:
+        names.append("recorder")
+    return [ProcessSpec(n, n, ["--ros-args", "--params-file", str(params_path)]) for n in names]
+
+
+class Monitor:
+    """An observer node in the demo process: status, results and sim time."""
+
+    def __init__(self, domain_id: int) -> None:
+        import rclpy
+        from diagnostic_msgs.msg import DiagnosticStatus
+        from rclpy.context import Context
+        from rclpy.experimental import EventsExecutor
+        from std_msgs.msg import String
+
+        from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS
+
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = rclpy.create_node("demo_monitor", context=self.context)
+        self.status: dict[str, str] = {}
+        self.message = ""
+        self.results: list[dict[str, Any]] = []
+        self.node.create_subscription(
+            DiagnosticStatus, "/grasp/status", self._on_status, COMMAND_QOS
+        )
+        self.node.create_subscription(String, "/grasp/result", self._on_result, COMMAND_QOS)
+        self.executor = EventsExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def _on_status(self, msg) -> None:
+        self.status = {kv.key: kv.value for kv in msg.values}
+        self.message = msg.message
+
+    def _on_result(self, msg) -> None:
+        self.results.append(json.loads(msg.data))
+
+    def spin(self, seconds: float) -> None:
+        """Process callbacks for about ``seconds``."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=max(0.0, min(0.05, end - time.monotonic())))
+
+    @property
+    def done(self) -> bool:
+        """The controller reports every autostart sequence ended."""
+        return self.status.get("autostart_done") == "true"
+
+    def close(self) -> None:
+        """Shut the monitor's context down."""
+        import rclpy
+
+        self.executor.shutdown()
+        self.node.destroy_node()
+        if self.context.ok():
+            rclpy.shutdown(context=self.context)
+
+
+def progress_line(status: dict[str, str], message: str, wall_s: float) -> str:
+    """One progress line."""
+    sim = float(status.get("time_s", "0") or 0)
+    rate = sim / wall_s if wall_s > 0 else 0.0
+    return (
+        f"[wall {wall_s:6.1f} s | sim {sim:7.3f} s | x{rate:4.2f}] "
+        f"{status.get('sequence', '-')}: {status.get('phase', '-')} step "
+        f"{int(status.get('step_index', '0')) + 1}/{status.get('step_count', '-')} "
+        f"({float(status.get('progress', '0')) * 100:5.1f} %) {message}"
+    )
+
+
+def read_results(bag_dir: Path) -> list[dict[str, Any]]:
+    """The ``/grasp/result`` rows recorded in a bag."""
+    from soft_gripper_ros.bag.reader import BagReader
+
+    with BagReader(bag_dir) as reader:
+        return [json.loads(m.message.data) for m in reader.decoded_messages(["/grasp/result"])]
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``soft-gripper demo``."""
+    from soft_gripper_ros.plot import plot_bag
+    from soft_gripper_ros.report import format_table, summary_rows, write_json
+
+    ap = argparse.ArgumentParser(prog="soft-gripper demo", description=__doc__)
+    ap.add_argument(
+        "--out", type=Path, default=None, help="run directory (default out/demo_<time>)"
+    )
+    ap.add_argument("--json", type=Path, default=None, help="write the summary rows as JSON")
+    ap.add_argument("--plot", type=Path, default=None, help="PNG path (default <out>/demo.png)")
+    ap.add_argument(
+        "--real-time-factor",
+        type=float,
+        default=0.0,
+        help="1.0 = wall-clock pace, 0 = as fast as possible (default)",
+    )
+    ap.add_argument(
+        "--sequence",
+        action="append",
+        default=None,
+        help=f"sequence to run (repeatable; default {DEFAULT_SEQUENCES})",
+    )
+    ap.add_argument("--seed", type=int, default=1, help="sensor noise seed")
+    ap.add_argument("--timeout", type=float, default=900.0, help="wall-clock limit [s]")
+    a = ap.parse_args(argv)
+    out = a.out or Path("out") / datetime.now().strftime("demo_%Y%m%d_%H%M%S")
+    out.mkdir(parents=True, exist_ok=True)
+    sequences = a.sequence or DEFAULT_SEQUENCES
+    t0 = time.monotonic()
+    with Launcher(out / "logs") as launcher:
+        print(
+            f"soft_gripper_ros demo: ROS_DOMAIN_ID={launcher.domain_id} (localhost only), "
+            f"logs in {out / 'logs'}",
+            flush=True,
+        )
+        for spec in bench_processes(out, sequences, a.real_time_factor, a.seed):
+            launcher.start(spec)
+        monitor = Monitor(launcher.domain_id)
+        try:
+            last_print = 0.0
+            while not monitor.done:
+                monitor.spin(0.25)
+                failed = launcher.poll_failures()
+                if failed:
+                    name, code = next(iter(failed.items()))
+                    print(f"\nprocess {name} exited with {code}:\n{launcher.log_tail(name)}")
+                    return 1
+                wall = time.monotonic() - t0
+                if wall > a.timeout:
+                    print(f"\ntimeout after {a.timeout:g} s wall; logs in {out / 'logs'}")
+                    return 1
+                if wall - last_print >= 2.0 and monitor.status:
+                    last_print = wall
+                    print(progress_line(monitor.status, monitor.message, wall), flush=True)
+            print(progress_line(monitor.status, monitor.message, time.monotonic() - t0))
+        finally:
+            monitor.close()
+            launcher.stop("recorder")
+            launcher.stop_all()
+    wall = time.monotonic() - t0
+    bag = out / "bag"
+    results = read_results(bag)
+    rows = summary_rows(results)
+    print(f"\nE-Gripper bench (001_48d883bd2c40a80c.txt), {wall:.1f} s wall, bag {bag}\n")
+    print(format_table(rows))
+    json_path = a.json or out / "summary.json"
+    write_json(rows, json_path)
+    plot_path = a.plot or out / "demo.png"
+    plot_bag(bag, plot_path)
+    print(f"\nsummary rows: {json_path}\nplot: {plot_path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
