@@ -425,3 +425,36 @@ def test_evaluate_timing_report() -> None:
     seconds = timeit.timeit(lambda: mech.evaluate(GRIP_THETA, ZERO, x, 0.0), number=n) / n
     print(f"GraspMechanics.evaluate: {seconds * 1e6:.1f} us per call")
     assert np.isfinite(seconds)
+
+
+# ---------------------------------------------------------------------------- fast path, mount
+
+
+def test_fast_path_equals_evaluate() -> None:
+    """torques_and_rates (the plant's hot path) gives evaluate()'s numbers, in and out of contact."""
+    mech = make()
+    rng = np.random.default_rng(3)
+    x = mech.initial_state()
+    x[IDX_BRISTLE:] = rng.normal(0.0, 2e-4, x.size - IDX_BRISTLE)
+    for theta in (ZERO, GRIP_THETA):
+        omega = rng.normal(0.0, 0.3, (3, 3))
+        full = mech.evaluate(theta, omega, x, 5.0)
+        torque, rate = mech.torques_and_rates(theta.reshape(-1), omega.reshape(-1), x, 5.0)
+        np.testing.assert_array_equal(torque, full.segment_torque_nm.reshape(-1))
+        np.testing.assert_array_equal(rate, full.state_derivative)
+
+
+def test_unmounted_object_gives_no_contact() -> None:
+    """object_mounted: false is the free-finger bench of 001 Fig. 11 (response-time test)."""
+    mounted = make()
+    assert mounted.evaluate(GRIP_THETA, ZERO, mounted.initial_state(), 0.0).in_contact.any()
+    free = GraspMechanics(MechanicsParams(object_mounted=False), SEGMENTS_M)
+    r = free.evaluate(GRIP_THETA, ZERO, free.initial_state(), 0.0)
+    assert not r.in_contact.any()
+    assert np.all(r.segment_torque_nm == 0.0) and r.grip_capacity_n == 0.0
+    free.set_object_mounted(True)
+    assert free.evaluate(GRIP_THETA, ZERO, free.initial_state(), 0.0).in_contact.any()
+    with pytest.raises(MechanicsError, match="mounted=1 must be a bool"):
+        free.set_object_mounted(1)  # type: ignore[arg-type]
+    with pytest.raises(MechanicsError, match="object_mounted='no' must be a bool"):
+        MechanicsParams.from_dict({"object_mounted": "no"})

@@ -273,3 +273,12 @@ def test_channel_pressures_follow_the_chamber_map() -> None:
         assert lines[name] == pytest.approx(p[members].mean())
     with pytest.raises(ModelError, match="chamber_pressure_pa shape"):
         channel_pressures_pa(p[:9])
+
+
+def test_object_mount_needs_a_mechanics_model_with_an_object() -> None:
+    plant = EGripperPlant(fast_params(), mechanics=FreeFinger())
+    with pytest.raises(ModelError, match="no object to mount"):
+        plant.set_object_mounted(False)
+    default = EGripperPlant(fast_params())
+    default.set_object_mounted(False)  # contact.GraspMechanics supports it
+    assert not default.outputs().in_contact.any()

@@ -70,6 +70,9 @@ MU_KINETIC_RATIO: float = 0.75
 SCALE_BOUNDS: tuple[float, float] = (0.05, 20.0)
 """Bounds of the inlet-area and damping scale factors [-]."""
 
+JACOBIAN_STEP: float = 0.05
+"""Finite-difference step of the response-time Jacobian in log(scale factor) (5 %) [-]."""
+
 DEFAULT_OUTPUT: str = "egripper_calibration.yaml"
 """Calibration file name in config/ (config/bench.yaml ``calibration``)."""
 
@@ -331,13 +334,25 @@ def fit_response(
         return cache[key]
 
     low, high = (math.log(b) for b in SCALE_BOUNDS)
+
+    def jacobian(z: np.ndarray) -> np.ndarray:
+        # forward differences with an absolute step of JACOBIAN_STEP in log scale: the bench
+        # metric is interpolated between 2 ms ticks, so a tiny relative step only sees noise
+        base = residuals(z)
+        columns = []
+        for i in range(z.size):
+            step = np.zeros_like(z)
+            step[i] = JACOBIAN_STEP if z[i] + JACOBIAN_STEP <= high else -JACOBIAN_STEP
+            columns.append((residuals(z + step) - base) / step[i])
+        return np.stack(columns, axis=1)
+
     z0 = np.clip(np.log([start.inlet_area_scale, start.damping_scale]), low + 1e-9, high - 1e-9)
     sol = least_squares(
         residuals,
         z0,
+        jac=jacobian,
         bounds=([low, low], [high, high]),
         method="trf",
-        diff_step=0.02,
         x_scale=1.0,
         xtol=tolerance,
         ftol=tolerance,
@@ -439,7 +454,8 @@ def calibration_document(
             "tolerance": targets.response_tolerance,
             "optimizer": (
                 "scipy.optimize.least_squares (trf, log-scaled factors, bounds "
-                f"{list(SCALE_BOUNDS)}, residual t_model/t_paper - 1)"
+                f"{list(SCALE_BOUNDS)}, forward-difference Jacobian, step {JACOBIAN_STEP} in log; "
+                "residual t_model/t_paper - 1)"
             ),
             "nfev": response.nfev,
             "status": response.status,

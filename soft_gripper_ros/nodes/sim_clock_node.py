@@ -95,6 +95,7 @@ class SimClockNode(Node):
         self._paused = bool(p["start_paused"])
         self._coord = TickCoordinator(p["participants"], self._period_ns)
         self._node_names: dict[str, str] = {}
+        self._max_reported = False
         self._clock_pub = self.create_publisher(ClockMsg, "/clock", CLOCK_QOS)
         self._tick_pub = self.create_publisher(DiagnosticStatus, TICK_TOPIC, SYNC_QOS)
         self.create_subscription(DiagnosticStatus, ACK_TOPIC, self._on_ack, SYNC_QOS)
@@ -163,6 +164,11 @@ class SimClockNode(Node):
                 return
         next_ns = (self._coord.current_index + 1) * self._period_ns
         if self._max_ns and next_ns > self._max_ns:
+            if not self._max_reported:
+                self._max_reported = True
+                self.get_logger().info(
+                    f"max_sim_time_s reached at tick {self._coord.current_index}: clock stopped"
+                )
             return
         if self._rtf > 0:
             if self._wall_start is None:

@@ -60,6 +60,14 @@ def _load_cached(path: str) -> dict[str, Any]:
     missing = [k for k in REQUIRED_SECTIONS if k not in data]
     if missing:
         raise ConfigError(f"bench config {path!r} lacks sections {missing}")
+    # files named by the bench config: next to it if present there, else in config/
+    here = Path(path).parent
+    for key in ("model", "calibration"):
+        local = here / str(data[key])
+        data[key] = str(local if local.is_file() else config_path(str(data[key])))
+    sequences = data["controller"].get("sequences")
+    if sequences and (here / str(sequences)).is_file():
+        data["controller"]["sequences"] = str(here / str(sequences))
     return data
 
 

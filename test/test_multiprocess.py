@@ -1,0 +1,98 @@
+"""The real console scripts, each in its own process: determinism, clean stops, bad config."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from soft_gripper_ros.bag.reader import BagReader
+from soft_gripper_ros.demo import BENCH_TOPICS, bench_processes
+from soft_gripper_ros.sim.launcher import Launcher, resolve_executable
+
+pytestmark = pytest.mark.multiprocess
+
+TICKS = 150
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _run_bench(out: Path, seed: int = 1, sequences=("close",)) -> dict[str, int | None]:
+    """Run the bench until the clock's max_sim_time_s, then stop every process."""
+    specs = bench_processes(
+        out, list(sequences), 0.0, seed, record=True, max_sim_time_s=TICKS * 0.002
+    )
+    with Launcher(out / "logs") as launcher:
+        for spec in specs:
+            launcher.start(spec)
+        deadline = time.monotonic() + 240.0
+        try:
+            while time.monotonic() < deadline:
+                failed = launcher.poll_failures()
+                assert not failed, {n: launcher.log_tail(n) for n in failed}
+                if "tick" in launcher.log_tail("sim_clock") and _clock_done(out):
+                    break
+                time.sleep(0.5)
+            else:
+                pytest.fail("bench did not reach max_sim_time_s in 240 s")
+        finally:
+            codes = {"recorder": launcher.stop("recorder")}
+            codes.update(launcher.stop_all())
+    return codes
+
+
+def _clock_done(out: Path) -> bool:
+    # the controller's status heartbeat carries time_s; the clock stops at TICKS
+    log = (out / "logs" / "sim_clock.log").read_text(errors="replace")
+    return "max_sim_time_s reached" in log
+
+
+def _messages(bag: Path) -> dict[str, list]:
+    out: dict[str, list] = {}
+    with BagReader(bag) as reader:
+        for m in reader.decoded_messages(decoder="rclpy"):
+            out.setdefault(m.topic, []).append((m.log_time_ns, m.message))
+    return out
+
+
+def test_same_seed_same_bag_message_for_message(tmp_path: Path) -> None:
+    codes_a = _run_bench(tmp_path / "a")
+    codes_b = _run_bench(tmp_path / "b")
+    assert all(c == 0 for c in codes_a.values()), codes_a
+    assert all(c == 0 for c in codes_b.values()), codes_b
+    a, b = _messages(tmp_path / "a" / "bag"), _messages(tmp_path / "b" / "bag")
+    assert set(a) == set(b)
+    per_tick = {
+        t for t in BENCH_TOPICS if t.startswith(("/egripper/", "/sensors/", "/valve_bank/"))
+    }
+    assert per_tick <= set(a), sorted(per_tick - set(a))
+    assert "/valves/p1/set_pressure" in a and "/grasp/status" in a
+    for topic in a:
+        assert len(a[topic]) == len(b[topic]), topic
+        for (ta, ma), (tb, mb) in zip(a[topic], b[topic], strict=True):
+            assert ta == tb, topic
+            assert ma == mb, (topic, ta)
+    # the run covered the whole window on every per-tick topic
+    assert len(a["/egripper/joint_states"]) == TICKS + 1
+
+
+def test_invalid_parameter_exits_2_with_name_value_range(tmp_path: Path) -> None:
+    bad = ROOT / "test" / "resources" / "invalid_nodes.yaml"
+    cmd = resolve_executable("sim_clock") + ["--ros-args", "--params-file", str(bad)]
+    env = Launcher(tmp_path).env
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    assert "tick_period_s" in proc.stderr and "-0.5" in proc.stderr
+    assert "1e-05" in proc.stderr or "[1e-05, 0.1]" in proc.stderr
+
+
+def test_invalid_bench_config_names_the_field(tmp_path: Path) -> None:
+    bad = ROOT / "test" / "resources" / "invalid_bench.yaml"
+    cmd = resolve_executable("valve_bank") + ["--ros-args", "-p", f"bench_config:={bad}"]
+    env = Launcher(tmp_path).env
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    assert "supply_pressure_gauge_pa" in proc.stderr, proc.stderr
+    assert sys.executable
