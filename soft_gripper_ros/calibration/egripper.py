@@ -68,7 +68,13 @@ MU_KINETIC_RATIO: float = 0.75
 """mu_kinetic / mu_static (silicone sliding friction 20-30 % below static; kept fixed)."""
 
 SCALE_BOUNDS: tuple[float, float] = (0.05, 20.0)
-"""Bounds of the inlet-area and damping scale factors [-]."""
+"""Bounds of the inlet-area scale factor [-]."""
+
+DAMPING_SCALE_BOUNDS: tuple[float, float] = (0.05, 2.0)
+"""Bounds of the damping scale factor [-]. The nominal C_j is critical damping, so the factor
+is the damping ratio zeta: at least 0.05 (silicone rubber's own loss factor tan(delta) ~ 0.1 at
+the 5-20 Hz of a bending finger gives zeta ~ tan(delta) / 2; a real finger has more, from the air
+and the hinges), at most 2 (strongly overdamped)."""
 
 JACOBIAN_STEP: float = 0.05
 """Finite-difference step of the response-time Jacobian in log(scale factor) (5 %) [-]."""
@@ -102,8 +108,10 @@ class CalibratedValues:
     mu_static: float = 0.8
 
     def __post_init__(self) -> None:
-        low, high = SCALE_BOUNDS
-        for name in ("inlet_area_scale", "damping_scale"):
+        for name, (low, high) in (
+            ("inlet_area_scale", SCALE_BOUNDS),
+            ("damping_scale", DAMPING_SCALE_BOUNDS),
+        ):
             value = getattr(self, name)
             if not (math.isfinite(value) and low <= value <= high):
                 raise CalibrationError(f"{name}={value!r} must be in [{low:g}, {high:g}]")
@@ -333,7 +341,8 @@ def fit_response(
             cache[key] = np.where(np.isfinite(times), times / targets - 1.0, 1.0)
         return cache[key]
 
-    low, high = (math.log(b) for b in SCALE_BOUNDS)
+    lower = np.log([SCALE_BOUNDS[0], DAMPING_SCALE_BOUNDS[0]])
+    upper = np.log([SCALE_BOUNDS[1], DAMPING_SCALE_BOUNDS[1]])
 
     def jacobian(z: np.ndarray) -> np.ndarray:
         # forward differences with an absolute step of JACOBIAN_STEP in log scale: the bench
@@ -342,16 +351,16 @@ def fit_response(
         columns = []
         for i in range(z.size):
             step = np.zeros_like(z)
-            step[i] = JACOBIAN_STEP if z[i] + JACOBIAN_STEP <= high else -JACOBIAN_STEP
+            step[i] = JACOBIAN_STEP if z[i] + JACOBIAN_STEP <= upper[i] else -JACOBIAN_STEP
             columns.append((residuals(z + step) - base) / step[i])
         return np.stack(columns, axis=1)
 
-    z0 = np.clip(np.log([start.inlet_area_scale, start.damping_scale]), low + 1e-9, high - 1e-9)
+    z0 = np.clip(np.log([start.inlet_area_scale, start.damping_scale]), lower + 1e-9, upper - 1e-9)
     sol = least_squares(
         residuals,
         z0,
         jac=jacobian,
-        bounds=([low, low], [high, high]),
+        bounds=(lower, upper),
         method="trf",
         x_scale=1.0,
         xtol=tolerance,
@@ -430,6 +439,11 @@ def calibration_document(
     values = CalibratedValues(response.inlet_area_scale, response.damping_scale, friction.mu_static)
     doc = model_overrides(values, nominal, True)
     del doc["mechanics"]["object_mounted"]  # a bench set-up choice, not a fitted value
+    for seg in doc["segments"].values():
+        for key, value in seg.items():
+            seg[key] = float(f"{value:.9g}")
+    for key, value in doc["mechanics"].items():
+        doc["mechanics"][key] = float(f"{value:.9g}")
     today = date or datetime.date.today().isoformat()
     doc["fit"] = {
         "paper": PAPER_001,
@@ -453,10 +467,19 @@ def calibration_document(
             "relative_residuals": [round(r, 4) for r in response.relative_residuals],
             "tolerance": targets.response_tolerance,
             "optimizer": (
-                "scipy.optimize.least_squares (trf, log-scaled factors, bounds "
-                f"{list(SCALE_BOUNDS)}, forward-difference Jacobian, step {JACOBIAN_STEP} in log; "
+                "scipy.optimize.least_squares (trf, log-scaled factors, bounds inlet "
+                f"{list(SCALE_BOUNDS)}, damping {list(DAMPING_SCALE_BOUNDS)} (= damping ratio), "
+                f"forward-difference Jacobian, step {JACOBIAN_STEP} in log; "
                 "residual t_model/t_paper - 1)"
             ),
+            "at_bound": [
+                name
+                for name, value, (low, high) in (
+                    ("inlet_area_scale", response.inlet_area_scale, SCALE_BOUNDS),
+                    ("damping_scale", response.damping_scale, DAMPING_SCALE_BOUNDS),
+                )
+                if value <= low * (1 + 1e-3) or value >= high * (1 - 1e-3)
+            ],
             "nfev": response.nfev,
             "status": response.status,
         },
@@ -501,7 +524,7 @@ def dump_calibration(doc: Mapping[str, Any]) -> str:
     Floats are written with a decimal point and a signed exponent (``2.0e-07``), which PyYAML's
     YAML 1.1 resolver reads back as floats.
     """
-    return HEADER + yaml.safe_dump(dict(doc), sort_keys=False, default_flow_style=None, width=99)
+    return HEADER + yaml.safe_dump(dict(doc), sort_keys=False, default_flow_style=False, width=99)
 
 
 def write_calibration(doc: Mapping[str, Any], path: Path) -> None:
