@@ -8,7 +8,8 @@ ticks in two states:
 * ``contact``: every finger chamber charged at 150 kPa and held for 0.5 s first, so the three
   fingers grip the seated sphere (the load-test state of 001_48d883bd2c40a80c.txt Sec. 4.3.1).
 
-Prints mean and median per tick [ms] and ticks/s. A figure for comparison, not a test (the
+Prints mean and median wall time per tick [ms], the mean process CPU time per tick [ms] and
+ticks/s (wall), with the machine's load average (other processes inflate the wall figures). A figure for comparison, not a test (the
 demo target is <= 0.6 ms per tick on the 2-core CI machine)::
 
     .venv/bin/python bench/bench_plant.py [--ticks 2000]
@@ -17,6 +18,7 @@ demo target is <= 0.6 ms per tick on the 2-core CI machine)::
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -40,19 +42,26 @@ def charged_ports(gauge_pa: float) -> list[PortState]:
     return [finger] * (N_CHAMBERS - 1) + [closed]
 
 
-def time_ticks(plant: EGripperPlant, ticks: int) -> list[float]:
-    """Wall time of ``ticks`` calls of ``plant.step(TICK_S)`` + ``outputs()`` [s each]."""
+def time_ticks(plant: EGripperPlant, ticks: int) -> tuple[list[float], float]:
+    """Time ``ticks`` calls of ``plant.step(TICK_S)`` + ``outputs()`` (what a tick costs).
+
+    :returns: wall time of each tick [s] and the mean process CPU time per tick [s] (less
+        sensitive to other processes on a loaded machine).
+    """
     durations = []
     clock = time.perf_counter
+    cpu_start = time.process_time()
     for _ in range(ticks):
         start = clock()
         plant.step(TICK_S)
         plant.outputs()
         durations.append(clock() - start)
-    return durations
+    return durations, (time.process_time() - cpu_start) / ticks
 
 
-def scenario(name: str, gauge_pa: float, ticks: int, warmup_s: float) -> tuple[str, list[float]]:
+def scenario(
+    name: str, gauge_pa: float, ticks: int, warmup_s: float
+) -> tuple[str, list[float], float]:
     """Build a fresh plant, charge it at ``gauge_pa``, warm up, then time ``ticks`` ticks."""
     plant = EGripperPlant(plant_params(load_bench_config()))
     plant.set_ports(charged_ports(gauge_pa))
@@ -60,7 +69,7 @@ def scenario(name: str, gauge_pa: float, ticks: int, warmup_s: float) -> tuple[s
         plant.step(TICK_S)
     out = plant.outputs()
     label = f"{name} ({int(out.in_contact.sum())}/9 segments in contact)"
-    return label, time_ticks(plant, ticks)
+    return (label, *time_ticks(plant, ticks))
 
 
 def main() -> None:
@@ -70,13 +79,15 @@ def main() -> None:
     args = parser.parse_args()
     params = plant_params(load_bench_config())
     print(f"substep_s = {params.substep_s:g}, tick = {TICK_S * 1e3:g} ms, {args.ticks} ticks")
-    print(f"{'scenario':44s} {'mean ms':>8s} {'median ms':>10s} {'ticks/s':>9s}")
+    if hasattr(os, "getloadavg"):
+        print(f"load average (1 min) {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
+    print(f"{'scenario':40s} {'mean ms':>8s} {'median ms':>10s} {'cpu ms':>7s} {'ticks/s':>9s}")
     for name, gauge_pa, warmup_s in (("free", 10.0e3, 0.3), ("contact", 150.0e3, 0.5)):
-        label, durations = scenario(name, gauge_pa, args.ticks, warmup_s)
+        label, durations, cpu_s = scenario(name, gauge_pa, args.ticks, warmup_s)
         mean = statistics.fmean(durations)
         print(
-            f"{label:44s} {mean * 1e3:8.3f} {statistics.median(durations) * 1e3:10.3f} "
-            f"{1.0 / mean:9.0f}"
+            f"{label:40s} {mean * 1e3:8.3f} {statistics.median(durations) * 1e3:10.3f} "
+            f"{cpu_s * 1e3:7.3f} {1.0 / mean:9.0f}"
         )
 
 

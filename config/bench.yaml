@@ -9,6 +9,7 @@ calibration: egripper_calibration.yaml   # fitted parameters merged on top (soft
 chamber_channels: [p1, p2, p3, p1, p2, p3, p1, p2, p3, load]
 plant:
   markers_period_ticks: 10        # /egripper/markers at 50 Hz (a camera-like rate)
+  state_period_ticks: 5           # /egripper/chamber_pressure and /contact at 100 Hz
 sensors:
   seed: 1
   pressure: {}                    # PressureTransducerConfig defaults (0-1 MPa abs, 1 kHz)

@@ -46,9 +46,11 @@ sequences:
   response_time_test:
     description: >-
       001 Sec. 4.2 / Table 2: all three segments stepped through the directional valves at
-      30, 60, 90, 120, 150 kPa; the fingertip laser gives the 90 % response time.
+      30, 60, 90, 120, 150 kPa; the fingertip laser gives the 90 % response time. The test is
+      on free fingers: the rig takes the sphere out of the workspace first.
     steps:
       - {kind: release, channels: [p1, p2, p3, load]}
+      - {kind: rig, object: unmounted}
       - {kind: hold, duration_s: 0.2}
       - kind: repeat
         for: pressure_kpa in [30, 60, 90, 120, 150]
@@ -63,6 +65,8 @@ sequences:
       first-contact pressure, vent, then the pull-off load test at 0, 10, ..., 150 kPa.
     steps:
       - {kind: release, name: reseat, channels: [p1, p2, p3, load]}
+      - {kind: hold, name: fingers_open, duration_s: 0.8}
+      - {kind: rig, object: mounted}
       - {kind: wait, name: wait_seated, condition: settled, laser: object, tolerance_m: 0.0005,
          window_s: 0.1, timeout_s: 2.0, on_timeout: continue}
       - {kind: set_pressure, channels: [p1, p2, p3], pressure_kpa: 0, charge: true}
@@ -97,6 +101,8 @@ sequences:
       calibrate fits mu_static on it).
     steps:
       - {kind: release, name: reseat, channels: [p1, p2, p3, load]}
+      - {kind: hold, name: fingers_open, duration_s: 0.8}
+      - {kind: rig, object: mounted}
       - {kind: wait, name: wait_seated, condition: settled, laser: object, tolerance_m: 0.0005,
          window_s: 0.1, timeout_s: 2.0, on_timeout: continue}
       - {kind: ramp, name: close_ramp, channels: [p1, p2, p3], from_kpa: 0, to_kpa: 150,

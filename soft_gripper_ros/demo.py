@@ -34,6 +34,7 @@ BENCH_TOPICS = [
     "/valves/p3/directional",
     "/valves/load/directional",
     "/valve_bank/ports",
+    "/rig/object_mounted",
     "/egripper/joint_states",
     "/egripper/line_pressure",
     "/egripper/chamber_pressure",

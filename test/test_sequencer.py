@@ -201,7 +201,7 @@ def _cascade_rise_time_s(tau1: float, tau2: float, fraction: float = 0.9) -> flo
 def test_response_time_test_gives_table2_rows(response_run):
     seq, bench, status = response_run
     assert status.phase is Phase.SUCCEEDED and status.outcome is Outcome.SUCCESS
-    assert status.progress == 1.0 and status.step_index == status.step_count - 1 == 7
+    assert status.progress == 1.0 and status.step_index == status.step_count - 1 == 8
     expected = _cascade_rise_time_s(bench.tau_line_s, bench.tau_angle_s)
     for quantity in ("response_time", "vent_response_time"):
         got = rows(seq, quantity)
@@ -292,7 +292,7 @@ def test_unknown_name_is_rejected_without_disturbing_the_running_sequence(shippe
     assert reply.outcome is Outcome.REJECTED and reply.phase is Phase.IDLE
     assert reply.message == (
         "unknown command 'squeeze_harder': known sequences are [open, close, vent_all, "
-        "response_time_test, sphere_grasp_load_test], or 'cancel'"
+        "response_time_test, sphere_grasp_load_test, load_test_150], or 'cancel'"
     )
     assert seq.status == before and seq.running
     assert seq.command("  ", 0.0).outcome is Outcome.REJECTED
@@ -554,7 +554,7 @@ def test_revision_changes_on_events_only_and_runs_are_deterministic(shipped):
 def test_step_count_and_names_of_the_running_status(shipped):
     seq = GraspSequencer(shipped)
     status = seq.command("response_time_test", 0.0)
-    assert (status.step_index, status.step_count, status.step_name) == (0, 8, "release")
+    assert (status.step_index, status.step_count, status.step_name) == (0, 9, "release")
     _, status = seq.step(FakeBench().measure())
-    assert status.step_name == "hold" and status.message == "step 2/8 hold: hold"
+    assert status.step_name == "hold" and status.message == "step 3/9 hold: hold"
     assert seq.sequence_names[:3] == ("open", "close", "vent_all")

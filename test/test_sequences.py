@@ -198,7 +198,7 @@ ERROR_CASES: list[tuple[Any, str]] = [
     (
         {"a": {"steps": [{"kind": "squeeze"}]}},
         "sequence 'a' step 0: kind='squeeze' must be one of ['directional', 'hold', 'load_test', "
-        "'measure_response_time', 'ramp', 'release', 'repeat', 'set_pressure', 'vent', 'wait']",
+        "'measure_response_time', 'ramp', 'release', 'repeat', 'rig', 'set_pressure', 'vent', 'wait']",
     ),
     (
         {"a": {"steps": [{"kind": "set_pressure", "channels": ["p1"]}]}},
@@ -431,3 +431,54 @@ def test_document_level_errors(tmp_path):
     assert str(info.value) == "sequence 'close' step 0 (ramp): rate_kpa_s=-3 must be in (0, 10000]"
     with pytest.raises(SequenceError, match=r"max_pressure_kpa\['p9'\]=100"):
         parse_sequences({"sequences": {}}, max_pressure_kpa={"p9": 100})
+
+
+def test_rig_step_parses_and_rejects_bad_values() -> None:
+    from soft_gripper_ros.control.sequences import RigStep, SequenceError, parse_sequences
+
+    seqs = parse_sequences(
+        {"sequences": {"s": {"steps": [{"kind": "rig", "object": "unmounted"}]}}}
+    )
+    assert seqs["s"].steps == (RigStep("rig", False),) or list(seqs["s"].steps) == [
+        RigStep("rig", False)
+    ]
+    with pytest.raises(SequenceError, match="object"):
+        parse_sequences({"sequences": {"s": {"steps": [{"kind": "rig", "object": "maybe"}]}}})
+
+
+def test_rig_command_is_sent_once_on_change() -> None:
+    from soft_gripper_ros.control.sequencer import GraspSequencer
+    from soft_gripper_ros.control.sequences import parse_sequences
+    from soft_gripper_ros.control.types import Measurements
+
+    seqs = parse_sequences(
+        {
+            "sequences": {
+                "s": {
+                    "steps": [
+                        {"kind": "rig", "object": "unmounted"},
+                        {"kind": "hold", "duration_s": 0.01},
+                        {"kind": "rig", "object": "unmounted"},
+                        {"kind": "rig", "object": "mounted"},
+                    ]
+                }
+            }
+        }
+    )
+    seq = GraspSequencer(seqs)
+    seq.command("s", 0.0)
+    sent = []
+    for k in range(20):
+        m = Measurements(
+            k * 0.002,
+            {c: 101325.0 for c in ("p1", "p2", "p3", "load")},
+            {"fingertip": 0.1, "object": 0.1},
+            0.0,
+            [0.0] * 9,
+            [0.0] * 9,
+            [0.0] * 9,
+        )
+        cmd, _ = seq.step(m)
+        if cmd.object_mounted is not None:
+            sent.append(cmd.object_mounted)
+    assert sent == [False, True]

@@ -15,7 +15,8 @@ independent fits, in this order, each on one published result of 001_48d883bd2c4
    (reseat, close to 150 kPa, pull until slip), the sphere mounted. One parameter, the static
    friction coefficient ``mu_static`` (``mu_kinetic`` kept at 0.75 ``mu_static``, the 20-30 %
    drop of silicone sliding), root of ``F(mu) - 35 N`` with ``scipy.optimize.brentq`` inside the
-   physical range [0.2, 1.0] of silicone rubber on aluminium.
+   physical range [0.2, 1.0] of silicone rubber on aluminium; since F(mu) can jump (slip is
+   detected on a threshold), the better of the two points 2.5e-3 either side of the root is kept.
 
 Nothing else is fitted: the first-contact pressure, the force at the other pressures (linearity)
 and the response-time shape are predictions of the geometry in config/egripper.yaml.
@@ -383,7 +384,7 @@ def fit_friction(
     runner: BenchRunner,
     start: CalibratedValues,
     bracket: tuple[float, float] = MU_BOUNDS,
-    xtol: float = 2e-3,
+    xtol: float = 2.5e-3,
 ) -> ForceFit:
     """Root of ``F(mu_static) - F_paper`` on ``load_test_150`` (Brent), within ``bracket``.
 
@@ -416,8 +417,18 @@ def fit_friction(
         mu = low if abs(f_low) < abs(f_high) else high
         status = f"target {target:g} N not bracketed by mu_static in [{low:g}, {high:g}]"
     else:
-        mu = float(brentq(lambda m: force(m) - target, low, high, xtol=xtol))
-        status = "converged (brentq)"
+        root = float(brentq(lambda m: force(m) - target, low, high, xtol=xtol))
+        # F(mu) is piecewise smooth with jumps (the slip is detected on a threshold, stick-slip
+        # can add a re-grip): the root may sit on a jump, where the last digit of mu decides the
+        # outcome. Take the better of the two points xtol either side of it instead.
+        sides = [min(max(root + d, low), high) for d in (-xtol, xtol)]
+        mu = min(sides, key=lambda m: abs(force(m) - target))
+        jump = abs(force(sides[1]) - force(sides[0]))
+        status = (
+            f"brentq root {root:.4f}; F = {force(sides[0]):.2f} / {force(sides[1]):.2f} N at "
+            f"mu -/+ {xtol:g}; the closer one is kept"
+            + (f" (F jumps by {jump:.2f} N there)" if jump > 0.05 * target else "")
+        )
     value = force(mu)
     return ForceFit(mu, value, value - target, len(cache), status)
 
@@ -497,7 +508,9 @@ def calibration_document(
             "tolerance": targets.force_tolerance,
             "mu_static": round(friction.mu_static, 5),
             "mu_bounds": list(MU_BOUNDS),
-            "optimizer": "scipy.optimize.brentq on F(mu_static) - 35 N",
+            "optimizer": (
+                "scipy.optimize.brentq on F(mu_static) - 35 N, then the better of root -/+ xtol"
+            ),
             "evaluations": friction.evaluations,
             "status": friction.status,
         },

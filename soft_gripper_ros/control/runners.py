@@ -27,6 +27,7 @@ from soft_gripper_ros.control.sequences import (
     RampStep,
     ReleaseStep,
     ResponseTimeStep,
+    RigStep,
     SetPressureStep,
     Step,
     VentStep,
@@ -56,6 +57,7 @@ class Context:
     start_time_s: float
     setpoint_pa: dict[str, float | None]
     charge: dict[str, bool | None]
+    rig: dict[str, bool | None] = field(default_factory=lambda: {"object_mounted": None})
     results: list[ResultRow] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     grasped: bool = False
@@ -186,6 +188,14 @@ class DirectionalRunner(Runner):
         ctx.set_charge(self.step.channels, self.step.charge)
         if not self.step.charge and set(self.step.channels) & set(FINGER_CHANNELS):
             ctx.grasped = False
+
+
+class RigRunner(Runner):
+    step: RigStep
+
+    def start(self, ctx: Context, m: Measurements) -> None:
+        super().start(ctx, m)
+        ctx.rig["object_mounted"] = self.step.object_mounted
 
 
 class VentRunner(Runner):
@@ -497,6 +507,7 @@ class LoadTestRunner(Runner):
 _RUNNERS: dict[type, type[Runner]] = {
     SetPressureStep: SetPressureRunner,
     DirectionalStep: DirectionalRunner,
+    RigStep: RigRunner,
     VentStep: VentRunner,
     ReleaseStep: ReleaseRunner,
     HoldStep: HoldRunner,

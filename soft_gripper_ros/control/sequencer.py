@@ -88,6 +88,8 @@ class GraspSequencer:
         self._charge: dict[str, bool | None] = {ch: None for ch in CHANNELS}
         self._sent_setpoint_pa: dict[str, float | None] = {ch: None for ch in CHANNELS}
         self._sent_charge: dict[str, bool | None] = {ch: None for ch in CHANNELS}
+        self._rig: dict[str, bool | None] = {"object_mounted": None}
+        self._sent_rig: bool | None = None
         self._results: list[ResultRow] = []
         self._finished: deque[Status] = deque(maxlen=HISTORY_LENGTH)
         self._status = Status()
@@ -150,6 +152,7 @@ class GraspSequencer:
         """Forget what was sent: the next :meth:`step` returns every known command again."""
         self._sent_setpoint_pa = {ch: None for ch in CHANNELS}
         self._sent_charge = {ch: None for ch in CHANNELS}
+        self._sent_rig = None
 
     # ------------------------------------------------------------------ commands
     def command(self, text: str, now_s: float) -> Status:
@@ -184,7 +187,7 @@ class GraspSequencer:
             note = f" (preempted '{old.sequence}')"
         seq = self._sequences[word]
         self._seq = seq
-        self._ctx = Context(word, now_s, self._setpoint_pa, self._charge)
+        self._ctx = Context(word, now_s, self._setpoint_pa, self._charge, rig=self._rig)
         self._index = 0
         self._runner = None
         self._started_at_s = now_s
@@ -331,4 +334,8 @@ class GraspSequencer:
             if charge is not None and charge != self._sent_charge[ch]:
                 charges[ch] = charge
                 self._sent_charge[ch] = charge
-        return ValveCommands(setpoints, charges)
+        mounted = self._rig["object_mounted"]
+        rig = None
+        if mounted is not None and mounted != self._sent_rig:
+            rig = self._sent_rig = mounted
+        return ValveCommands(setpoints, charges, rig)

@@ -89,6 +89,7 @@ STEP_FIELDS: dict[str, frozenset[str]] = {
         }
     ),
     "directional": frozenset({"channels", "charge"}),
+    "rig": frozenset({"object"}),
     "vent": frozenset({"channels"}),
     "hold": frozenset({"duration_s"}),
     "wait": frozenset(
@@ -215,6 +216,14 @@ class DirectionalStep:
 
 
 @dataclass(frozen=True)
+class RigStep:
+    """Loading rig: mount the test object in the workspace (True) or take it away (False)."""
+
+    name: str
+    object_mounted: bool
+
+
+@dataclass(frozen=True)
 class VentStep:
     """Vent the lines to atmosphere (directional valves off); setpoints are kept."""
 
@@ -323,6 +332,7 @@ Step = (
     SetPressureStep
     | RampStep
     | DirectionalStep
+    | RigStep
     | VentStep
     | ReleaseStep
     | HoldStep
@@ -610,6 +620,9 @@ class _Parser:
                 on_no_contact=f.choice("on_no_contact", ON_TIMEOUT, "continue"),
             )
         ]
+
+    def _rig(self, f: _Fields, name: str) -> list[Step]:
+        return [RigStep(name, f.choice("object", ("mounted", "unmounted")) == "mounted")]
 
     def _directional(self, f: _Fields, name: str) -> list[Step]:
         return [DirectionalStep(name, f.channels("channels"), bool(f.boolean("charge")))]

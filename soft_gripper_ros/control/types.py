@@ -59,8 +59,16 @@ class ValveCommands:
 
     set_pressure_gauge_pa: Mapping[str, float] = field(default_factory=dict)
     directional_charge: Mapping[str, bool] = field(default_factory=dict)
+    object_mounted: bool | None = None
+    """Loading-rig command when it changes: True mounts the test object (the sphere) in the
+    gripper's workspace, False takes it away (the paper's response-time test is on a free
+    finger, 001 Sec. 4.2); None = no change."""
 
     @property
     def empty(self) -> bool:
-        """True when the tick changes no valve."""
-        return not self.set_pressure_gauge_pa and not self.directional_charge
+        """True when the tick changes nothing."""
+        return (
+            not self.set_pressure_gauge_pa
+            and not self.directional_charge
+            and self.object_mounted is None
+        )

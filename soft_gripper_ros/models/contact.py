@@ -55,6 +55,15 @@ Rig state machine (paper Fig. 13; the phase is a function of the pull force, the
   sensor reads 0. The latch is set when ``slip > release_slip_m`` and reset when the sphere is
   back at the seat with the pull below the release force.
 
+Bench set-up: ``object_mounted`` (parameter, or :meth:`GraspMechanics.set_object_mounted` at run
+time) removes the sphere altogether for the free-finger response-time rig of 001 Sec. 4.2
+(Fig. 11); no contact point then exists.
+
+Speed: :meth:`GraspMechanics.torques_and_rates` is the plant's hot path (the ODE right-hand
+side only); when no contact point penetrates the sphere every contact force is exactly zero and
+only the bristle relaxation and the rig are computed. :meth:`GraspMechanics.evaluate` adds the
+output quantities (markers, fingertips, normal forces per segment, grip capacity).
+
 The rig servo and the latch are first-order systems (time constants ``rig_time_constant_s``,
 ``latch_time_constant_s``), so the whole state is continuous and integrates with the plant's RK4.
 """
@@ -564,10 +573,10 @@ class GraspMechanics:
 
         # chain (001 Eq. 14-16): joint angles theta_segment / 5, cumulated along the finger
         angle = theta @ self._s2j_t
-        np.cumsum(angle, axis=1, out=angle)
+        np.add.accumulate(angle, axis=1, out=angle)
         unit = np.exp(1j * angle)  # (3, 15) link directions
         chain = np.zeros((N_FINGERS, N_JOINTS + 1), dtype=np.complex128)
-        np.cumsum(self._len * unit, axis=1, out=chain[:, 1:])
+        np.add.accumulate(self._len * unit, axis=1, out=chain[:, 1:])
         link = self._pt_link
         unit_pt = unit[:, link]
         q = chain[:, link] + unit_pt * self._local_pt  # (3, P) contact points
@@ -583,10 +592,10 @@ class GraspMechanics:
             np.multiply(bristle, -self._inv_relax, out=deriv[IDX_BRISTLE:].reshape(bristle.shape))
         else:
             rate = omega @ self._s2j_t
-            np.cumsum(rate, axis=1, out=rate)
+            np.add.accumulate(rate, axis=1, out=rate)
             dunit = (1j * rate) * unit  # time derivative of the link directions
             dchain = np.zeros((N_FINGERS, N_JOINTS + 1), dtype=np.complex128)
-            np.cumsum(self._len * dunit, axis=1, out=dchain[:, 1:])
+            np.add.accumulate(self._len * dunit, axis=1, out=dchain[:, 1:])
             v_q = dchain[:, link] + dunit[:, link] * self._local_pt
             normal_dir = offset / np.maximum(dist, 1e-9)  # n: centre -> point; tangent t = i n
             # sphere surface velocity relative to the finger point, in the (n, t) basis
@@ -600,7 +609,7 @@ class GraspMechanics:
             # friction: elasto-plastic bristle along t, k_t = N / stick, damping saturated
             bristle_dot = self._bristle_rate(bristle, v_rel, touching)
             # the elastic part is bounded by the Coulomb limit mu_static N
-            elastic = np.clip(bristle * self._inv_stick, -p.mu_static, p.mu_static)
+            elastic = np.minimum(np.maximum(bristle * self._inv_stick, -p.mu_static), p.mu_static)
             friction = normal * elastic
             friction += (
                 np.minimum(p.friction_damping_s_m * normal, p.damping_cap_n_s_m) * bristle_dot

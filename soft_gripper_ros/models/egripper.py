@@ -28,8 +28,10 @@ defaulted to physical estimates (config/egripper.yaml) and calibrated on Table 2
 
 Integration: fixed RK4 substeps (``integration.substep_s``), ports held over a ``step``. The
 constructor rejects a substep too coarse for the fastest pressure mode
-(:meth:`EGripperPlant.pressure_stiffness_per_s`); results at 2.5e-4, 5e-4 and 1e-3 s agree to
-< 0.1 % in angle on the 150 kPa grasp with the default config.
+(:meth:`EGripperPlant.pressure_stiffness_per_s`). The default substep is 1e-3 s (2 per 2 ms
+tick): segment angles and grip capacity agree with 2.5e-4 s to < 0.3 % on the 20-150 kPa
+grasps of the default config. The derivative uses the mechanics model's output-free hot path
+(``torques_and_rates``) when it has one; ``outputs()`` evaluates the full result once per tick.
 """
 
 from __future__ import annotations
@@ -611,6 +613,7 @@ class EGripperPlant:
             )
         self._x = x.copy()
         self._outputs = None
+        self._mech_cache = None
 
     def reset(self) -> None:
         """Back to t = 0: chambers at atmosphere, fingers straight at rest, ports closed."""
@@ -622,6 +625,8 @@ class EGripperPlant:
         self._port_high[:] = P_ATM_PA
         self._port_area[:] = 0.0
         self._outputs: PlantOutputs | None = None
+        # (state array, torque (9,), mechanics rate) of the last outputs() evaluation
+        self._mech_cache: tuple[NDArray, NDArray, NDArray] | None = None
 
     def set_ports(self, ports: Sequence[PortLike]) -> None:
         """Valve ports, one per chamber (len 10, chamber order), held until the next call.
@@ -677,6 +682,7 @@ class EGripperPlant:
             raise ModelError("mounted: this plant's mechanics model has no object to mount")
         setter(mounted)
         self._outputs = None
+        self._mech_cache = None
 
     def pull_force_command_n(self, cylinder_pressure_pa: float) -> float:
         """Cylinder pull force (p - P_ATM) A_piston, clipped at 0 [N]."""
@@ -711,7 +717,11 @@ class EGripperPlant:
         m_net = (p[:n9] - P_ATM_PA) * self._first_moment_m3  # M_p, Eq. (9) corrected
         m_net -= self._quadrature.resistance_moment_nm(theta)  # M_theta, Eq. (12)
         pull = max(float(p[LOAD_CYLINDER_INDEX]) - P_ATM_PA, 0.0) * self._piston_area_m2
-        if self._fast_mechanics is not None:
+        cached = self._mech_cache
+        if cached is not None and cached[0] is x:
+            # first RK4 stage at the state outputs() just evaluated: same numbers, reused
+            torque, mech_rate = cached[1], cached[2]
+        elif self._fast_mechanics is not None:
             torque, mech_rate = self._fast_mechanics(theta, omega, x[N_PLANT_STATES:], pull)
         else:
             result = self._mechanics.evaluate(
@@ -744,6 +754,7 @@ class EGripperPlant:
         self._x = x
         self._time_s = t
         self._outputs = None
+        self._mech_cache = None
 
     # ---- outputs -----------------------------------------------------------------------
 
@@ -758,6 +769,11 @@ class EGripperPlant:
                 omega,
                 x[N_PLANT_STATES:],
                 self.pull_force_command_n(float(x[LOAD_CYLINDER_INDEX])),
+            )
+            self._mech_cache = (
+                x,
+                np.asarray(r.segment_torque_nm, dtype=np.float64).reshape(-1),
+                np.asarray(r.state_derivative, dtype=np.float64),
             )
             self._outputs = PlantOutputs(
                 time_s=self._time_s,

@@ -4,7 +4,8 @@ Subscribes (counted lockstep inputs): ``/sensors/pressure/<ch>`` (FluidPressure,
 ``/sensors/laser/<name>`` (Range, m), ``/sensors/tension`` (WrenchStamped, N),
 ``/egripper/joint_states`` (JointState), and ``/grasp/command`` (String: a sequence name or
 ``cancel``; reliable volatile so ``ros2 topic pub`` works). Publishes ``/valves/<ch>/set_pressure``
-(Float64, Pa gauge), ``/valves/<ch>/directional`` (Bool, true = charge), ``/grasp/status``
+(Float64, Pa gauge), ``/valves/<ch>/directional`` (Bool, true = charge),
+``/rig/object_mounted`` (Bool: the loading rig mounts / removes the sphere), ``/grasp/status``
 (DiagnosticStatus on every change and every ``status_period_s``) and ``/grasp/result`` (String,
 one JSON result row per message).
 """
@@ -32,6 +33,7 @@ from soft_gripper_ros.sim.controller import ControllerParticipant
 COMMAND_TOPIC = "/grasp/command"
 STATUS_TOPIC = "/grasp/status"
 RESULT_TOPIC = "/grasp/result"
+RIG_TOPIC = "/rig/object_mounted"
 
 PARAMS = [
     ParamSpec("participant_name", "grasp_controller", "Name in the sim_clock participants list."),
@@ -136,6 +138,7 @@ class GraspControllerNode(Node):
         self._directional_pub = {
             ch: self.lock.publisher(Bool, f"/valves/{ch}/directional") for ch in CHANNELS
         }
+        self._rig_pub = self.lock.publisher(Bool, RIG_TOPIC)
         self._status_pub = self.lock.publisher(DiagnosticStatus, STATUS_TOPIC)
         self._result_pub = self.lock.publisher(String, RESULT_TOPIC)
         self.get_logger().info(
@@ -168,6 +171,8 @@ class GraspControllerNode(Node):
             self._setpoint_pub[ch].publish(Float64(data=float(value)))
         for ch, charge in out.commands.directional_charge.items():
             self._directional_pub[ch].publish(Bool(data=bool(charge)))
+        if out.commands.object_mounted is not None:
+            self._rig_pub.publish(Bool(data=bool(out.commands.object_mounted)))
         for row in out.new_results:
             self._result_pub.publish(String(data=result_to_json(row)))
             self.get_logger().info(

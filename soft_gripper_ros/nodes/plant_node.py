@@ -1,6 +1,7 @@
 """``egripper_plant``: the E-Gripper dynamics (001_48d883bd2c40a80c.txt) in the loop.
 
-Subscribes ``/valve_bank/ports`` (counted). Publishes every tick, stamped with the tick's
+Subscribes ``/valve_bank/ports`` (counted) and ``/rig/object_mounted`` (Bool: the loading rig
+mounts the sphere in the workspace or takes it away; the controller's sequences or a user). Publishes every tick, stamped with the tick's
 simulated time, frame ``palm``:
 
 * ``/egripper/joint_states`` (JointState): the 9 segments ``f<finger>_s<segment>``, position =
@@ -23,11 +24,11 @@ import sys
 from geometry_msgs.msg import Pose, PoseArray, PoseStamped, WrenchStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension
 
 from soft_gripper_ros.devices.valves import PortState
 from soft_gripper_ros.models.egripper import CHAMBER_NAMES
-from soft_gripper_ros.nodes.lockstep_ros import LockstepParticipant
+from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS, LockstepParticipant
 from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
 from soft_gripper_ros.nodes.runner import run_node
 from soft_gripper_ros.nodes.sensors_node import labels, stamp_msg
@@ -71,11 +72,13 @@ class EGripperPlantNode(Node):
         self.core = PlantParticipant(plant_params(bench), bench["chamber_channels"])
         self._frame = p["frame_id"]
         self._markers_every = int(bench["plant"].get("markers_period_ticks", 10))
+        self._state_every = int(bench["plant"].get("state_period_ticks", 5))
         self._prev_ns = 0
         self.lock = LockstepParticipant(
             self, p["participant_name"], self._on_tick, required_inputs=["/valve_bank/ports"]
         )
         self._ports_topic = self.lock.subscribe(Float64MultiArray, "/valve_bank/ports")
+        self._rig_topic = self.lock.subscribe(Bool, "/rig/object_mounted", COMMAND_QOS)
         self._pub = {
             name: self.lock.publisher(t, f"/egripper/{name}")
             for name, t in (
@@ -99,8 +102,11 @@ class EGripperPlantNode(Node):
         self.core.apply_ports(ports)
 
     def _on_tick(self, tick, delivered) -> None:
-        for _topic, msg in delivered:
-            self._apply_ports(msg)
+        for topic, msg in delivered:
+            if topic == self._rig_topic:
+                self.core.plant.set_object_mounted(bool(msg.data))
+            else:
+                self._apply_ports(msg)
         if tick.index > 0:
             self.core.step((tick.stamp_ns - self._prev_ns) * 1e-9)
         self._prev_ns = tick.stamp_ns
@@ -117,7 +123,9 @@ class EGripperPlantNode(Node):
         pub["joint_states"].publish(js)
         line = self.core.line_pressure_pa(out)
         pub["line_pressure"].publish(array_msg(line.keys(), line.values()))
-        pub["chamber_pressure"].publish(array_msg(CHAMBER_NAMES, out.chamber_pressure_pa))
+        every_state = tick.index % self._state_every == 0
+        if every_state:
+            pub["chamber_pressure"].publish(array_msg(CHAMBER_NAMES, out.chamber_pressure_pa))
         tips = PoseArray(poses=[_pose(x) for x in out.fingertip_position_m])
         tips.header.stamp, tips.header.frame_id = stamp, self._frame
         pub["fingertips"].publish(tips)
@@ -128,19 +136,20 @@ class EGripperPlantNode(Node):
         w.header.stamp, w.header.frame_id = stamp, self._frame
         w.wrench.force.z = float(out.pull_force_n)
         pub["load_line"].publish(w)
-        pub["contact"].publish(
-            array_msg(
-                [f"normal_force_n.{n}" for n in SEGMENT_NAMES]
-                + [f"in_contact.{n}" for n in SEGMENT_NAMES]
-                + ["grip_capacity_n", "object_slip_m"],
-                [
-                    *out.normal_force_n.reshape(-1),
-                    *out.in_contact.reshape(-1).astype(float),
-                    out.grip_capacity_n,
-                    out.object_slip_m,
-                ],
+        if every_state:
+            pub["contact"].publish(
+                array_msg(
+                    [f"normal_force_n.{n}" for n in SEGMENT_NAMES]
+                    + [f"in_contact.{n}" for n in SEGMENT_NAMES]
+                    + ["grip_capacity_n", "object_slip_m"],
+                    [
+                        *out.normal_force_n.reshape(-1),
+                        *out.in_contact.reshape(-1).astype(float),
+                        out.grip_capacity_n,
+                        out.object_slip_m,
+                    ],
+                )
             )
-        )
         if tick.index % self._markers_every == 0:
             m = PoseArray(poses=[_pose(x) for x in out.marker_position_m.reshape(-1, 3)])
             m.header.stamp, m.header.frame_id = stamp, self._frame

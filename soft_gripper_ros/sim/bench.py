@@ -131,7 +131,9 @@ class Bench:
         if k > 0:
             self.valves.step(dt)
         new_ports = self.valves.ports()
-        # plant: ports of tick k-1
+        # plant: ports and rig command of tick k-1
+        if cmd is not None and cmd.object_mounted is not None:
+            self.plant.plant.set_object_mounted(bool(cmd.object_mounted))
         if ports is not None:
             self.plant.apply_ports(ports)
         if k > 0:

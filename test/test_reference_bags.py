@@ -1,0 +1,127 @@
+"""The reference bags in bags/: independent readers open them; a replay reproduces the states."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from soft_gripper_ros.bag.reader import BagReader
+from soft_gripper_ros.demo import bench_processes
+from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec
+
+ROOT = Path(__file__).resolve().parents[1]
+BAGS = sorted(p for p in (ROOT / "bags").glob("*") if (p / "metadata.yaml").is_file())
+REPLAY_S = 2.0
+"""Simulated seconds of the response-time bag replayed (covers the 30 and 60 kPa steps)."""
+
+pytestmark = pytest.mark.skipif(not BAGS, reason="no reference bags in bags/")
+
+
+@pytest.mark.parametrize("bag", BAGS, ids=[b.name for b in BAGS])
+def test_rosbags_reads_every_message(bag: Path) -> None:
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    n = 0
+    with AnyReader([bag], default_typestore=typestore) as reader:
+        topics = {c.topic for c in reader.connections}
+        assert {"/egripper/joint_states", "/sensors/tension", "/grasp/result"} <= topics
+        for conn, _t, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            n += 1
+            if conn.topic == "/egripper/joint_states":
+                assert len(msg.position) == 9
+    assert n == BagReader(bag).message_count
+
+
+@pytest.mark.parametrize("bag", BAGS, ids=[b.name for b in BAGS])
+def test_mcap_ros2_decodes_every_message(bag: Path) -> None:
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    mcap_file = next(bag.glob("*.mcap"))
+    n = 0
+    with open(mcap_file, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        assert reader.get_header().profile == "ros2"
+        for schema, channel, _message, decoded in reader.iter_decoded_messages():
+            assert schema.encoding == "ros2msg" and channel.message_encoding == "cdr"
+            assert "offered_qos_profiles" in channel.metadata
+            n += 1
+            assert decoded is not None
+    assert n > 1000
+
+
+def _joint_states(bag: Path, until_ns: int) -> dict[int, np.ndarray]:
+    out = {}
+    with BagReader(bag) as reader:
+        for m in reader.decoded_messages(["/egripper/joint_states"], decoder="rclpy"):
+            if m.log_time_ns <= until_ns:
+                out[m.log_time_ns] = np.array(m.message.position)
+    return out
+
+
+@pytest.mark.multiprocess
+def test_replaying_the_valve_commands_reproduces_the_states(tmp_path: Path) -> None:
+    ref = next((b for b in BAGS if b.name == "response_time_test"), None)
+    if ref is None:
+        pytest.skip("bags/response_time_test missing")
+    specs = bench_processes(
+        tmp_path,
+        [],
+        0.0,
+        seed=1,
+        record=True,
+        max_sim_time_s=REPLAY_S,
+        overrides={
+            "sim_clock": {
+                "participants": [
+                    "valve_bank",
+                    "egripper_plant",
+                    "bench_sensors",
+                    "player",
+                    "recorder",
+                ],
+            },
+            "player": {
+                "bag": str(ref),
+                "topics": [
+                    f"/valves/{ch}/{kind}"
+                    for ch in ("p1", "p2", "p3", "load")
+                    for kind in ("set_pressure", "directional")
+                    if f"/valves/{ch}/{kind}" in BagReader(ref).topics
+                ],
+            },
+        },
+    )
+    specs = [s for s in specs if s.name != "grasp_controller"]
+    params = next(a for a in specs[0].args if a.endswith("params.yaml"))
+    specs.append(ProcessSpec("player", "player", ["--ros-args", "--params-file", params]))
+    with Launcher(tmp_path / "logs") as launcher:
+        for s in specs:
+            launcher.start(s)
+        deadline = time.monotonic() + 300
+        try:
+            while "max_sim_time_s reached" not in launcher.log_tail("sim_clock", 20000):
+                assert not launcher.poll_failures(), {
+                    n: launcher.log_tail(n) for n in launcher.poll_failures()
+                }
+                assert time.monotonic() < deadline, "replay did not finish in 300 s"
+                time.sleep(0.5)
+        finally:
+            launcher.stop("recorder")
+            launcher.stop_all()
+    until = int(REPLAY_S * 1e9)
+    want = _joint_states(ref, until)
+    got = _joint_states(tmp_path / "bag", until)
+    assert len(got) == len(want) == int(REPLAY_S / 0.002) + 1
+    # Stated tolerance: the bench is deterministic, so the replayed states equal the recorded
+    # ones to round-off; 1e-9 rad leaves room for nothing but float formatting.
+    worst = max(float(np.max(np.abs(got[t] - want[t]))) for t in want)
+    assert worst <= 1e-9, f"max |angle difference| {worst:.3g} rad"
+    # the window moved the fingers (the test would catch a replay that did nothing)
+    assert max(float(np.max(np.abs(v))) for v in want.values()) > 0.05
