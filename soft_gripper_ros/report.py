@@ -105,12 +105,17 @@ def summary_rows(
         else:
             rows.append(_row(f"gripping force at {p:g} kPa", None, force[p], "N", None, "reported"))
 
-    contact = [r for r in results if r.get("quantity") == "first_contact_pressure"]
+    # 001 Sec. 4.3.1: "the enveloping grip of the sphere is accomplished at approximately
+    # 43 kPa": compared with the pressure at which every segment presses on the sphere; the
+    # first touch of any segment is shown beside it with no claim.
     c_ref = ref["first_contact_pressure"]
-    c_value = float(contact[-1]["value"]) if contact else None
+    touch = [r for r in results if r.get("quantity") == "first_contact_pressure"]
+    envelope = [r for r in results if r.get("quantity") == "enveloping_grip_pressure"]
+    touch_value = float(touch[-1]["value"]) if touch else None
+    c_value = float(envelope[-1]["value"]) if envelope else None
     rows.append(
         _row(
-            "first contact pressure (enveloping grip)",
+            "enveloping grip accomplished (all segments in contact)",
             float(c_ref["value"]),
             c_value,
             "Pa",
@@ -118,10 +123,21 @@ def summary_rows(
             c_ref["role"],
         )
     )
+    rows.append(
+        _row(
+            "first contact (any segment)",
+            float(c_ref["value"]),
+            touch_value,
+            "Pa",
+            float(c_ref["tolerance_abs"]) / float(c_ref["value"]),
+            c_ref["role"],
+        )
+    )
 
+    # linearity from the first contact (the issue's criterion), not from the envelopment
     r2 = None
-    if c_value is not None:
-        xs = [p for p in sorted(force) if p * 1e3 >= c_value - 1e-9 and force[p] > 0]
+    if touch_value is not None:
+        xs = [p for p in sorted(force) if p * 1e3 >= touch_value - 1e-9 and force[p] > 0]
         try:
             r2 = linear_fit_r2(xs, [force[p] for p in xs])[2]
         except MetricError:

@@ -150,3 +150,10 @@ def test_iso6358_conversion_and_choked_agreement() -> None:
 def test_argument_validation(kwargs: dict, text: str) -> None:
     with pytest.raises(ModelError, match=text):
         orifice_mass_flow_kg_s(2e5, 1e5, AREA, **kwargs)
+
+
+def test_series_area_of_a_nearly_closed_path_is_zero_not_an_error() -> None:
+    from soft_gripper_ros.models.pneumatics import series_area_scalar_m2
+
+    assert series_area_scalar_m2(1e-200, 1e-6) == 0.0
+    assert series_area_scalar_m2(2e-6, 2e-6) == pytest.approx(2e-6 / 2**0.5)

@@ -250,13 +250,37 @@ class RampRunner(Runner):
             ctx.set_charge(s.channels, s.charge)
         self.detector = ContactDetector(s.detect_contact) if s.detect_contact else None
         self.detected = False
+        self.enveloped = False
+        self._envelope_onset: tuple[float, float] | None = None
         self.detail = "ramping" + (" (detecting contact)" if self.detector else "")
+
+    def _track_envelopment(self, ctx: Context, m: Measurements) -> None:
+        """Record when *every* segment presses on the object (the enveloping grip of 001
+        Sec. 4.3.1, "accomplished at approximately 43 kPa"), held for ``contact_time_s``."""
+        cfg = self.step.detect_contact
+        if cfg is None or cfg.moment_threshold_nm is None or self.enveloped:
+            return
+        moments = _segments(m.segment_moment_nm, "segment_moment_nm")
+        if all(math.isfinite(x) and x > cfg.moment_threshold_nm for x in moments):
+            if self._envelope_onset is None:
+                self._envelope_onset = (m.time_s, gauge_pa(m, self.step.channels))
+            t0, p0 = self._envelope_onset
+            if m.time_s - t0 >= cfg.contact_time_s - 1e-12:
+                self.enveloped = True
+                condition = (
+                    {"rate_kpa_s": self.rate_kpa_s} if math.isfinite(self.rate_kpa_s) else {}
+                )
+                ctx.add_row(m, "enveloping_grip_pressure", p0, "Pa", condition, "all segments")
+        else:
+            self._envelope_onset = None
 
     def tick(self, ctx: Context, m: Measurements) -> StepResult:
         s = self.step
         f = self.fraction(m.time_s)
         for ch in s.channels:
             ctx.setpoint_pa[ch] = self.from_pa[ch] + (s.to_pa - self.from_pa[ch]) * f
+        if self.detector is not None:
+            self._track_envelopment(ctx, m)
         if self.detector is not None and not self.detected:
             hit = self.detector.update(
                 m.time_s,

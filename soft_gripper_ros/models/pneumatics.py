@@ -175,9 +175,10 @@ def series_area_scalar_m2(*areas_m2: float) -> float:
     for area in areas_m2:
         if not (math.isfinite(area) and area >= 0.0):
             raise ModelError(f"areas_m2={areas_m2} must be finite and >= 0")
-        if area == 0.0:
+        squared = area * area
+        if squared == 0.0:  # closed, or so nearly closed that A^2 underflows
             return 0.0
-        total += 1.0 / (area * area)
+        total += 1.0 / squared
     if total == 0.0:
         raise ModelError("areas_m2=() must hold at least 1 area")
     return 1.0 / math.sqrt(total)

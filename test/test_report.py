@@ -1,0 +1,67 @@
+"""Summary rows, checks and the printed table (the row format every report uses)."""
+
+from __future__ import annotations
+
+import json
+
+from soft_gripper_ros.report import checks, format_table, summary_rows, write_json
+
+KEYS = {"paper", "quantity", "paper_value", "value", "unit", "error", "tolerance", "role"}
+
+
+def _results(scale: float = 1.0) -> list[dict]:
+    rows = [
+        {
+            "quantity": "response_time",
+            "condition": {"pressure_kpa": p},
+            "value": v * scale,
+            "unit": "s",
+        }
+        for p, v in ((30, 0.066), (60, 0.138), (90, 0.192), (120, 0.277), (150, 0.321))
+    ]
+    rows += [
+        {
+            "quantity": "gripping_force",
+            "condition": {"pressure_kpa": p},
+            "value": 0.3 * p - 10,
+            "unit": "N",
+        }
+        for p in range(50, 151, 10)
+    ]
+    rows.append(
+        {"quantity": "first_contact_pressure", "condition": {}, "value": 45e3, "unit": "Pa"}
+    )
+    rows.append(
+        {"quantity": "enveloping_grip_pressure", "condition": {}, "value": 60e3, "unit": "Pa"}
+    )
+    return rows
+
+
+def test_rows_have_the_common_format_and_roles(tmp_path) -> None:
+    rows = summary_rows(_results())
+    assert all(set(r) == KEYS for r in rows)
+    roles = {r["quantity"]: r["role"] for r in rows}
+    assert roles["response time at 30 kPa"] == "calibration"
+    assert roles["gripping force at 150 kPa"] == "calibration"
+    assert roles["gripping force at 100 kPa"] == "reported"
+    assert roles["first contact (any segment)"] == "prediction"
+    path = tmp_path / "s.json"
+    write_json(rows, path)
+    assert json.loads(path.read_text()) == rows
+
+
+def test_checks_pass_and_fail_on_the_tolerances() -> None:
+    ok = checks(summary_rows(_results()))
+    assert ok["response time at 90 kPa"] is True
+    assert ok["first contact (any segment)"] is True  # 45 kPa within 43 +- 5
+    assert ok["enveloping grip accomplished (all segments in contact)"] is False  # 60 kPa
+    assert next(v for k, v in ok.items() if k.startswith("gripping force linearity")) is True
+    bad = checks(summary_rows(_results(scale=1.2)))
+    assert bad["response time at 90 kPa"] is False
+    text = format_table(summary_rows(_results(scale=1.2)))
+    assert "NO" in text and "66.0 ms" in text
+
+
+def test_missing_values_are_failures_for_claims() -> None:
+    ok = checks(summary_rows([]))
+    assert ok["response time at 30 kPa"] is False
