@@ -127,7 +127,9 @@ valves:
       proportional_band_pa: 5.0e+3       # full opening at 5 kPa error
       spool_time_constant_s: 3.0e-3
     directional:
-      switching_delay_s: 8.0e-3          # small 3/2 solenoid, 5-15 ms typical
+      # 001 Sec. 4.2: "the open response time of the directional valve can be ignored because it
+      # is much shorter than that of the finger": a fast 3/2 solenoid (2-5 ms class), not fitted.
+      switching_delay_s: 3.0e-3
       flow_area_m2: 1.5e-6
       exhaust_area_m2: 1.5e-6
   p1: {}

@@ -5,32 +5,32 @@
 # Do not edit by hand: rerun the command.
 segments:
   s1:
-    inlet_area_m2: 2.20356747e-07
-    damping_nm_s_rad: 0.000205177029
+    inlet_area_m2: 2.15753028e-07
+    damping_nm_s_rad: 0.00020500008
   s2:
-    inlet_area_m2: 2.20356747e-07
-    damping_nm_s_rad: 0.00120103626
+    inlet_area_m2: 2.15753028e-07
+    damping_nm_s_rad: 0.00120000047
   s3:
-    inlet_area_m2: 2.20356747e-07
-    damping_nm_s_rad: 0.00335289291
+    inlet_area_m2: 2.15753028e-07
+    damping_nm_s_rad: 0.0033500013
 mechanics:
-  mu_static: 0.558487446
-  mu_kinetic: 0.418865584
+  mu_static: 0.557871098
+  mu_kinetic: 0.418403324
 fit:
   paper: 001_48d883bd2c40a80c.txt
   command: soft-gripper calibrate
   date: '2026-12-12'
   bench: soft_gripper_ros.sim.bench.Bench (valves -> plant -> sensors -> controller)
-  runs: 35
-  wall_s: 138.9
+  runs: 45
+  wall_s: 152.2
   response_time:
     fitted:
     - segments.s1/s2/s3.inlet_area_m2 = inlet_area_scale x config/egripper.yaml
     - segments.s1/s2/s3.damping_nm_s_rad = damping_scale x config/egripper.yaml
     target: 001 Sec. 4.2, Table 2, E-Gripper row
     sequence: 'response_time_test (mechanics.object_mounted: false, 001 Fig. 11)'
-    inlet_area_scale: 1.101784
-    damping_scale: 0.050043
+    inlet_area_scale: 1.078765
+    damping_scale: 0.05
     pressures_kpa:
     - 30.0
     - 60.0
@@ -44,24 +44,24 @@ fit:
     - 0.277
     - 0.321
     model_s:
-    - 0.07289
-    - 0.14099
-    - 0.20252
-    - 0.25545
-    - 0.29478
+    - 0.0698
+    - 0.14253
+    - 0.20204
+    - 0.25995
+    - 0.29507
     relative_residuals:
-    - 0.1044
-    - 0.0216
-    - 0.0548
-    - -0.0778
-    - -0.0817
+    - 0.0575
+    - 0.0329
+    - 0.0523
+    - -0.0615
+    - -0.0808
     tolerance: 0.1
     optimizer: scipy.optimize.least_squares (trf, log-scaled factors, bounds inlet [0.05, 20.0], damping
       [0.05, 2.0] (= damping ratio), forward-difference Jacobian, step 0.05 in log; residual t_model/t_paper
       - 1)
     at_bound:
     - damping_scale
-    nfev: 8
+    nfev: 9
     status: '`xtol` termination condition is satisfied.'
   gripping_force:
     fitted:
@@ -71,16 +71,15 @@ fit:
     sequence: load_test_150
     pressure_kpa: 150.0
     paper_n: 35.0
-    model_n: 35.13
-    residual_n: 0.13
+    model_n: 35.2
+    residual_n: 0.2
     tolerance: 0.1
-    mu_static: 0.55849
+    mu_static: 0.55787
     mu_bounds:
     - 0.2
     - 1.0
     optimizer: scipy.optimize.brentq on F(mu_static) - 35 N, then the better of root -/+ xtol
-    evaluations: 13
-    status: brentq root 0.5560; F = 32.68 / 35.13 N at mu -/+ 0.0025; the closer one is kept (F jumps
-      by 2.45 N there)
+    evaluations: 18
+    status: brentq root 0.5554; F = 34.57 / 35.20 N at mu -/+ 0.0025; the closer one is kept
   not_fitted: first-contact pressure, force at the other pressures (linearity) and the response-time
     shape are predictions of config/egripper.yaml
