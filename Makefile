@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export RMW_IMPLEMENTATION := rmw_fastrtps_cpp
 
-.PHONY: venv demo test lint calibrate bench clean
+.PHONY: venv demo test lint calibrate bench reference-bags clean
 
 $(STAMP): requirements-ros.txt requirements.txt requirements-dev.txt setup.py setup.cfg package.xml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -35,7 +35,17 @@ calibrate: $(STAMP)
 	$(VENV)/bin/soft-gripper calibrate
 
 bench: $(STAMP)
+	$(PY) bench/bench_plant.py
 	$(PY) bench/bench_lockstep.py
+	$(PY) bench/bench_bag.py
+
+# Re-record bags/<sequence>/ (after a model or calibration change; the replay tests use them).
+reference-bags: $(STAMP)
+	for s in response_time_test sphere_grasp_load_test; do \
+	  rm -rf out/ref_$$s bags/$$s && \
+	  $(VENV)/bin/soft-gripper demo --sequence $$s --out out/ref_$$s && \
+	  mkdir -p bags && cp -r out/ref_$$s/bag bags/$$s && cp out/ref_$$s/summary.json bags/$$s/; \
+	done
 
 clean:
 	rm -rf $(VENV) build install log *.egg-info
