@@ -454,7 +454,6 @@ class LoadTestRunner(Runner):
         self.samples: deque[float] = deque(maxlen=10)
         self.reference_m = math.nan
         self.max_tension_n = -math.inf
-        self.sliding = False
         self.dropouts = 0
         self.seated_since_s: float | None = None
         self.detail = "grip settling"
@@ -488,9 +487,7 @@ class LoadTestRunner(Runner):
             ctx.setpoint_pa[s.pull_channel] = s.pull_target_pa * (
                 1.0 - math.exp(-dt / s.pull_time_constant_s)
             )
-            moved = not math.isnan(d) and abs(d - self.reference_m) > s.slip_onset_m
-            self.sliding = self.sliding or moved or math.isnan(d)
-            if math.isfinite(m.tension_n) and not self.sliding:
+            if math.isfinite(m.tension_n):
                 self.max_tension_n = max(self.max_tension_n, float(m.tension_n))
             self.dropouts = self.dropouts + 1 if math.isnan(d) else 0
             slipped = (

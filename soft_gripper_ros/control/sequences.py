@@ -124,7 +124,6 @@ STEP_FIELDS: dict[str, frozenset[str]] = {
             "pull_time_constant_s",
             "pull_timeout_s",
             "slip_threshold_m",
-            "slip_onset_m",
             "laser",
             "reseat_tolerance_m",
             "reseat_hold_s",
@@ -308,7 +307,7 @@ class LoadTestPointStep:
     setpoint ``pull_target_pa (1 - exp(-t / pull_time_constant_s))`` (the paper's "first-order
     signal" to the cylinder's proportional valve) until the sphere slips (object laser moved by
     more than ``slip_threshold_m`` from the reference) -> ``gripping_force`` = the largest tension
-    before the sliding began (displacement > ``slip_onset_m``); no slip within ``pull_timeout_s`` -> ``gripping_force_lower_bound``. The pull
+    during the pull; no slip within ``pull_timeout_s`` -> ``gripping_force_lower_bound``. The pull
     is then vented and the step waits for the rig to reseat the sphere (laser back within
     ``reseat_tolerance_m`` of the reference for ``reseat_hold_s``, at most ``reseat_timeout_s``).
     """
@@ -322,11 +321,6 @@ class LoadTestPointStep:
     pull_time_constant_s: float = 0.3
     pull_timeout_s: float = 1.5
     slip_threshold_m: float = 0.005
-    slip_onset_m: float = 0.0015
-    """Displacement that marks the start of sliding [m]: the gripping force is the largest
-    tension *before* it (above the grip's elastic stick range, ~1 mm, and 75x the laser noise);
-    ``slip_threshold_m`` only ends the pull. Without it the tension that keeps rising while a
-    sliding sphere travels to ``slip_threshold_m`` is counted as grip."""
     laser: str = "object"
     reseat_tolerance_m: float = 0.002
     reseat_hold_s: float = 0.05
@@ -775,7 +769,6 @@ class _Parser:
             pull_time_constant_s=self.duration(f, "pull_time_constant_s", 0.3),
             pull_timeout_s=self.duration(f, "pull_timeout_s", 1.5),
             slip_threshold_m=f.number("slip_threshold_m", 0.0, 1.0, 0.005, lo_open=True),
-            slip_onset_m=f.number("slip_onset_m", 0.0, 1.0, 0.0015, lo_open=True),
             laser=f.choice("laser", LASERS, "object"),
             reseat_tolerance_m=f.number("reseat_tolerance_m", 0.0, 1.0, 0.002, lo_open=True),
             reseat_hold_s=self.duration(f, "reseat_hold_s", 0.05, zero=True),
