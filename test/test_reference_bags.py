@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from soft_gripper_ros.bag.reader import BagReader
-from soft_gripper_ros.demo import bench_processes
+from soft_gripper_ros.demo import BENCH_TOPICS, bench_processes
 from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -87,13 +87,17 @@ def test_replaying_the_valve_commands_reproduces_the_states(tmp_path: Path) -> N
                     "recorder",
                 ],
             },
+            # no controller in the loop: record everything but its status and results
+            "recorder": {
+                "topics": [t for t in BENCH_TOPICS if t not in ("/grasp/status", "/grasp/result")]
+            },
             "player": {
                 "bag": str(ref),
+                # the controller's commands: valves and the loading rig
                 "topics": [
-                    f"/valves/{ch}/{kind}"
-                    for ch in ("p1", "p2", "p3", "load")
-                    for kind in ("set_pressure", "directional")
-                    if f"/valves/{ch}/{kind}" in BagReader(ref).topics
+                    t
+                    for t in BagReader(ref).topics
+                    if t.startswith("/valves/") or t == "/rig/object_mounted"
                 ],
             },
         },
