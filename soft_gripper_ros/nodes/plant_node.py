@@ -28,10 +28,10 @@ from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension
 
 from soft_gripper_ros.devices.valves import PortState
 from soft_gripper_ros.models.egripper import CHAMBER_NAMES
+from soft_gripper_ros.nodes.convert import labels, stamp_msg
 from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS, LockstepParticipant
 from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
 from soft_gripper_ros.nodes.runner import run_node
-from soft_gripper_ros.nodes.sensors_node import labels, stamp_msg
 from soft_gripper_ros.sim.config import load_bench_config, plant_params
 from soft_gripper_ros.sim.plant import PlantParticipant
 

@@ -16,7 +16,6 @@ from __future__ import annotations
 import sys
 
 import numpy as np
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, PoseStamped, WrenchStamped
 from rclpy.node import Node
@@ -24,6 +23,7 @@ from sensor_msgs.msg import FluidPressure, Range
 from std_msgs.msg import Float64MultiArray
 
 from soft_gripper_ros.control.types import CHANNELS
+from soft_gripper_ros.nodes.convert import labels, stamp_msg
 from soft_gripper_ros.nodes.diagnostics import diagnostic_array
 from soft_gripper_ros.nodes.lockstep_ros import LockstepParticipant
 from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
@@ -46,16 +46,6 @@ PARAMS = [
 ]
 
 
-def stamp_msg(stamp_ns: int) -> Time:
-    """builtin_interfaces/Time of a stamp [ns]."""
-    return Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
-
-
-def labels(msg: Float64MultiArray) -> list[str]:
-    """Channel names from the first layout dimension's label (comma-separated)."""
-    return msg.layout.dim[0].label.split(",") if msg.layout.dim else []
-
-
 class BenchSensorsNode(Node):
     """Thin adapter around :class:`SensorsParticipant`."""
 
@@ -68,6 +58,7 @@ class BenchSensorsNode(Node):
         self._frame = p["frame_id"]
         self._diag_period_ns = int(p["diagnostics_period_s"] * 1e9)
         self._next_diag_ns = 0
+        self._prev_ns = 0
         self.lock = LockstepParticipant(
             self, p["participant_name"], self._on_tick, required_inputs=["/egripper/line_pressure"]
         )
@@ -102,10 +93,8 @@ class BenchSensorsNode(Node):
     def _on_tick(self, tick, delivered) -> None:
         for topic, msg in delivered:
             self._h[topic](msg)
-        if tick.index == 0:
-            samples = {}
-        else:
-            samples = self.core.step(self.lock_dt_s(tick))
+        samples = self.core.step((tick.stamp_ns - self._prev_ns) * 1e-9) if tick.index > 0 else {}
+        self._prev_ns = tick.stamp_ns
         for key, s in samples.items():
             kind, _, name = key.partition("/")
             stamp = stamp_msg(int(round(s.stamp_s * 1e9)))
@@ -137,12 +126,6 @@ class BenchSensorsNode(Node):
             self._pub_diag.publish(
                 diagnostic_array(self.core.statuses(), "bench_sensors", stamp_msg(tick.stamp_ns))
             )
-
-    def lock_dt_s(self, tick) -> float:
-        """Simulated time since the previous tick [s]."""
-        prev = getattr(self, "_prev_ns", 0)
-        self._prev_ns = tick.stamp_ns
-        return (tick.stamp_ns - prev) * 1e-9
 
 
 def main(args: list[str] | None = None) -> int:

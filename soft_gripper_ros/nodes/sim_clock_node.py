@@ -11,7 +11,6 @@ from __future__ import annotations
 import sys
 import time
 
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -19,6 +18,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import SetBool
 
+from soft_gripper_ros.nodes.convert import stamp_msg
 from soft_gripper_ros.nodes.lockstep_ros import (
     ACK_TOPIC,
     SYNC_QOS,
@@ -179,12 +179,8 @@ class SimClockNode(Node):
                 return
         tick = self._coord.next_tick()
         self._last_progress_wall = now
-        self._clock_pub.publish(ClockMsg(clock=_time_msg(tick.stamp_ns)))
+        self._clock_pub.publish(ClockMsg(clock=stamp_msg(tick.stamp_ns)))
         self._tick_pub.publish(tick_to_msg(tick, self._node_names.values()))
-
-
-def _time_msg(stamp_ns: int) -> Time:
-    return Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -18,11 +18,11 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from std_msgs.msg import Bool, Float64, Float64MultiArray, MultiArrayDimension
 
+from soft_gripper_ros.nodes.convert import labels, stamp_msg
 from soft_gripper_ros.nodes.diagnostics import diagnostic_array
 from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS, LockstepParticipant
 from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
 from soft_gripper_ros.nodes.runner import run_node
-from soft_gripper_ros.nodes.sensors_node import labels, stamp_msg
 from soft_gripper_ros.sim.config import load_bench_config, model_config
 from soft_gripper_ros.sim.valve_bank import ValveBankParticipant
 

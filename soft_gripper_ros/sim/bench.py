@@ -10,7 +10,6 @@ the same commands and results. Calibration and the fast tests use it.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -268,8 +267,6 @@ def main(argv: list[str] | None = None) -> int:
     print(format_table(rows))
     if a.json:
         write_json(rows, a.json)
-    if a.json is None:
-        json.dumps(rows)
     return 0
 
 
