@@ -107,6 +107,7 @@ class RecorderNode(Node):
         self._subs: dict[str, Any] = {}
         self._in_write = False
         self._stop_requested = False
+        self._classes: dict[str, Any] = {}
         self._last_stamp_ns = 0
         self._prev_stamp_ns = 0
         self.lock: LockstepParticipant | None = None
@@ -143,6 +144,7 @@ class RecorderNode(Node):
                 self._subs[name] = None
                 continue
             self.core.add_topic(name, type_name, offered_profiles(infos))
+            self._classes[name] = cls
             qos = subscription_qos(infos)
             if self.lock is not None and not self._started():
                 self.lock.subscribe(cls, name, qos, raw=True)
@@ -166,11 +168,34 @@ class RecorderNode(Node):
             raise KeyboardInterrupt
 
     def _on_tick(self, tick, delivered) -> None:
-        # messages delivered at tick k were published at tick k-1
+        # messages delivered at tick k were published at tick k-1. One writer's messages arrive
+        # in order; several writers on one topic (/diagnostics) interleave in any order within
+        # the tick, so those are put in a canonical order (by their decoded content).
+        per_topic: dict[str, int] = {}
+        for t, _ in delivered:
+            per_topic[t] = per_topic.get(t, 0) + 1
+        multi = {t for t, n in per_topic.items() if n > 1 and self.count_publishers(t) > 1}
+        if multi:
+            delivered = self._canonical_order(delivered, multi)
         for topic, data in delivered:
             self._write(topic, data, self._prev_stamp_ns)
         self._prev_stamp_ns = tick.stamp_ns
         self._last_stamp_ns = tick.stamp_ns
+
+    def _canonical_order(self, delivered, multi: set[str]):
+        from rclpy.serialization import deserialize_message
+
+        out, groups = [], {}
+        for topic, data in delivered:
+            if topic in multi:
+                groups.setdefault(topic, []).append(data)
+            else:
+                out.append((topic, data))
+        for topic, items in groups.items():
+            cls = self._classes[topic]
+            items.sort(key=lambda d, c=cls: repr(deserialize_message(bytes(d), c)))
+            out.extend((topic, d) for d in items)
+        return out
 
     def _on_signal(self, signum: int, frame: Any) -> None:
         # never interrupt an MCAP write half-way: stop right after it instead
