@@ -208,15 +208,14 @@ class VentRunner(Runner):
             ctx.grasped = False
 
 
-class ReleaseRunner(Runner):
-    step: ReleaseStep
+class ReleaseRunner(VentRunner):
+    """Vent, and set the setpoints to 0."""
+
+    step: ReleaseStep  # type: ignore[assignment]
 
     def start(self, ctx: Context, m: Measurements) -> None:
-        super().start(ctx, m)
         ctx.set_pressure(self.step.channels, 0.0)
-        ctx.set_charge(self.step.channels, False)
-        if set(self.step.channels) & set(FINGER_CHANNELS):
-            ctx.grasped = False
+        super().start(ctx, m)
 
 
 class HoldRunner(Runner):
