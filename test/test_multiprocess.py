@@ -96,3 +96,63 @@ def test_invalid_bench_config_names_the_field(tmp_path: Path) -> None:
     assert proc.returncode == 2, proc.stderr
     assert "supply_pressure_gauge_pa" in proc.stderr, proc.stderr
     assert sys.executable
+
+
+def test_user_grasp_command_runs_a_sequence_at_wall_clock_pace(tmp_path: Path) -> None:
+    """A user's ``/grasp/command`` (not a lockstep participant) starts a sequence; an unknown
+    name is rejected with the known names; real_time_factor 1.0 paces the clock."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import String
+
+    specs = bench_processes(tmp_path, [], 1.0, 1, record=False)
+    with Launcher(tmp_path / "logs") as launcher:
+        for spec in specs:
+            launcher.start(spec)
+        ctx = Context()
+        rclpy.init(context=ctx, domain_id=launcher.domain_id)
+        node = rclpy.create_node("user", context=ctx)
+        statuses: list[dict[str, str]] = []
+        messages: list[str] = []
+
+        def on_status(msg: DiagnosticStatus) -> None:
+            statuses.append({kv.key: kv.value for kv in msg.values})
+            messages.append(msg.message)
+
+        node.create_subscription(DiagnosticStatus, "/grasp/status", on_status, 100)
+        pub = node.create_publisher(String, "/grasp/command", 10)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+
+        def spin_until(pred, timeout_s: float) -> bool:
+            end = time.monotonic() + timeout_s
+            while time.monotonic() < end and not pred():
+                ex.spin_once(timeout_sec=0.05)
+                assert not launcher.poll_failures(), launcher.poll_failures()
+            return pred()
+
+        try:
+            assert spin_until(lambda: bool(statuses) and pub.get_subscription_count() > 0, 120)
+            wall0, sim0 = time.monotonic(), float(statuses[-1]["time_s"])
+            pub.publish(String(data="squeeze_harder"))
+            assert spin_until(lambda: any("unknown command" in m for m in messages), 60)
+            assert any("known sequences are" in m for m in messages)
+            pub.publish(String(data="close"))
+            assert spin_until(
+                lambda: (
+                    statuses[-1].get("sequence") == "close"
+                    and statuses[-1].get("phase") in ("running", "succeeded")
+                ),
+                60,
+            )
+            assert spin_until(lambda: float(statuses[-1]["time_s"]) >= sim0 + 1.0, 60)
+            wall = time.monotonic() - wall0
+            sim = float(statuses[-1]["time_s"]) - sim0
+            # paced: never faster than the wall clock (it may be slower on a loaded machine)
+            assert sim <= wall * 1.05 + 0.5, (sim, wall)
+        finally:
+            ex.shutdown()
+            node.destroy_node()
+            rclpy.shutdown(context=ctx)

@@ -178,6 +178,9 @@ class GraspControllerNode(Node):
             self.get_logger().info(
                 f"result {row.quantity} {row.condition} = {row.value:.6g} {row.unit}"
             )
+        for reply in out.replies:
+            self.get_logger().warn(f"{reply.message}")
+            self._status_pub.publish(status_to_msg(reply, time_s, self.core.autostart_done))
         if out.status is not None:
             self._status_pub.publish(status_to_msg(out.status, time_s, self.core.autostart_done))
             if out.status.phase.terminal and out.status.event_key != getattr(self, "_last", None):

@@ -196,6 +196,7 @@ class Bench:
             t = self.tick_index * self.tick_ns * 1e-9
             ctl = self._last_ctl
             results.extend(ctl.new_results)
+            statuses.extend((t, r) for r in ctl.replies)
             if ctl.status is not None:
                 statuses.append((t, ctl.status))
                 if on_status is not None:

@@ -13,7 +13,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
-from soft_gripper_ros.control.outcomes import Phase, ResultRow, Status
+from soft_gripper_ros.control.outcomes import Outcome, Phase, ResultRow, Status
 from soft_gripper_ros.control.sequencer import GraspSequencer
 from soft_gripper_ros.control.types import (
     CHANNELS,
@@ -39,6 +39,9 @@ class ControllerOutput:
     status: Status | None
     new_results: list[ResultRow] = field(default_factory=list)
     autostart_done: bool = False
+    replies: list[Status] = field(default_factory=list)
+    """Statuses of commands that did not change the running sequence (rejected ones), published
+    before ``status`` so a user sees why a command was refused."""
 
 
 class ControllerParticipant:
@@ -127,11 +130,14 @@ class ControllerParticipant:
     def tick(self, time_s: float) -> ControllerOutput:
         """Run one controller tick at simulated time ``time_s``."""
         forced_status: Status | None = None
+        replies: list[Status] = []
         if not self._autostart_started and self._autostart:
             self._autostart_started = True
             forced_status = self.sequencer.command(self._autostart.pop(0), time_s)
         for text in self._pending_commands:
             forced_status = self.sequencer.command(text, time_s)
+            if forced_status.outcome == Outcome.REJECTED:
+                replies.append(forced_status)
         self._pending_commands.clear()
         commands, status = self.sequencer.step(self.measurements(time_s))
         done_now = False
@@ -153,4 +159,4 @@ class ControllerParticipant:
         results = list(self.sequencer.results)
         new = results[self._n_results :]
         self._n_results = len(results)
-        return ControllerOutput(commands, publish, new, done_now)
+        return ControllerOutput(commands, publish, new, done_now, replies)
