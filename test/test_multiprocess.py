@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -95,7 +94,7 @@ def test_invalid_bench_config_names_the_field(tmp_path: Path) -> None:
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=60)
     assert proc.returncode == 2, proc.stderr
     assert "supply_pressure_gauge_pa" in proc.stderr, proc.stderr
-    assert sys.executable
+    assert "-200000" in proc.stderr or "-2e+05" in proc.stderr, proc.stderr
 
 
 def test_user_grasp_command_runs_a_sequence_at_wall_clock_pace(tmp_path: Path) -> None:

@@ -439,9 +439,7 @@ def test_rig_step_parses_and_rejects_bad_values() -> None:
     seqs = parse_sequences(
         {"sequences": {"s": {"steps": [{"kind": "rig", "object": "unmounted"}]}}}
     )
-    assert seqs["s"].steps == (RigStep("rig", False),) or list(seqs["s"].steps) == [
-        RigStep("rig", False)
-    ]
+    assert seqs["s"].steps == (RigStep("rig", False),)
     with pytest.raises(SequenceError, match="object"):
         parse_sequences({"sequences": {"s": {"steps": [{"kind": "rig", "object": "maybe"}]}}})
 

@@ -16,7 +16,7 @@ from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from soft_gripper_ros.control.detectors import ContactDetector
+from soft_gripper_ros.control.detectors import ContactDetector, Detection
 from soft_gripper_ros.control.metrics import MetricError, response_time_s
 from soft_gripper_ros.control.outcomes import Outcome, ResultRow
 from soft_gripper_ros.control.sequences import (
@@ -122,6 +122,18 @@ def laser_m(m: Measurements, laser: str) -> float:
         )
     value = float(m.laser_distance_m[laser])
     return value if math.isfinite(value) else math.nan
+
+
+def _update_detector(
+    detector: ContactDetector, m: Measurements, channels: Iterable[str], moments: list[float]
+) -> Detection | None:
+    """One sample of the contact/stall detector from the measurements."""
+    return detector.update(
+        m.time_s,
+        gauge_pa(m, channels),
+        _segments(m.segment_velocity_rad_s, "segment_velocity_rad_s"),
+        moments,
+    )
 
 
 def _segments(values: object, name: str) -> list[float]:
@@ -245,6 +257,7 @@ class RampRunner(Runner):
         else:
             self.duration_s = span_pa / s.rate_pa_s if s.rate_pa_s else 0.0
         self.rate_kpa_s = span_pa / KPA / self.duration_s if self.duration_s > 0 else math.inf
+        self.condition = {"rate_kpa_s": self.rate_kpa_s} if math.isfinite(self.rate_kpa_s) else {}
         if s.charge is not None:
             ctx.set_charge(s.channels, s.charge)
         self.detector = ContactDetector(s.detect_contact) if s.detect_contact else None
@@ -253,23 +266,19 @@ class RampRunner(Runner):
         self._envelope_onset: tuple[float, float] | None = None
         self.detail = "ramping" + (" (detecting contact)" if self.detector else "")
 
-    def _track_envelopment(self, ctx: Context, m: Measurements) -> None:
+    def _track_envelopment(self, ctx: Context, m: Measurements, moments: list[float]) -> None:
         """Record when *every* segment presses on the object (the enveloping grip of 001
         Sec. 4.3.1, "accomplished at approximately 43 kPa"), held for ``contact_time_s``."""
         cfg = self.step.detect_contact
         if cfg is None or cfg.moment_threshold_nm is None or self.enveloped:
             return
-        moments = _segments(m.segment_moment_nm, "segment_moment_nm")
         if all(math.isfinite(x) and x > cfg.moment_threshold_nm for x in moments):
             if self._envelope_onset is None:
                 self._envelope_onset = (m.time_s, gauge_pa(m, self.step.channels))
             t0, p0 = self._envelope_onset
             if m.time_s - t0 >= cfg.contact_time_s - 1e-12:
                 self.enveloped = True
-                condition = (
-                    {"rate_kpa_s": self.rate_kpa_s} if math.isfinite(self.rate_kpa_s) else {}
-                )
-                ctx.add_row(m, "enveloping_grip_pressure", p0, "Pa", condition, "all segments")
+                ctx.add_row(m, "enveloping_grip_pressure", p0, "Pa", self.condition, "all segments")
         else:
             self._envelope_onset = None
 
@@ -279,22 +288,20 @@ class RampRunner(Runner):
         for ch in s.channels:
             ctx.setpoint_pa[ch] = self.from_pa[ch] + (s.to_pa - self.from_pa[ch]) * f
         if self.detector is not None:
-            self._track_envelopment(ctx, m)
+            moments = _segments(m.segment_moment_nm, "segment_moment_nm")
+            self._track_envelopment(ctx, m, moments)
         if self.detector is not None and not self.detected:
-            hit = self.detector.update(
-                m.time_s,
-                gauge_pa(m, s.channels),
-                _segments(m.segment_velocity_rad_s, "segment_velocity_rad_s"),
-                _segments(m.segment_moment_nm, "segment_moment_nm"),
-            )
+            hit = _update_detector(self.detector, m, s.channels, moments)
             if hit is not None:
                 self.detected = True
                 ctx.grasped = True
-                condition = (
-                    {"rate_kpa_s": self.rate_kpa_s} if math.isfinite(self.rate_kpa_s) else {}
-                )
                 ctx.add_row(
-                    m, "first_contact_pressure", hit.onset_pressure_pa, "Pa", condition, hit.kind
+                    m,
+                    "first_contact_pressure",
+                    hit.onset_pressure_pa,
+                    "Pa",
+                    self.condition,
+                    hit.kind,
                 )
                 self.detail = f"ramping ({hit.kind} detected)"
                 if s.stop_on_contact:
@@ -328,12 +335,8 @@ class WaitRunner(Runner):
         if s.condition in ("contact", "stall"):
             if self.detector is None:  # built in start() for these conditions
                 return False
-            hit = self.detector.update(
-                m.time_s,
-                gauge_pa(m, s.channels),
-                _segments(m.segment_velocity_rad_s, "segment_velocity_rad_s"),
-                _segments(m.segment_moment_nm, "segment_moment_nm"),
-            )
+            moments = _segments(m.segment_moment_nm, "segment_moment_nm")
+            hit = _update_detector(self.detector, m, s.channels, moments)
             if hit is not None:
                 ctx.grasped = True
                 return True

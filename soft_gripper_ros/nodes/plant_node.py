@@ -36,6 +36,11 @@ from soft_gripper_ros.sim.config import load_bench_config, plant_params
 from soft_gripper_ros.sim.plant import PlantParticipant
 
 SEGMENT_NAMES = CHAMBER_NAMES[:9]
+CONTACT_LABELS = (
+    [f"normal_force_n.{n}" for n in SEGMENT_NAMES]
+    + [f"in_contact.{n}" for n in SEGMENT_NAMES]
+    + ["grip_capacity_n", "object_slip_m"]
+)
 
 PARAMS = [
     ParamSpec("participant_name", "egripper_plant", "Name in the sim_clock participants list."),
@@ -139,9 +144,7 @@ class EGripperPlantNode(Node):
         if every_state:
             pub["contact"].publish(
                 array_msg(
-                    [f"normal_force_n.{n}" for n in SEGMENT_NAMES]
-                    + [f"in_contact.{n}" for n in SEGMENT_NAMES]
-                    + ["grip_capacity_n", "object_slip_m"],
+                    CONTACT_LABELS,
                     [
                         *out.normal_force_n.reshape(-1),
                         *out.in_contact.reshape(-1).astype(float),

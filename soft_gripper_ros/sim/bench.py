@@ -125,8 +125,9 @@ class Bench:
                 self.valves.write_setpoint(ch, float(v))
             for ch, v in cmd.directional_charge.items():
                 self.valves.write_directional(ch, bool(v))
-        if out is not None:
-            self.valves.line_pressure_pa = self.plant.line_pressure_pa(out)
+        line = self.plant.line_pressure_pa(out) if out is not None else None
+        if line is not None:
+            self.valves.line_pressure_pa = line
         if k > 0:
             self.valves.step(dt)
         new_ports = self.valves.ports()
@@ -141,7 +142,7 @@ class Bench:
         # sensors: plant truth of tick k-1
         if out is not None:
             tr = self.sensors.truth
-            tr.line_pressure_pa = self.plant.line_pressure_pa(out)
+            tr.line_pressure_pa = dict(line)
             tr.fingertip_m = np.array(out.fingertip_position_m[0])
             tr.object_top_m = np.array(out.object_position_m)
             tr.pull_force_n = float(out.pull_force_n)

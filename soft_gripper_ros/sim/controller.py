@@ -156,7 +156,6 @@ class ControllerParticipant:
             publish = status
             self._last_status_key = status.event_key
             self._last_status_time = time_s
-        results = list(self.sequencer.results)
-        new = results[self._n_results :]
-        self._n_results = len(results)
+        new = self.sequencer.results_since(self._n_results)
+        self._n_results += len(new)
         return ControllerOutput(commands, publish, new, done_now, replies)
