@@ -44,7 +44,7 @@ reference-bags: $(STAMP)
 	for s in response_time_test sphere_grasp_load_test; do \
 	  rm -rf out/ref_$$s bags/$$s && \
 	  $(VENV)/bin/soft-gripper demo --sequence $$s --out out/ref_$$s && \
-	  mkdir -p bags && cp -r out/ref_$$s/bag bags/$$s && cp out/ref_$$s/summary.json bags/$$s/; \
+	  mkdir -p bags && cp -r out/ref_$$s/bag bags/$$s && cp out/ref_$$s/summary.json bags/$$s/ && cp out/ref_$$s/demo.png bags/$$s/plot.png; \
 	done
 
 clean:

@@ -195,13 +195,23 @@ def test_torque_is_virtual_work_of_the_penalty_potential() -> None:
 
     def energy(theta: np.ndarray, slip: float) -> float:
         # potential from the gaps: U = sum k d^2 / 2 over contact points, finger by finger
-        _, q, _ = mech._chain(theta, ZERO)
+        _, q, _ = mech._chain(mech.joint_angles(theta), np.zeros((3, 15)))
         gap = np.abs(q - mech._centre_planar(slip)) - mech.params.sphere_radius_m
         return float(0.5 * k * np.sum(np.minimum(gap, 0.0) ** 2))
 
     theta = GRIP_THETA + np.array([[0.02, -0.01, 0.0], [0.0, 0.0, 0.01], [-0.02, 0.01, 0.0]])
-    r = mech.evaluate(theta, ZERO, x, 5.0)
+    # unequal joints: every joint angle perturbed on its own
+    joints = mech.joint_angles(theta) + np.random.default_rng(5).uniform(-0.01, 0.01, (3, 15))
+    r = mech.evaluate(joints, np.zeros((3, 15)), x, 5.0)
     eps = 1e-6
+    for f in range(3):
+        for j in range(15):
+            d = np.zeros((3, 15))
+            d[f, j] = eps
+            numeric = -(energy(joints + d, 0.002) - energy(joints - d, 0.002)) / (2 * eps)
+            assert r.joint_torque_nm[f, j] == pytest.approx(numeric, rel=1e-5, abs=1e-9)
+    # segment torque = virtual work along equal joint increments (mean of its joint torques)
+    r = mech.evaluate(theta, ZERO, x, 5.0)
     for f in range(3):
         for s in range(3):
             d = np.zeros((3, 3))
@@ -437,10 +447,11 @@ def test_fast_path_equals_evaluate() -> None:
     x = mech.initial_state()
     x[IDX_BRISTLE:] = rng.normal(0.0, 2e-4, x.size - IDX_BRISTLE)
     for theta in (ZERO, GRIP_THETA):
-        omega = rng.normal(0.0, 0.3, (3, 3))
-        full = mech.evaluate(theta, omega, x, 5.0)
-        torque, rate = mech.torques_and_rates(theta.reshape(-1), omega.reshape(-1), x, 5.0)
-        np.testing.assert_array_equal(torque, full.segment_torque_nm.reshape(-1))
+        joints = mech.joint_angles(theta) + rng.uniform(-0.01, 0.01, (3, 15))
+        omega = rng.normal(0.0, 0.3, (3, 15))
+        full = mech.evaluate(joints, omega, x, 5.0)
+        torque, rate = mech.torques_and_rates(joints.reshape(-1), omega.reshape(-1), x, 5.0)
+        np.testing.assert_array_equal(torque, full.joint_torque_nm.reshape(-1))
         np.testing.assert_array_equal(rate, full.state_derivative)
 
 

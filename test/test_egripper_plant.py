@@ -12,6 +12,8 @@ from soft_gripper_ros.models.constants import KAPPA_AIR, P_ATM_PA, ModelError
 from soft_gripper_ros.models.egripper import (
     CHAMBER_CHANNELS,
     CHAMBER_NAMES,
+    JOINT_SEGMENT,
+    JOINT_TO_SEGMENT_SUM,
     N_PLANT_STATES,
     EGripperParams,
     EGripperPlant,
@@ -31,7 +33,7 @@ class Port:
 
 @dataclass
 class StubResult:
-    segment_torque_nm: np.ndarray
+    joint_torque_nm: np.ndarray
     state_derivative: np.ndarray
     normal_force_n: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
     in_contact: np.ndarray = field(default_factory=lambda: np.zeros((3, 3), bool))
@@ -44,22 +46,25 @@ class StubResult:
 
 
 class FreeFinger:
-    """Free-finger stub of the mechanics protocol with one 'clock' state (derivative 1)."""
+    """Free-finger stub of the mechanics protocol with one 'clock' state (derivative 1).
+
+    ``torque_nm``: (3, 15) contact torque on every joint (root first).
+    """
 
     n_states = 1
 
     def __init__(self, torque_nm: np.ndarray | None = None) -> None:
-        self.torque = np.zeros((3, 3)) if torque_nm is None else torque_nm
+        self.torque = np.zeros((3, 15)) if torque_nm is None else torque_nm
         self.pulls: list[float] = []
 
     def initial_state(self) -> np.ndarray:
         return np.zeros(1)
 
     def evaluate(self, theta, omega, state, pull_force_n):  # noqa: ANN001, ANN201
-        assert theta.shape == (3, 3) and omega.shape == (3, 3)
+        assert theta.shape == (3, 15) and omega.shape == (3, 15)
         self.pulls.append(pull_force_n)
         return StubResult(
-            segment_torque_nm=self.torque.copy(),
+            joint_torque_nm=self.torque.copy(),
             state_derivative=np.ones(1),
             pull_force_n=pull_force_n,
         )
@@ -88,7 +93,7 @@ def test_names_channels_and_state_layout() -> None:
     assert CHAMBER_NAMES[:4] == ("f0_s1", "f0_s2", "f0_s3", "f1_s1")
     assert CHAMBER_NAMES[9] == "load_cylinder"
     assert CHAMBER_CHANNELS[:3] == ("p1", "p2", "p3") and CHAMBER_CHANNELS[9] == "load"
-    assert plant.n_states == N_PLANT_STATES + 1 == 29
+    assert plant.n_states == N_PLANT_STATES + 1 == 101  # 10 p + 45 joint angles + 45 rates
     x = plant.state()
     np.testing.assert_allclose(x[:10], P_ATM_PA)
     np.testing.assert_allclose(x[10:], 0.0)
@@ -142,27 +147,34 @@ def test_closed_chambers_compress_isentropically() -> None:
     x = plant.state()
     x[:9] = P_ATM_PA + 100e3
     plant.set_state(x)
-    v0 = plant.chamber_volume_m3(x[10:19])
+    v0 = plant.chamber_volume_m3(x[10:55])
     for _ in range(25):
         plant.step(0.002)
     x1 = plant.state()
-    assert np.all(x1[10:19] > 0.05)  # it moved
-    v1 = plant.chamber_volume_m3(x1[10:19])
+    assert np.all(x1[10:55] > 0.01)  # every joint moved
+    v1 = plant.chamber_volume_m3(x1[10:55])
+    np.testing.assert_allclose(v1, plant.chamber_volume_m3(plant.outputs().segment_angle_rad))
     np.testing.assert_allclose(x1[:9] * v1[:9] ** KAPPA_AIR, x[:9] * v0[:9] ** KAPPA_AIR, rtol=1e-6)
     assert np.all(x1[:9] < x[:9])
 
 
 def test_contact_torque_enters_dynamics_and_moment_output() -> None:
-    torque = np.full((3, 3), -0.01)
+    torque = np.full((3, 15), -0.01)
+    torque[:, 12:] = 0.0  # the 3 distal joints of the tip segment are free
     plant = EGripperPlant(fast_params(), mechanics=FreeFinger(torque))
     plant.set_ports(source_ports([0.0] * 10))  # lines open to atmosphere
     for _ in range(100):
         plant.step(0.01)
     out = plant.outputs()
-    assert np.all(out.segment_angle_rad < 0)  # pushed backwards at zero pressure
-    np.testing.assert_allclose(out.segment_moment_nm, 0.01)
-    quad_m = plant._quadrature.resistance_moment_nm(out.segment_angle_rad.ravel())
-    np.testing.assert_allclose(quad_m, -0.01, rtol=1e-3)
+    joint = out.joint_angle_rad
+    assert np.all(joint[:, :12] < 0)  # pushed backwards at zero pressure
+    np.testing.assert_allclose(joint[:, 12:], 0.0, atol=1e-12)  # joints are independent
+    # segment moment = mean joint torque of the segment (virtual work at equal joints)
+    np.testing.assert_allclose(out.segment_moment_nm[:, 1:], 0.01)
+    np.testing.assert_allclose(out.segment_moment_nm[:, 0], 0.01 * 2 / 5)
+    quad_m = plant._quadrature.resistance_moment_nm(joint.ravel())
+    np.testing.assert_allclose(quad_m.reshape(3, 15)[:, :12], -0.01, rtol=1e-3)
+    np.testing.assert_allclose(out.segment_angle_rad, joint @ JOINT_TO_SEGMENT_SUM)
 
 
 def test_load_cylinder_pull_force_and_mechanics_state() -> None:
@@ -282,3 +294,56 @@ def test_object_mount_needs_a_mechanics_model_with_an_object() -> None:
     default = EGripperPlant(fast_params())
     default.set_object_mounted(False)  # contact.GraspMechanics supports it
     assert not default.outputs().in_contact.any()
+
+
+def test_equal_joints_reproduce_the_lumped_segment_equation() -> None:
+    """Free fingers: the 5 joint ODEs of a segment are 001 Eq. (17)-(18) of its equivalent chamber.
+
+    At any state with equal joints, sum of the joint accelerations = (M_p - M_theta - C w) / J of
+    the lumped segment (inertia J_j, damping C_j, moments of the equivalent chamber at theta_j).
+    """
+    params = fast_params()
+    plant = EGripperPlant(params, mechanics=FreeFinger())
+    rng = np.random.default_rng(11)
+    theta_seg = rng.uniform(0.1, 0.8, (3, 3))
+    omega_seg = rng.uniform(-2.0, 2.0, (3, 3))
+    x = plant.state()
+    x[:9] = P_ATM_PA + rng.uniform(20e3, 150e3, 9)
+    x[10:55] = (theta_seg[:, JOINT_SEGMENT] / 5).ravel()
+    x[55:100] = (omega_seg[:, JOINT_SEGMENT] / 5).ravel()
+    dx = plant.derivatives(0.0, x)
+    accel = (dx[55:100].reshape(3, 15) @ JOINT_TO_SEGMENT_SUM).ravel()
+    for c in range(9):
+        seg = params.segments[c % 3]
+        quad = plant._quadrature_segment[c % 3]
+        m_p = (x[c] - P_ATM_PA) * seg.geometry.first_moment_m3
+        m_theta = quad.resistance_moment_nm(np.array([theta_seg.ravel()[c]]))[0]
+        lumped = (m_p - m_theta - seg.damping_nm_s_rad * omega_seg.ravel()[c]) / seg.inertia_kg_m2
+        assert accel[c] == pytest.approx(lumped, rel=1e-9)
+    # and a free run keeps the joints of each segment equal
+    plant.set_ports(source_ports([40e3, 80e3, 120e3] * 3 + [0.0]))
+    for _ in range(50):
+        plant.step(0.002)
+    joints = plant.outputs().joint_angle_rad
+    for s in range(3):
+        group = joints[:, JOINT_SEGMENT == s]
+        np.testing.assert_allclose(group, group[:, :1].repeat(5, axis=1), rtol=1e-12)
+
+
+def test_a_finger_stopped_by_the_sphere_keeps_bending_distal_joints() -> None:
+    """001 Eq. (23) / Sec. 3.2: a joint stops at contact, the joints beyond it keep bending."""
+    plant = EGripperPlant(EGripperParams.from_yaml(CONFIG))  # the sphere is mounted
+    plant.set_ports(source_ports([60e3] * 9 + [0.0]))
+    for _ in range(400):
+        plant.step(0.002)
+    out = plant.outputs()
+    assert out.in_contact[:, 1].all() and not out.in_contact[:, 0].any()  # the middle touches
+    joints = out.joint_angle_rad
+    free = plant.equilibrium([60e3] * 3) / 5  # free joint angle per segment (tip, mid, root)
+    # beyond the contact (distal middle joints, the whole tip) the joints bend as if free
+    np.testing.assert_allclose(joints[:, 7:10], free[1], rtol=1e-4)
+    np.testing.assert_allclose(joints[:, 10:], free[0], rtol=1e-4)
+    # proximal to it the contact force pushes the joints back, more the closer to the root
+    root = joints[:, JOINT_SEGMENT == 2]
+    assert np.all(np.diff(root, axis=1) > 1e-3)
+    assert np.all(out.segment_angle_rad[:, 2] < 0.6 * 5 * free[2])

@@ -33,9 +33,12 @@ Model summary
   (pull + weight) the current normal forces could hold. Pulling the sphere into the curled
   fingers raises the normal forces (self-reinforcing wedge), so the pull at separation found by
   simulation exceeds the capacity at rest.
-* Generalised torques: the contact force on each point is mapped to the segment angles with
-  ``J^T F`` (001 Eq. 24-25: ``M_e = M_N + M_f = J_N^T F_N + J_f^T F_f``), with the joint angles
-  ``theta_segment / 5`` (001 Eq. 14).
+* Generalised torques: the contact force on each point is mapped to the 15 joint angles of its
+  finger with ``J^T F`` (001 Eq. 24-25: ``M_e = M_N + M_f = J_N^T F_N + J_f^T F_f``). The joints
+  are independent (001 Sec. 3.2: "each finger joint is regarded as a robot joint"), so a joint
+  distal to a contact keeps bending after a proximal one is stopped (the finger wraps, 001
+  Eq. 23: at contact the angle freezes and further pressure becomes torque). Segment angles
+  (001 Eq. 14, the sum of the 5 joint angles) are accepted too and split equally.
 * Palm: unilateral penalty spring-damper at the seat.
 
 Rig state machine (paper Fig. 13; the phase is a function of the pull force, the slip and the
@@ -110,6 +113,8 @@ IDX_SEPARATED: int = 2
 """State index: separation latch [-] (0 = in the grip / seated, 1 = separated)."""
 IDX_BRISTLE: int = 3
 """State index of the first bristle deflection [m]; (3, P) row-major follow."""
+
+_S2J_T: NDArray[np.float64] = SEGMENT_TO_JOINT.T.copy()  # (3, 15) segment -> equal joints
 
 CONTACT_FRACTIONS: tuple[float, ...] = (0.0, 0.5)
 """Contact points per link, as fractions of the link length (joint + link midpoint)."""
@@ -302,8 +307,11 @@ class MechanicsParams:
 class MechanicsResult:
     """Output of :meth:`GraspMechanics.evaluate` (protocol of docs/CONTRACTS.md).
 
-    :param segment_torque_nm: (3, 3) generalised contact torque on each segment angle
-        (``J^T F``, 001 Eq. 25); negative when the object resists closing [N m].
+    :param segment_torque_nm: (3, 3) generalised contact torque on each segment angle at equal
+        joints (``SEGMENT_TO_JOINT^T`` of the joint torques, the mean over its 5 joints);
+        negative when the object resists closing [N m].
+    :param joint_torque_nm: (3, 15) generalised contact torque on each joint angle, root first
+        (``J^T F``, 001 Eq. 25) [N m].
     :param normal_force_n: (3, 3) total normal force on each segment [N].
     :param in_contact: (3, 3) bool, segment touches the sphere.
     :param state_derivative: (n_states,) time derivative of the mechanics state.
@@ -318,6 +326,7 @@ class MechanicsResult:
     """
 
     segment_torque_nm: NDArray[np.float64]
+    joint_torque_nm: NDArray[np.float64]
     normal_force_n: NDArray[np.float64]
     in_contact: NDArray[np.bool_]
     state_derivative: NDArray[np.float64]
@@ -375,7 +384,6 @@ class GraspMechanics:
         # (P, 3): segment column of each point
         self._pt_segment: NDArray[np.float64] = np.zeros((self.n_points, N_SEGMENTS))
         self._pt_segment[np.arange(self.n_points), JOINT_SEGMENT_INDEX[self._pt_link]] = 1.0
-        self._s2j_t: NDArray[np.float64] = SEGMENT_TO_JOINT.T.copy()  # (3, 15)
         self._len: NDArray[np.float64] = self.kinematics.joint_length_m
         # planar vectors are complex numbers X + iY (finger frame of kinematics). Contact point i
         # = chain point link(i) + (along_i + i skin) * unit(link(i)); as matrices for speed:
@@ -399,8 +407,6 @@ class GraspMechanics:
         self.object_mounted: bool = params.object_mounted
         """False: no object on the bench (no contact at all); see :meth:`set_object_mounted`."""
         self._local_pt: NDArray[np.complex128] = local  # (P,) along + i skin
-        # (P, 3): torque of point i's moment on segment s = sum of its joints j <= link(i)
-        self._mask_segment: NDArray[np.float64] = self._mask @ SEGMENT_TO_JOINT
 
     # ------------------------------------------------------------------ state helpers
     def set_object_mounted(self, mounted: bool) -> None:
@@ -439,18 +445,37 @@ class GraspMechanics:
         return RigPhase.FREE
 
     # ------------------------------------------------------------------ geometry
+    @staticmethod
+    def joint_angles(angle_rad: ArrayLike) -> NDArray[np.float64]:
+        """(3, 15) joint angles from (3, 15) joint angles, (9,)/(3, 3) segment angles (split
+        equally, 001 Eq. 14) or (3,) segment angles applied to every finger.
+
+        :param angle_rad: angles [rad] or rates [rad/s] in one of the shapes above.
+        :returns: (3, 15) array, root joint first.
+        :raises MechanicsError: on another shape.
+        """
+        a = np.asarray(angle_rad, dtype=np.float64)
+        if a.shape in ((N_FINGERS, N_JOINTS), (N_FINGERS * N_JOINTS,)):
+            return a.reshape(N_FINGERS, N_JOINTS)
+        if a.shape in ((N_FINGERS, N_SEGMENTS), (N_FINGERS * N_SEGMENTS,), (N_SEGMENTS,)):
+            seg = np.broadcast_to(a.reshape(-1, N_SEGMENTS), (N_FINGERS, N_SEGMENTS))
+            return seg @ _S2J_T
+        raise MechanicsError(
+            f"angle shape={a.shape} must be (3, 15) joints or (3, 3)/(9,)/(3,) segments"
+        )
+
     def _chain(
         self, theta: NDArray[np.float64], omega: NDArray[np.float64]
     ) -> tuple[NDArray[np.complex128], ...]:
         """Planar chain and contact points as complex numbers X + iY (001 Eq. 14-16).
 
-        :param theta: (3, 3) segment angles [rad].
-        :param omega: (3, 3) segment rates [rad/s].
+        :param theta: (3, 15) joint angles [rad].
+        :param omega: (3, 15) joint rates [rad/s].
         :returns: ``(o, q, v_q)``: chain points (3, 16), contact points (3, P) and contact point
             velocities (3, P).
         """
-        both = np.concatenate((theta, omega)) @ self._s2j_t  # (6, 15) joint angles/rates, Eq. 14
-        np.cumsum(both, axis=1, out=both)  # theta_{1,i} of Eq. (16) and its rate
+        both = np.concatenate((theta, omega))  # (6, 15) joint angles/rates
+        both = np.cumsum(both, axis=1)  # theta_{1,i} of Eq. (16) and its rate
         unit = np.exp(1j * both[:N_FINGERS])  # (3, 15) link directions
         # rows 0-2: unit vectors; rows 3-5: their time derivatives i * rate * unit
         units = np.concatenate((unit, 1j * both[N_FINGERS:] * unit))
@@ -465,12 +490,13 @@ class GraspMechanics:
     def contact_gap_m(self, theta_rad: ArrayLike, slip_m: float = 0.0) -> NDArray[np.float64]:
         """Smallest gap between each segment's inner surface points and the sphere.
 
-        :param theta_rad: (3, 3) segment angles [rad], or (3,) applied to every finger.
+        :param theta_rad: (3, 15) joint angles, (3, 3) segment angles [rad], or (3,) segment
+            angles applied to every finger (see :meth:`joint_angles`).
         :param slip_m: sphere slip from the seat [m].
         :returns: (3, 3) gap [m] [finger, segment-1]; negative = penetration.
         """
-        theta = np.broadcast_to(np.asarray(theta_rad, dtype=np.float64), (N_FINGERS, N_SEGMENTS))
-        _, q, _ = self._chain(theta, np.zeros((N_FINGERS, N_SEGMENTS)))
+        theta = self.joint_angles(theta_rad)
+        _, q, _ = self._chain(theta, np.zeros((N_FINGERS, N_JOINTS)))
         gap = np.abs(q - self._centre_planar(slip_m)) - self.params.sphere_radius_m  # (3, P)
         out = np.full((N_FINGERS, N_SEGMENTS), np.inf)
         seg = JOINT_SEGMENT_INDEX[self._pt_link]
@@ -488,15 +514,16 @@ class GraspMechanics:
     ) -> MechanicsResult:
         """Contact forces, generalised torques, state derivative and the output quantities.
 
-        :param theta_rad: (3, 3) segment angles [rad] [finger, segment-1].
-        :param omega_rad_s: (3, 3) segment angular velocities [rad/s].
+        :param theta_rad: (3, 15) joint angles [rad], root first, or segment angles (3, 3)
+            [finger, segment-1] split equally over their joints (:meth:`joint_angles`).
+        :param omega_rad_s: joint (or segment) angular velocities [rad/s], same shape.
         :param state: (n_states,) mechanics state (class docstring).
         :param pull_force_n: cylinder force on the tension line [N] (>= 0 pulls away).
         :returns: :class:`MechanicsResult`.
         """
         p = self.params
-        theta = np.asarray(theta_rad, dtype=np.float64).reshape(N_FINGERS, N_SEGMENTS)
-        omega = np.asarray(omega_rad_s, dtype=np.float64).reshape(N_FINGERS, N_SEGMENTS)
+        theta = self.joint_angles(theta_rad)
+        omega = self.joint_angles(omega_rad_s)
         x = np.asarray(state, dtype=np.float64)
         torque, deriv, normal, normal_dir, chain, line_force, phase = self._core(
             theta, omega, x, float(pull_force_n)
@@ -512,7 +539,8 @@ class GraspMechanics:
             capacity = max(capacity, 0.0)
         palm_xyz = self._base + (chain[:, :, None] * self._frame).real  # (3, 16, 3)
         return MechanicsResult(
-            segment_torque_nm=torque.reshape(N_FINGERS, N_SEGMENTS),
+            segment_torque_nm=torque @ SEGMENT_TO_JOINT,
+            joint_torque_nm=torque,
             normal_force_n=normal_seg,
             in_contact=normal_seg > 0.0,
             state_derivative=deriv,
@@ -537,15 +565,16 @@ class GraspMechanics:
         Same physics as :meth:`evaluate` (identical numbers); skips the markers, the fingertips,
         the per-segment normal forces and the grip capacity.
 
-        :param theta_rad: (9,) or (3, 3) segment angles [rad], chamber order. Not validated.
-        :param omega_rad_s: (9,) or (3, 3) segment rates [rad/s].
+        :param theta_rad: (45,) or (3, 15) joint angles [rad], finger-major, root joint first.
+            Not validated.
+        :param omega_rad_s: (45,) or (3, 15) joint rates [rad/s].
         :param state: (n_states,) mechanics state.
         :param pull_force_n: cylinder force on the tension line [N].
-        :returns: ``(segment_torque_nm (9,), state_derivative (n_states,))``.
+        :returns: ``(joint_torque_nm (45,), state_derivative (n_states,))``.
         """
         torque, deriv, *_ = self._core(
-            theta_rad.reshape(N_FINGERS, N_SEGMENTS),
-            omega_rad_s.reshape(N_FINGERS, N_SEGMENTS),
+            theta_rad.reshape(N_FINGERS, N_JOINTS),
+            omega_rad_s.reshape(N_FINGERS, N_JOINTS),
             state,
             pull_force_n,
         )
@@ -560,7 +589,7 @@ class GraspMechanics:
     ) -> tuple[Any, ...]:
         """Forces and derivative (the model of the module docstring), shared by both entries.
 
-        :returns: ``(segment_torque (3, 3), state_derivative, normal (3, P) or None,
+        :returns: ``(joint_torque (3, 15), state_derivative, normal (3, P) or None,
             normal_dir (3, P) or None, chain (3, 16), line_force, phase)``; ``normal`` is None
             when no contact point penetrates the sphere (all contact forces are then exactly 0).
         """
@@ -571,9 +600,8 @@ class GraspMechanics:
         bristle = x[IDX_BRISTLE:].reshape(N_FINGERS, self.n_points)
         deriv = np.empty(self.n_states)
 
-        # chain (001 Eq. 14-16): joint angles theta_segment / 5, cumulated along the finger
-        angle = theta @ self._s2j_t
-        np.add.accumulate(angle, axis=1, out=angle)
+        # chain (001 Eq. 15-16): joint angles cumulated along the finger
+        angle = np.add.accumulate(theta, axis=1)
         unit = np.exp(1j * angle)  # (3, 15) link directions
         chain = np.zeros((N_FINGERS, N_JOINTS + 1), dtype=np.complex128)
         np.add.accumulate(self._len * unit, axis=1, out=chain[:, 1:])
@@ -586,13 +614,12 @@ class GraspMechanics:
         touching = pen > 0.0
         if not (self.object_mounted and touching.any()):
             # early out: every normal and friction force is exactly 0 (no penetration)
-            torque = np.zeros((N_FINGERS, N_SEGMENTS))
+            torque = np.zeros((N_FINGERS, N_JOINTS))
             finger_axial = 0.0
             normal = normal_dir = None
             np.multiply(bristle, -self._inv_relax, out=deriv[IDX_BRISTLE:].reshape(bristle.shape))
         else:
-            rate = omega @ self._s2j_t
-            np.add.accumulate(rate, axis=1, out=rate)
+            rate = np.add.accumulate(omega, axis=1)
             dunit = (1j * rate) * unit  # time derivative of the link directions
             dchain = np.zeros((N_FINGERS, N_JOINTS + 1), dtype=np.complex128)
             np.add.accumulate(self._len * dunit, axis=1, out=dchain[:, 1:])
@@ -617,9 +644,9 @@ class GraspMechanics:
             # force on the finger points: normal pushes out along n, friction along +v_rel (t)
             force = normal_dir * (normal + 1j * friction)
             # generalised torques J^T F (001 Eq. 25): tau_j = sum_{i: link(i) >= j}
-            # (q_i - o_j) x F_i, mapped to the segments with the chain rule of Eq. (14)
-            torque = (q.conj() * force).imag @ self._mask_segment
-            torque -= (chain[:, :N_JOINTS].conj() * (force @ self._mask)).imag @ SEGMENT_TO_JOINT
+            # (q_i - o_j) x F_i on every joint j
+            torque = (q.conj() * force).imag @ self._mask
+            torque -= (chain[:, :N_JOINTS].conj() * (force @ self._mask)).imag
             # axial resultant on the sphere (reaction of the finger forces)
             finger_axial = -(complex(force.sum()) * self._ez.conjugate()).real
             deriv[IDX_BRISTLE:] = bristle_dot.ravel()

@@ -11,12 +11,24 @@ tip, 3 the root. Arrays of shape (3, 3) are indexed [finger, segment - 1] = cham
 reshaped row-major.
 
 State vector x (SI): ``x[0:10]`` chamber absolute pressures [Pa] (chamber order),
-``x[10:19]`` segment angles theta_j [rad], ``x[19:28]`` segment angular velocities [rad/s]
-(chamber order of the 9 finger chambers), ``x[28:]`` the mechanics model's own states.
+``x[10:55]`` joint angles theta_i [rad], ``x[55:100]`` joint angular velocities [rad/s]
+(finger-major, 15 joints per finger root first as in the D-H chain of 001 Eq. (15)-(16)),
+``x[100:]`` the mechanics model's own states. The segment angle is the sum of its 5 joint
+angles (001 Eq. (14)).
 
-Dynamics per finger chamber c (segment j of finger f), 001 Eq. (17)-(19):
-J_j theta'' + C_j theta' = M_p(p) - M_theta(theta) + tau_contact,
-dp/dt = kappa R T_s Q_m / V - kappa p / V dV/dt, V = S_j theta + A_j L_j + V_dead,j,
+Joint-resolved dynamics. 001 Sec. 3.2 treats every joint as an independent robot joint ("the
+deformation of each finger joint has little influence on the others") and Eq. (23) has a joint
+stop at contact while further pressure becomes output torque; Eq. (17) lumps the 5 joints of a
+segment into one equivalent chamber. Both hold with one ODE per joint: joint i of segment j has
+the moments of the equivalent chamber evaluated at 5 theta_i (M_p and M_theta depend on the
+curvature theta/L only, see :mod:`chamber`), and inertia and damping 5 J_j, 5 C_j (same kinetic
+energy and dissipation as the lumped segment at equal joints: 5 * (5 J)/2 (theta'/5)^2 =
+J theta'^2 / 2). Free fingers keep equal joints, so the segment ODE of Eq. (17) is reproduced
+exactly; in contact the joints distal to a contact keep bending and the finger wraps.
+
+Dynamics per joint i of segment j, finger chamber c, 001 Eq. (17)-(19):
+5 J_j theta_i'' + 5 C_j theta_i' = M_p(p_c) - M_theta(5 theta_i) + tau_contact,i,
+dp/dt = kappa R T_s Q_m / V - kappa p / V dV/dt, V = S_j theta_j + A_j L_j + V_dead,j,
 Q_m = Q(source -> chamber) - Q(chamber -> sink), each through the valve port area in series with
 the chamber's own inlet (c_d A_s). The loading cylinder is a fixed volume (stroke volume
 neglected) with pull force (p - P_ATM) A_piston, clipped at 0 (a line cannot push).
@@ -45,7 +57,7 @@ from typing import Any, Protocol
 
 import numpy as np
 import yaml
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from soft_gripper_ros.models.chamber import (
     ChamberGeometry,
@@ -74,6 +86,19 @@ N_FINGER_CHAMBERS: int = N_FINGERS * N_SEGMENTS
 N_CHAMBERS: int = N_FINGER_CHAMBERS + 1
 LOAD_CYLINDER_INDEX: int = 9
 JOINTS_PER_SEGMENT: int = 5
+JOINTS_PER_FINGER: int = N_SEGMENTS * JOINTS_PER_SEGMENT
+N_FINGER_JOINTS: int = N_FINGERS * JOINTS_PER_FINGER
+JOINT_SEGMENT: NDArray[np.intp] = np.repeat(
+    np.arange(N_SEGMENTS - 1, -1, -1, dtype=np.intp), JOINTS_PER_SEGMENT
+)
+"""(15,) segment column (segment - 1) of each joint of a finger, root joint first."""
+JOINT_CHAMBER: NDArray[np.intp] = N_SEGMENTS * np.repeat(
+    np.arange(N_FINGERS), JOINTS_PER_FINGER
+) + np.tile(JOINT_SEGMENT, 3)
+"""(45,) finger chamber driving each joint (finger-major joint order)."""
+JOINT_TO_SEGMENT_SUM: NDArray[np.float64] = np.zeros((JOINTS_PER_FINGER, N_SEGMENTS))
+JOINT_TO_SEGMENT_SUM[np.arange(JOINTS_PER_FINGER), JOINT_SEGMENT] = 1.0
+"""(15, 3): ``theta_segment = theta_joint @ JOINT_TO_SEGMENT_SUM`` (001 Eq. (14))."""
 CHAMBER_NAMES: tuple[str, ...] = tuple(
     f"f{f}_s{s}" for f in range(N_FINGERS) for s in range(1, N_SEGMENTS + 1)
 ) + ("load_cylinder",)
@@ -451,7 +476,7 @@ class PortLike(Protocol):
 class MechanicsResult(Protocol):
     """Result of :meth:`Mechanics.evaluate` (shapes in brackets)."""
 
-    segment_torque_nm: NDArray[np.float64]  # (3, 3) generalised contact torque on theta
+    joint_torque_nm: NDArray[np.float64]  # (3, 15) generalised contact torque per joint
     normal_force_n: NDArray[np.float64]  # (3, 3)
     in_contact: NDArray[np.bool_]  # (3, 3)
     state_derivative: NDArray[np.float64]  # (n_states,)
@@ -479,7 +504,7 @@ class Mechanics(Protocol):
         state: NDArray[np.float64],
         pull_force_n: float,
     ) -> MechanicsResult:
-        """Contact torques and derivatives at (theta, omega) [finger, segment-1]."""
+        """Contact torques and derivatives at joint angles/rates (3, 15), root first."""
         ...
 
 
@@ -503,13 +528,20 @@ class PlantOutputs:
     object_slip_m: float
     pull_force_n: float
     grip_capacity_n: float
+    joint_angle_rad: NDArray[np.float64] | None = None  # (3, 15) root joint first
+
+
+def segment_angles(joint_angle_rad: ArrayLike) -> NDArray[np.float64]:
+    """Segment angles (3, 3) [finger, segment-1] from joint angles (45,) or (3, 15), 001 Eq. (14)."""
+    theta = np.asarray(joint_angle_rad, dtype=np.float64).reshape(N_FINGERS, JOINTS_PER_FINGER)
+    return theta @ JOINT_TO_SEGMENT_SUM
 
 
 _I_P = slice(0, N_CHAMBERS)
-_I_THETA = slice(N_CHAMBERS, N_CHAMBERS + N_FINGER_CHAMBERS)
-_I_OMEGA = slice(N_CHAMBERS + N_FINGER_CHAMBERS, N_CHAMBERS + 2 * N_FINGER_CHAMBERS)
-N_PLANT_STATES: int = N_CHAMBERS + 2 * N_FINGER_CHAMBERS
-"""States owned by the plant itself (28); the mechanics states follow."""
+_I_THETA = slice(N_CHAMBERS, N_CHAMBERS + N_FINGER_JOINTS)
+_I_OMEGA = slice(N_CHAMBERS + N_FINGER_JOINTS, N_CHAMBERS + 2 * N_FINGER_JOINTS)
+N_PLANT_STATES: int = N_CHAMBERS + 2 * N_FINGER_JOINTS
+"""States owned by the plant itself (100); the mechanics states follow."""
 
 MAX_PRESSURE_STIFFNESS_STEP: float = 1.5
 """Largest substep_s x pressure eigenvalue accepted (RK4's real-axis limit is 2.79; at ~2 the
@@ -537,7 +569,15 @@ class EGripperPlant:
         # evaluate() without the output-only quantities (markers, fingertips, capacity)
         self._fast_mechanics = getattr(mechanics, "torques_and_rates", None)
         segs = [params.segments[c % N_SEGMENTS] for c in range(N_FINGER_CHAMBERS)]
-        self._quadrature = WallQuadrature([s.geometry for s in segs], params.material)
+        joint_segs = [segs[c] for c in JOINT_CHAMBER]
+        # one chamber of length L_j / 5 per joint (the equivalent chamber at theta_j = 5 theta_i)
+        self._quadrature = WallQuadrature(
+            [
+                ChamberGeometry(s.radius_m, s.height_m, s.joint_length_m, s.wall_thickness_m)
+                for s in joint_segs
+            ],
+            params.material,
+        )
         self._quadrature_segment = [
             WallQuadrature([s.geometry], params.material) for s in params.segments
         ]
@@ -551,8 +591,9 @@ class EGripperPlant:
             + [lc.dead_volume_m3]
         )
         self._inlet_area_m2 = cd * np.array([s.inlet_area_m2 for s in segs] + [lc.inlet_area_m2])
-        self._inertia = np.array([s.inertia_kg_m2 for s in segs])
-        self._damping = np.array([s.damping_nm_s_rad for s in segs])
+        self._joint_first_moment_m3 = first_moment[JOINT_CHAMBER]  # (45,)
+        self._inertia = JOINTS_PER_SEGMENT * np.array([s.inertia_kg_m2 for s in joint_segs])
+        self._damping = JOINTS_PER_SEGMENT * np.array([s.damping_nm_s_rad for s in joint_segs])
         self._piston_area_m2 = lc.piston_area_m2
         self._laminar_ratio = params.pneumatics.laminar_ratio
         self._phi_laminar = float(flow_function(self._laminar_ratio))
@@ -666,8 +707,12 @@ class EGripperPlant:
     # ---- dynamics ----------------------------------------------------------------------
 
     def chamber_volume_m3(self, theta_rad: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Volumes of the 10 chambers [m^3] for finger angles (9,), 001 Eq. (20) + dead volume."""
-        return self._volume_fixed_m3 + self._dvdtheta_m3 * np.append(theta_rad, 0.0)
+        """Volumes of the 10 chambers [m^3] for segment angles (9,) (chamber order) or joint
+        angles (45,), 001 Eq. (20) + dead volume."""
+        theta = np.asarray(theta_rad, dtype=np.float64)
+        if theta.size == N_FINGER_JOINTS:
+            theta = segment_angles(theta).reshape(-1)
+        return self._volume_fixed_m3 + self._dvdtheta_m3 * np.append(theta, 0.0)
 
     def set_object_mounted(self, mounted: bool) -> None:
         """Mount (True) or remove (False) the test sphere (mechanics ``set_object_mounted``).
@@ -695,8 +740,10 @@ class EGripperPlant:
         theta = x[_I_THETA]
         omega = x[_I_OMEGA]
         n9 = N_FINGER_CHAMBERS
+        theta_seg = (theta.reshape(N_FINGERS, JOINTS_PER_FINGER) @ JOINT_TO_SEGMENT_SUM).ravel()
+        omega_seg = (omega.reshape(N_FINGERS, JOINTS_PER_FINGER) @ JOINT_TO_SEGMENT_SUM).ravel()
         volume = self._volume_fixed_m3.copy()
-        volume[:n9] += self._first_moment_m3 * theta
+        volume[:n9] += self._first_moment_m3 * theta_seg
         p_pair = self._p_pair
         p_pair[:N_CHAMBERS] = p
         p_pair[N_CHAMBERS:] = p
@@ -712,10 +759,11 @@ class EGripperPlant:
         dp = out[_I_P]
         np.add(flow[:N_CHAMBERS], flow[N_CHAMBERS:], out=dp)
         dp *= self._krt
-        dp[:n9] -= KAPPA_AIR * p[:n9] * (self._first_moment_m3 * omega)
+        dp[:n9] -= KAPPA_AIR * p[:n9] * (self._first_moment_m3 * omega_seg)
         dp /= volume
-        m_net = (p[:n9] - P_ATM_PA) * self._first_moment_m3  # M_p, Eq. (9) corrected
-        m_net -= self._quadrature.resistance_moment_nm(theta)  # M_theta, Eq. (12)
+        # per joint: M_p of its chamber (Eq. (9) corrected) - M_theta (Eq. (12)) at 5 theta_i
+        m_net = (p[JOINT_CHAMBER] - P_ATM_PA) * self._joint_first_moment_m3
+        m_net -= self._quadrature.resistance_moment_nm(theta)
         pull = max(float(p[LOAD_CYLINDER_INDEX]) - P_ATM_PA, 0.0) * self._piston_area_m2
         cached = self._mech_cache
         if cached is not None and cached[0] is x:
@@ -725,17 +773,17 @@ class EGripperPlant:
             torque, mech_rate = self._fast_mechanics(theta, omega, x[N_PLANT_STATES:], pull)
         else:
             result = self._mechanics.evaluate(
-                theta.reshape(N_FINGERS, N_SEGMENTS),
-                omega.reshape(N_FINGERS, N_SEGMENTS),
+                theta.reshape(N_FINGERS, JOINTS_PER_FINGER),
+                omega.reshape(N_FINGERS, JOINTS_PER_FINGER),
                 x[N_PLANT_STATES:],
                 pull,
             )
-            torque = np.asarray(result.segment_torque_nm, dtype=np.float64).reshape(-1)
+            torque = np.asarray(result.joint_torque_nm, dtype=np.float64).reshape(-1)
             mech_rate = result.state_derivative
         m_net += torque
         m_net -= self._damping * omega
         out[_I_THETA] = omega
-        np.divide(m_net, self._inertia, out=out[_I_OMEGA])  # Eq. (17)-(18)
+        np.divide(m_net, self._inertia, out=out[_I_OMEGA])  # Eq. (17)-(18) per joint
         out[N_PLANT_STATES:] = mech_rate
         return out
 
@@ -762,8 +810,8 @@ class EGripperPlant:
         """Outputs at the current time (mechanics evaluated at the current state)."""
         if self._outputs is None:
             x = self._x
-            theta = x[_I_THETA].reshape(N_FINGERS, N_SEGMENTS)
-            omega = x[_I_OMEGA].reshape(N_FINGERS, N_SEGMENTS)
+            theta = x[_I_THETA].reshape(N_FINGERS, JOINTS_PER_FINGER)
+            omega = x[_I_OMEGA].reshape(N_FINGERS, JOINTS_PER_FINGER)
             r = self._mechanics.evaluate(
                 theta,
                 omega,
@@ -772,15 +820,21 @@ class EGripperPlant:
             )
             self._mech_cache = (
                 x,
-                np.asarray(r.segment_torque_nm, dtype=np.float64).reshape(-1),
+                np.asarray(r.joint_torque_nm, dtype=np.float64).reshape(-1),
                 np.asarray(r.state_derivative, dtype=np.float64),
             )
             self._outputs = PlantOutputs(
                 time_s=self._time_s,
                 chamber_pressure_pa=x[_I_P].copy(),
-                segment_angle_rad=theta.copy(),
-                segment_velocity_rad_s=omega.copy(),
-                segment_moment_nm=-np.array(r.segment_torque_nm, dtype=np.float64).reshape(3, 3),
+                segment_angle_rad=theta @ JOINT_TO_SEGMENT_SUM,
+                segment_velocity_rad_s=omega @ JOINT_TO_SEGMENT_SUM,
+                joint_angle_rad=theta.copy(),
+                # generalised torque on the segment angle at equal joints (mean over its joints)
+                segment_moment_nm=-(
+                    np.asarray(r.joint_torque_nm, dtype=np.float64).reshape(3, JOINTS_PER_FINGER)
+                    @ JOINT_TO_SEGMENT_SUM
+                )
+                / JOINTS_PER_SEGMENT,
                 marker_position_m=np.array(r.marker_position_m, dtype=np.float64),
                 fingertip_position_m=np.array(r.fingertip_position_m, dtype=np.float64),
                 in_contact=np.array(r.in_contact, dtype=bool).reshape(3, 3),
@@ -826,4 +880,5 @@ __all__ = [
     "SegmentParams",
     "channel_pressures_pa",
     "deep_merge",
+    "segment_angles",
 ]
