@@ -38,6 +38,7 @@ bench: $(STAMP)
 	$(PY) bench/bench_plant.py
 	$(PY) bench/bench_lockstep.py
 	$(PY) bench/bench_bag.py
+	$(PY) bench/contact_sensitivity.py --jobs 2
 
 # Re-record bags/<sequence>/ (after a model or calibration change; the replay tests use them).
 reference-bags: $(STAMP)
