@@ -14,15 +14,15 @@ segments:
     inlet_area_m2: 2.15753028e-07
     damping_nm_s_rad: 0.0033500013
 mechanics:
-  mu_static: 0.553476194
-  mu_kinetic: 0.415107146
+  mu_static: 0.666522774
+  mu_kinetic: 0.499892081
 fit:
   paper: 001_48d883bd2c40a80c.txt
   command: soft-gripper calibrate
   date: '2026-12-12'
   bench: soft_gripper_ros.sim.bench.Bench (valves -> plant -> sensors -> controller)
-  runs: 44
-  wall_s: 178.2
+  runs: 35
+  wall_s: 211.7
   response_time:
     fitted:
     - segments.s1/s2/s3.inlet_area_m2 = inlet_area_scale x config/egripper.yaml
@@ -71,15 +71,15 @@ fit:
     sequence: load_test_150
     pressure_kpa: 150.0
     paper_n: 35.0
-    model_n: 35.2
-    residual_n: 0.2
+    model_n: 35.12
+    residual_n: 0.12
     tolerance: 0.1
-    mu_static: 0.55348
+    mu_static: 0.66652
     mu_bounds:
     - 0.2
     - 1.0
     optimizer: scipy.optimize.brentq on F(mu_static) - 35 N, then the better of root -/+ xtol
-    evaluations: 17
-    status: brentq root 0.5510; F = 34.57 / 35.20 N at mu -/+ 0.0025; the closer one is kept
+    evaluations: 8
+    status: brentq root 0.6640; F = 34.86 / 35.12 N at mu -/+ 0.0025; the closer one is kept
   not_fitted: first-contact pressure, force at the other pressures (linearity) and the response-time
     shape are predictions of config/egripper.yaml

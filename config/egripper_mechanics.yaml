@@ -75,6 +75,11 @@ mechanics:
   # sphere is free. 2 N: above the tension-sensor noise of a JHBM 10 kg cell, well below the
   # 35 N of interest.
   rig_release_force_n: 2.0
+  # The rod pulls through a throttle valve (001 Fig. 13, item 9: meter-out speed control), so a
+  # moving rod is a damper: the sensor carries pull - this * slip velocity. 300 N s/m lowers a
+  # sphere nothing holds at (5.3 N + pull) / 300 ~ 20-100 mm/s (a slow throttled stroke), and
+  # stays below the explicit-RK4 limit (damping / mass x substep = 0.56 at 1 ms). Estimate.
+  rig_damping_n_s_m: 300.0
   # Slip beyond which the sphere has left the grip ("separated from the gripper and moved
   # downward", 001 Sec. 4.3.1); it then rests on the rig and the tension line is slack.
   release_slip_m: 0.02

@@ -10,6 +10,7 @@ fitted to; ``reported``: shown with no claim).
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -153,7 +154,74 @@ def summary_rows(
             ref["gripping_force_linearity"]["role"],
         )
     )
+    # 001 Fig. 14 read as the paper does: the force line starts at the enveloping grip (its
+    # "minimum gripping force"). Onset = zero of the straight line through the load-test points
+    # the grip clearly holds (reading >= HELD_FACTOR x the unheld reading, i.e. the largest one
+    # below the first contact, where nothing can hold the sphere); R^2 of that line beside it.
+    onset, onset_r2 = grip_onset_kpa(force, touch_value / 1e3 if touch_value is not None else None)
+    rows.append(
+        _row(
+            "grip onset (zero of the force line, load test)",
+            float(c_ref["value"]),
+            None if onset is None else onset * 1e3,
+            "Pa",
+            float(c_ref["tolerance_abs"]) / float(c_ref["value"]),
+            c_ref["role"],
+        )
+    )
+    rows.append(
+        _row(
+            f"gripping force linearity R^2, grip onset..150 kPa (need >= "
+            f"{ref['gripping_force_linearity']['min_r2']})",
+            None,
+            onset_r2,
+            "-",
+            None,
+            ref["gripping_force_linearity"]["role"],
+        )
+    )
     return rows
+
+
+HELD_FACTOR: float = 2.0
+"""A load-test point counts as held when its reading is at least this many times the unheld one."""
+
+
+def grip_onset_kpa(
+    force_by_kpa: Mapping[float, float], first_contact_kpa: float | None
+) -> tuple[float | None, float | None]:
+    """Grip onset pressure and the linearity of the held part of a load-test curve.
+
+    The unheld reading is the largest gripping force below the first contact (no finger touches
+    the sphere there: what the sensor reads is the rig, not a grip). The held points are those
+    at or above the first contact reading at least :data:`HELD_FACTOR` times that. The onset is
+    the pressure where the least-squares line through the held points is at zero force,
+    ``-intercept / slope`` (001 Fig. 14, force line from the enveloping
+    grip).
+
+    :param force_by_kpa: gripping force [N] per gauge pressure [kPa].
+    :param first_contact_kpa: first contact of any segment [kPa], or None.
+    :returns: ``(onset_kpa, r2)``; ``(None, None)`` with fewer than 3 held points, no point
+        below the first contact, or a non-increasing line.
+    """
+    if first_contact_kpa is None:
+        return None, None
+    below = [f for p, f in force_by_kpa.items() if p < first_contact_kpa and math.isfinite(f)]
+    if not below:
+        return None, None
+    unheld = max(max(below), 0.0)
+    held = sorted(
+        p
+        for p, f in force_by_kpa.items()
+        if p >= first_contact_kpa and math.isfinite(f) and f >= HELD_FACTOR * unheld and f > 0.0
+    )
+    try:
+        slope, intercept, r2 = linear_fit_r2(held, [force_by_kpa[p] for p in held])
+    except MetricError:
+        return None, None
+    if slope <= 0.0:
+        return None, None
+    return -intercept / slope, r2
 
 
 def checks(rows: Sequence[Mapping[str, Any]], reference: Mapping[str, Any] | None = None) -> dict:

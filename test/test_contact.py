@@ -383,8 +383,8 @@ def test_rig_release_fall_catch_and_reseat_cycle() -> None:
     # below the release force the rig holds the sphere at the seat
     trace = run(0.5 * p.rig_release_force_n, 0.05)
     assert all(phase is RigPhase.SUPPORTED and s == 0.0 for s, _, phase in trace)
-    # above it the open gripper cannot hold: it falls and is caught when separated
-    trace = run(5.0, 0.25)
+    # above it the open gripper cannot hold: the throttled rod lowers it until it is separated
+    trace = run(5.0, 0.8)
     phases = [phase for _, _, phase in trace]
     assert phases[0] is RigPhase.FREE and phases[-1] is RigPhase.SEPARATED
     caught_at = trace[-1][0]
@@ -469,3 +469,28 @@ def test_unmounted_object_gives_no_contact() -> None:
         free.set_object_mounted(1)  # type: ignore[arg-type]
     with pytest.raises(MechanicsError, match="object_mounted='no' must be a bool"):
         MechanicsParams.from_dict({"object_mounted": "no"})
+
+
+def test_throttled_rod_lowers_a_free_sphere_and_the_sensor_reads_minus_its_weight() -> None:
+    """FREE with nothing holding the sphere: rod speed (W + pull) / b, sensor ~ -W (compression);
+    with the damping at 0 the rod is an ideal force source and the sensor reads the pull."""
+    for damping in (300.0, 0.0):
+        mech = make(rig_damping_n_s_m=damping)
+        weight = mech.sphere_mass_kg * GRAVITY_M_S2
+        x = mech.initial_state()
+        pull = 5.0
+        steps = 200 if damping > 0.0 else 80  # 50 ms >> m / b = 1.8 ms; 20 ms of free fall
+        for _ in range(steps):
+            x = rk4(
+                lambda y, m=mech, f=pull: m.evaluate(ZERO, ZERO, y, f).state_derivative, x, 2.5e-4
+            )
+        r = mech.evaluate(ZERO, ZERO, x, pull)
+        assert r.rig_phase is RigPhase.FREE
+        if damping > 0.0:
+            assert x[IDX_SLIP_VELOCITY] == pytest.approx((weight + pull) / damping, rel=1e-6)
+            assert r.pull_force_n == pytest.approx(-weight, rel=1e-6)
+        else:
+            assert x[IDX_SLIP_VELOCITY] == pytest.approx(
+                0.02 * (weight + pull) / mech.sphere_mass_kg, rel=1e-6
+            )
+            assert r.pull_force_n == pull

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from soft_gripper_ros.report import checks, format_table, summary_rows, write_json
 
 KEYS = {"paper", "quantity", "paper_value", "value", "unit", "error", "tolerance", "role"}
@@ -65,3 +67,24 @@ def test_checks_pass_and_fail_on_the_tolerances() -> None:
 def test_missing_values_are_failures_for_claims() -> None:
     ok = checks(summary_rows([]))
     assert ok["response time at 30 kPa"] is False
+
+
+def test_grip_onset_is_the_zero_of_the_line_through_the_held_points() -> None:
+    from soft_gripper_ros.report import HELD_FACTOR, grip_onset_kpa
+
+    # unheld reading 1.5 N below the first contact (30 kPa); held line F = 0.3 (p - 60) from 70
+    force = {float(p): 1.5 for p in range(0, 70, 10)}
+    force.update({float(p): 0.3 * (p - 60.0) for p in range(70, 160, 10)})
+    onset, r2 = grip_onset_kpa(force, 30.0)
+    # 70 kPa reads 3.0 N = HELD_FACTOR x 1.5 N: held; the line is exact
+    assert force[70.0] == pytest.approx(HELD_FACTOR * 1.5)
+    assert onset == pytest.approx(60.0) and r2 == pytest.approx(1.0)
+    # a noisy held part lowers R^2, the onset stays near the line's zero
+    noisy = dict(force)
+    noisy[110.0] += 4.0
+    onset2, r2_noisy = grip_onset_kpa(noisy, 30.0)
+    assert r2_noisy < 0.99 and abs(onset2 - 60.0) < 5.0
+    # nothing below the first contact, or fewer than 3 held points: no onset
+    assert grip_onset_kpa(force, 0.0) == (None, None)
+    assert grip_onset_kpa({0.0: 1.0, 10.0: 1.0, 50.0: 5.0, 60.0: 6.0}, 20.0) == (None, None)
+    assert grip_onset_kpa(force, None) == (None, None)

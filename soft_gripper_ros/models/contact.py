@@ -52,7 +52,13 @@ Rig state machine (paper Fig. 13; the phase is a function of the pull force, the
 * SUPPORTED / RESEATING (pull below ``rig_release_force_n``): the rig drives the sphere
   kinematically (prescribed velocity ``-reseat_speed_m_s``, slowed linearly inside
   ``seat_tolerance_m``) back to / holds it at the seat; contact forces are reacted by the rig.
-* FREE: gravity + pull + finger contact + friction + palm act on the sphere mass.
+* FREE: gravity + rod force + finger contact + friction + palm act on the sphere mass. The rod
+  is tied to the sphere through the tension sensor (a threaded S-type cell: tension and
+  compression) and throttled (001 Fig. 13, throttle valve 9): it acts as the cylinder force
+  ``pull`` less a damper ``rig_damping_n_s_m * slip_velocity``, and the sensor reads that rod
+  force. A sphere the grip holds does not move (the sensor reads the pull, up to the breakaway);
+  a sphere nothing holds is lowered by the rod at ``(weight + pull) / rig_damping_n_s_m`` while
+  the sensor reads about minus its weight, so the largest tension of a pull is the grip's.
 * SEPARATED: the sphere has slipped more than ``release_slip_m``: it left the grip and rests on
   the rig at the end of the cylinder stroke (held where it is); the tension line is slack and the
   sensor reads 0. The latch is set when ``slip > release_slip_m`` and reset when the sphere is
@@ -151,6 +157,7 @@ _FIELDS: dict[str, tuple[float, float, float, bool, bool]] = {
     "friction_damping_s_m": (2.0, 0.0, 100.0, True, True),
     "bristle_relax_time_s": (0.001, 0.0, 1.0, False, True),
     "rig_release_force_n": (2.0, 0.0, 1000.0, True, True),
+    "rig_damping_n_s_m": (300.0, 0.0, 1.0e4, True, True),
     "release_slip_m": (0.02, 0.0, 0.5, False, True),
     "reseat_speed_m_s": (0.05, 0.0, 2.0, False, True),
     "seat_tolerance_m": (1.0e-3, 0.0, 0.01, False, True),
@@ -191,6 +198,8 @@ class MechanicsParams:
     :param friction_damping_s_m: bristle damping, force min(N * this, cap) * dz/dt [s/m].
     :param bristle_relax_time_s: bristle reset time constant out of contact [s].
     :param rig_release_force_n: pull above which the rig lets the sphere free [N].
+    :param rig_damping_n_s_m: throttled-cylinder damping of the pulling rod [N s/m]: the sensor
+        carries ``pull - rig_damping_n_s_m * slip_velocity`` (0 = an ideal force source).
     :param release_slip_m: slip beyond which the sphere counts as separated [m].
     :param reseat_speed_m_s: speed of the rig returning the sphere to the seat [m/s].
     :param seat_tolerance_m: seat capture distance (reseat slow-down, latch reset) [m].
@@ -220,6 +229,7 @@ class MechanicsParams:
     friction_damping_s_m: float = _FIELDS["friction_damping_s_m"][0]
     bristle_relax_time_s: float = _FIELDS["bristle_relax_time_s"][0]
     rig_release_force_n: float = _FIELDS["rig_release_force_n"][0]
+    rig_damping_n_s_m: float = _FIELDS["rig_damping_n_s_m"][0]
     release_slip_m: float = _FIELDS["release_slip_m"][0]
     reseat_speed_m_s: float = _FIELDS["reseat_speed_m_s"][0]
     seat_tolerance_m: float = _FIELDS["seat_tolerance_m"][0]
@@ -658,6 +668,9 @@ class GraspMechanics:
             palm = 0.0
             if slip < 0.0:
                 palm = max(-p.palm_stiffness_n_m * slip - p.palm_damping_n_s_m * slip_v, 0.0)
+            # the throttled rod moves with the sphere: the sensor carries the cylinder force less
+            # the throttle's damping (negative = the rod holds a sphere nothing else holds)
+            line_force -= p.rig_damping_n_s_m * slip_v
             accel = (self._weight_n + line_force + finger_axial + palm) / self.sphere_mass_kg
         else:
             if phase is RigPhase.SEPARATED:
