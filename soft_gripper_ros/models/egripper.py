@@ -638,7 +638,7 @@ class EGripperPlant:
 
     @property
     def n_states(self) -> int:
-        """Length of the state vector (28 + mechanics states)."""
+        """Length of the state vector (N_PLANT_STATES = 100, then the mechanics states)."""
         return N_PLANT_STATES + self._n_mech
 
     def state(self) -> NDArray[np.float64]:

@@ -17,8 +17,9 @@ Frames and conventions (docs/CONTRACTS.md):
 * Joints are numbered from the root: joints 1-5 belong to segment 3, 6-10 to segment 2, 11-15 to
   segment 1. Joint i sits at the origin of D-H frame i-1 and is followed by link i of length
   ``L_j / 5`` (Eq. 15). A segment angle is the sum of its 5 joint angles (Eq. 14); the 5 joints
-  of a segment share the same chamber pressure and bend equally, so each joint angle is
-  ``theta_segment / 5``.
+  of a segment share the same chamber pressure and bend equally while free, each then at
+  ``theta_segment / 5`` (:func:`joint_angles_rad`); in contact the plant resolves them one by one
+  (``models/egripper.py``).
 * Chain points: point 0 is joint 1 (the finger base, fixed to the palm), points 1..14 are joints
   2..15 and point 15 is the fingertip (end of link 15). The 15 joint points are the camera
   markers of 001 Fig. 9.
