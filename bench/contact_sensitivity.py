@@ -35,6 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from soft_gripper_ros.models.contact import predict_first_contact_pressure  # noqa: E402
 from soft_gripper_ros.models.egripper import EGripperParams, EGripperPlant, deep_merge  # noqa: E402
+from soft_gripper_ros.report import grip_onset_kpa  # noqa: E402
 from soft_gripper_ros.sim.bench import Bench  # noqa: E402
 from soft_gripper_ros.sim.config import load_bench_config, model_config  # noqa: E402
 
@@ -115,7 +116,27 @@ def simulate(overrides: dict[str, Any] | None) -> tuple[dict[str, float], float]
     return {q: found.get(q, math.nan) for q in ROWS}, res.sim_time_s
 
 
-def run_variant(label: str, overrides: dict[str, Any] | None) -> dict[str, Any]:
+def load_test(overrides: dict[str, Any] | None) -> dict[str, float]:
+    """The whole sequence (contact ramp + pull-off load test): grip onset [Pa] (zero of the force
+    line, ``report.grip_onset_kpa``), its R^2 and the gripping force at 150 kPa [N]."""
+    res = Bench(autostart=[SEQUENCE], model_overrides=overrides).run()
+    force = {
+        float(r.condition["pressure_kpa"]): float(r.value)
+        for r in res.results
+        if r.quantity == "gripping_force"
+    }
+    touch = [float(r.value) for r in res.results if r.quantity == ROWS[0]]
+    onset, r2 = grip_onset_kpa(force, touch[-1] / 1e3 if touch else None)
+    return {
+        "onset": math.nan if onset is None else onset * 1e3,
+        "r2": math.nan if r2 is None else r2,
+        "f150": force.get(150.0, math.nan),
+    }
+
+
+def run_variant(
+    label: str, overrides: dict[str, Any] | None, with_load_test: bool = False
+) -> dict[str, Any]:
     """Every figure of one table row."""
     t0 = time.perf_counter()
     plant = free_plant(overrides)
@@ -136,6 +157,7 @@ def run_variant(label: str, overrides: dict[str, Any] | None) -> dict[str, Any]:
         "sim_env": rows[ROWS[1]],
         "sim_time_s": sim_time_s,
         "angle_deg": [math.degrees(a) for a in equilibrium(PAPER_PA)],
+        "load": load_test(overrides) if with_load_test else None,
         "wall_s": time.perf_counter() - t0,
     }
 
@@ -154,15 +176,20 @@ def main() -> None:
         help="parameter family to vary (repeatable; default: all)",
     )
     parser.add_argument("--jobs", type=int, default=1, help="parallel processes (default 1)")
+    parser.add_argument(
+        "--load-test",
+        action="store_true",
+        help="also run the pull-off load test per variant (~12 s each): grip onset, R^2, F(150)",
+    )
     args = parser.parse_args()
     t0 = time.perf_counter()
     todo = variants(args.only or list(FAMILIES))
     if args.jobs > 1:
         with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-            futures = [pool.submit(run_variant, label, ov) for label, ov in todo]
+            futures = [pool.submit(run_variant, label, ov, args.load_test) for label, ov in todo]
             results = [f.result() for f in futures]
     else:
-        results = [run_variant(label, ov) for label, ov in todo]
+        results = [run_variant(label, ov, args.load_test) for label, ov in todo]
 
     base = results[0]
     r, pad, tilt = base["geometry"]
@@ -176,17 +203,25 @@ def main() -> None:
         "pressures in kPa gauge; qs = quasi-static free finger (predict_first_contact_pressure), "
         "sim = contact_ramp rows (50 kPa/s)"
     )
+    if args.load_test:
+        print(
+            "onset = zero of the straight line through the held load-test points "
+            "(report.grip_onset_kpa), r2 = its R^2, F150 = gripping force at 150 kPa [N]"
+        )
+    load_head = f" {'onset':>7s} {'r2':>6s} {'F150':>6s}" if args.load_test else ""
     head = (
         f"{'variant':28s} {'qs any':>7s} {'qs all':>7s} {'sim 1st':>7s} {'sim env':>7s}"
-        f"  {'angle@43kPa s1/s2/s3 deg':>24s} {'sim s':>6s} {'run s':>6s}"
+        f"{load_head}  {'angle@43kPa s1/s2/s3 deg':>24s} {'sim s':>6s} {'run s':>6s}"
     )
     print(head)
     print("-" * len(head))
     for res in results:
         angles = "/".join(f"{a:5.1f}" for a in res["angle_deg"])
+        load = res["load"]
+        extra = f" {kpa(load['onset'])} {load['r2']:6.3f} {load['f150']:6.1f}" if load else ""
         print(
             f"{res['label']:28s} {kpa(res['qs_any'])} {kpa(res['qs_all'])} "
-            f"{kpa(res['sim_first'])} {kpa(res['sim_env'])}  {angles:>24s} "
+            f"{kpa(res['sim_first'])} {kpa(res['sim_env'])}{extra}  {angles:>24s} "
             f"{res['sim_time_s']:6.2f} {res['wall_s']:6.1f}"
         )
     if any(res["label"].startswith("wall_thickness") for res in results):
