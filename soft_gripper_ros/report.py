@@ -53,11 +53,16 @@ def _row(
     }
 
 
+def _number(value: Any) -> float:
+    """A result value as float: JSON ``null`` (a failed measurement, see ``write_json``) -> nan."""
+    return math.nan if value is None else float(value)
+
+
 def _by_pressure(results: Iterable[Mapping[str, Any]], quantity: str) -> dict[float, float]:
     out: dict[float, float] = {}
     for r in results:
         if r.get("quantity") == quantity and "pressure_kpa" in (r.get("condition") or {}):
-            out[float(r["condition"]["pressure_kpa"])] = float(r["value"])
+            out[float(r["condition"]["pressure_kpa"])] = _number(r["value"])
     return out
 
 
@@ -112,8 +117,10 @@ def summary_rows(
     c_ref = ref["first_contact_pressure"]
     touch = [r for r in results if r.get("quantity") == "first_contact_pressure"]
     envelope = [r for r in results if r.get("quantity") == "enveloping_grip_pressure"]
-    touch_value = float(touch[-1]["value"]) if touch else None
-    c_value = float(envelope[-1]["value"]) if envelope else None
+    touch_value = _number(touch[-1]["value"]) if touch else None
+    c_value = _number(envelope[-1]["value"]) if envelope else None
+    touch_value = None if touch_value is not None and math.isnan(touch_value) else touch_value
+    c_value = None if c_value is not None and math.isnan(c_value) else c_value
     rows.append(
         _row(
             "enveloping grip accomplished (all segments in contact)",
@@ -270,6 +277,21 @@ def format_table(rows: Sequence[Mapping[str, Any]]) -> str:
 
 
 def write_json(rows: Sequence[Mapping[str, Any]], path: Path) -> None:
-    """Write the rows as a JSON list of objects."""
+    """Write the rows as a strict JSON list of objects.
+
+    Non-finite floats (nan of a failed measurement, inf), at any depth of the rows, are written
+    as ``null``; never ``NaN``/``Infinity``, which strict JSON parsers reject.
+    """
+
+    def finite_or_none(value: Any) -> Any:
+        if isinstance(value, float):
+            return value if math.isfinite(value) else None
+        if isinstance(value, Mapping):
+            return {k: finite_or_none(v) for k, v in value.items()}
+        if isinstance(value, (list, tuple)):
+            return [finite_or_none(v) for v in value]
+        return value
+
+    text = json.dumps([finite_or_none(r) for r in rows], indent=2, allow_nan=False)
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    Path(path).write_text(json.dumps(list(rows), indent=2) + "\n", encoding="utf-8")
+    Path(path).write_text(text + "\n", encoding="utf-8")

@@ -88,3 +88,36 @@ def test_grip_onset_is_the_zero_of_the_line_through_the_held_points() -> None:
     assert grip_onset_kpa(force, 0.0) == (None, None)
     assert grip_onset_kpa({0.0: 1.0, 10.0: 1.0, 50.0: 5.0, 60.0: 6.0}, 20.0) == (None, None)
     assert grip_onset_kpa(force, None) == (None, None)
+
+
+def test_write_json_writes_null_for_non_finite_floats(tmp_path) -> None:
+    nan, inf = float("nan"), float("inf")
+    rows = [
+        {"quantity": "a", "value": nan, "error": inf, "tolerance": 0.1},
+        {"quantity": "b", "value": -inf, "nested": {"x": [1.0, nan, {"y": inf}]}, "t": (nan,)},
+    ]
+    path = tmp_path / "s.json"
+    write_json(rows, path)
+    text = path.read_text()
+    assert "NaN" not in text and "Infinity" not in text
+    # a strict parser (no NaN/Infinity constants) reads it back
+    strict = json.loads(text, parse_constant=lambda c: pytest.fail(f"non-strict {c}"))
+    assert strict == [
+        {"quantity": "a", "value": None, "error": None, "tolerance": 0.1},
+        {"quantity": "b", "value": None, "nested": {"x": [1.0, None, {"y": None}]}, "t": [None]},
+    ]
+    assert rows[0]["value"] != rows[0]["value"]  # the caller's rows are left as they were
+
+
+def test_summary_rows_take_json_null_as_a_missing_value() -> None:
+    """Rows read back from /grasp/result JSON carry null for a failed measurement."""
+    rows = summary_rows(
+        [
+            {"quantity": "gripping_force", "condition": {"pressure_kpa": 150.0}, "value": None},
+            {"quantity": "first_contact_pressure", "condition": {}, "value": None},
+        ]
+    )
+    by_name = {r["quantity"]: r for r in rows}
+    assert by_name["first contact (any segment)"]["value"] is None
+    value = by_name["gripping force at 150 kPa"]["value"]
+    assert value is None or value != value  # missing or nan, never a crash

@@ -82,7 +82,8 @@ class ResultRow:
     :param sequence: sequence that measured it.
     :param quantity: e.g. ``response_time``, ``gripping_force``, ``first_contact_pressure``.
     :param condition: test condition in the units of its keys, e.g. ``{"pressure_kpa": 30.0}``.
-    :param value: the value in ``unit`` (SI); nan when the measurement failed.
+    :param value: the value in ``unit`` (SI); nan when the measurement failed (``null`` once
+        serialised as JSON).
     :param unit: ``"s"``, ``"N"``, ``"Pa"`` ...
     :param time_s: simulated time the row was recorded [s].
     :param note: empty, or why the value is missing/only a bound.

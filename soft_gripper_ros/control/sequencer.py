@@ -5,7 +5,8 @@ transition function :meth:`GraspSequencer.step` of (state, measurements) called 
 tick, enum phases and outcomes, stall detection with a velocity threshold and a time window,
 preemption by a new goal and cancel = hold (or vent, configurable).
 
-Commands are text (the node's ``~/command`` topic / service): a sequence name starts it,
+Commands are text (in ROS: the ``grasp_controller`` node's ``/grasp/command`` topic,
+std_msgs/String; there is no service): a sequence name starts it,
 preempting a running one (that one ends PREEMPTED); ``cancel`` ends the running one CANCELED;
 anything else is REJECTED with the known names, and the running sequence is not disturbed.
 When a sequence fails (TIMEOUT, ERROR) or is canceled, the ``cancel_action`` is applied:

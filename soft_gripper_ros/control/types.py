@@ -22,7 +22,10 @@ SEGMENT_NAMES: tuple[str, ...] = tuple(f"f{f}_s{s}" for f in range(3) for s in r
 """The 9 finger chambers/segments in joint-state order f0_s1, f0_s2, f0_s3, f1_s1, ... f2_s3."""
 
 LASERS: tuple[str, ...] = ("fingertip", "object")
-"""Laser displacement sensors: distance to finger 0's fingertip, distance to the sphere bottom."""
+"""Laser displacement sensors: distance to finger 0's fingertip; distance to the sphere centre
+along the palm axis (the ``object`` laser looks down the palm axis at the sphere's rod target,
+which moves with the sphere centre: its reading grows when the sphere slips away from the palm).
+See ``LASER_TARGETS`` in ``sim/sensors.py`` and ``sensors:`` in config/bench.yaml."""
 
 
 @dataclass(frozen=True)

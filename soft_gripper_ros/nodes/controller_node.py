@@ -7,13 +7,15 @@ Subscribes (counted lockstep inputs): ``/sensors/pressure/<ch>`` (FluidPressure,
 (Float64, Pa gauge), ``/valves/<ch>/directional`` (Bool, true = charge),
 ``/rig/object_mounted`` (Bool: the loading rig mounts / removes the sphere), ``/grasp/status``
 (DiagnosticStatus on every change and every ``status_period_s``) and ``/grasp/result`` (String,
-one JSON result row per message).
+one strict JSON result row per message: a failed measurement's nan ``value`` is ``null``).
 """
 
 from __future__ import annotations
 
 import json
+import math
 import sys
+from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
@@ -88,18 +90,36 @@ def status_to_msg(status: Status, time_s: float, autostart_done: bool) -> Diagno
     )
 
 
+def _finite_or_none(value: Any) -> Any:
+    """``value`` with every non-finite float (nan, inf) replaced by None, recursively."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    return value
+
+
 def result_to_json(row: ResultRow) -> str:
-    """One result row as JSON (the ``/grasp/result`` payload)."""
+    """One result row as strict JSON (the ``/grasp/result`` payload).
+
+    Non-finite floats (a failed measurement's nan ``value``) are written as ``null``; never
+    ``NaN``/``Infinity``, which strict JSON parsers reject.
+    """
     return json.dumps(
-        {
-            "sequence": row.sequence,
-            "quantity": row.quantity,
-            "condition": dict(row.condition),
-            "value": row.value,
-            "unit": row.unit,
-            "time_s": row.time_s,
-            "note": row.note,
-        }
+        _finite_or_none(
+            {
+                "sequence": row.sequence,
+                "quantity": row.quantity,
+                "condition": dict(row.condition),
+                "value": row.value,
+                "unit": row.unit,
+                "time_s": row.time_s,
+                "note": row.note,
+            }
+        ),
+        allow_nan=False,
     )
 
 

@@ -4,9 +4,16 @@ Wire format (no custom interfaces: the PyPI ROS wheels have no rosidl generator,
 types keep the bench readable by every tool):
 
 * ``/sim/tick`` (``diagnostic_msgs/DiagnosticStatus``): ``name='tick'``, ``hardware_id`` = tick
-  index, ``message`` = stamp [ns], ``values`` = expected cumulative counts ``{topic: count}``.
-* ``/sim/ack`` (``diagnostic_msgs/DiagnosticStatus``): ``name`` = participant, ``hardware_id`` =
-  tick index (-1 = ready), ``values`` = the participant's cumulative counts ``{topic: count}``.
+  index, ``message`` = stamp [ns], ``values`` = expected cumulative counts ``{topic: count}``
+  plus one entry ``@nodes`` (:data:`NODES_KEY`) = the participants' ROS node names as the
+  clock collected them from the acks' ``message``, comma-separated and sorted. Keys starting
+  with ``@`` are not counts (:func:`decode_counts` skips them). A participant keeps the first
+  non-empty ``@nodes`` set it receives and uses it to tell participants' messages from users'
+  on ``external`` subscriptions.
+* ``/sim/ack`` (``diagnostic_msgs/DiagnosticStatus``): ``name`` = participant, ``message`` = the
+  participant's ROS node name (``Node.get_name()``; the clock collects these into ``@nodes``),
+  ``hardware_id`` = tick index (-1 = ready), ``values`` = the participant's cumulative counts
+  ``{topic: count}``.
 
 QoS: every counted data topic is RELIABLE + TRANSIENT_LOCAL with a deep history
 (:data:`LOCKSTEP_QOS`): the strongest offer, so any subscriber (best-effort sensor QoS,
@@ -53,14 +60,6 @@ COMMAND_QOS = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 """Command subscriptions: reliable, volatile (match CLI publishers and our transient-local ones)."""
-
-LATCHED_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=1,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-)
-"""Configuration / last status: the latest message is kept for late joiners."""
 
 SYNC_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,

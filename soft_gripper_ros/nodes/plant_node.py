@@ -1,8 +1,14 @@
 """``egripper_plant``: the E-Gripper dynamics (001_48d883bd2c40a80c.txt) in the loop.
 
 Subscribes ``/valve_bank/ports`` (counted) and ``/rig/object_mounted`` (Bool: the loading rig
-mounts the sphere in the workspace or takes it away; the controller's sequences or a user). Publishes every tick, stamped with the tick's
-simulated time, frame ``palm``:
+mounts the sphere in the workspace or takes it away). ``/rig/object_mounted`` is the
+controller's topic (a sequence's ``rig`` step): it is a counted lockstep input without
+``external=True``, so every message on it is taken as the controller's. With
+``grasp_controller`` in the loop, users mount / unmount the sphere through a sequence
+(``/grasp/command``), not by publishing the topic: a user's message would fill the slot of the
+controller's next one and shift every later message by one. Without a controller in the loop
+(no participant publishes the topic) a published message is applied at the next tick. Publishes every
+tick, stamped with the tick's simulated time, frame ``palm``:
 
 * ``/egripper/joint_states`` (JointState): the 9 segments ``f<finger>_s<segment>``, position =
   bending angle [rad], velocity [rad/s], effort = moment the segment exerts on the object [N m].

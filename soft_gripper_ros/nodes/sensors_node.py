@@ -42,7 +42,6 @@ PARAMS = [
         low=0.001,
         high=3600.0,
     ),
-    ParamSpec("frame_id", "palm", "Frame of the published measurements."),
 ]
 
 
@@ -55,7 +54,6 @@ class BenchSensorsNode(Node):
         cfg = dict(load_bench_config(p["bench_config"])["sensors"])
         cfg["seed"] = p["seed"]
         self.core = SensorsParticipant(cfg)
-        self._frame = p["frame_id"]
         self._diag_period_ns = int(p["diagnostics_period_s"] * 1e9)
         self._next_diag_ns = 0
         self._prev_ns = 0

@@ -2,7 +2,9 @@
 
 Parameters (all read-only): ``participants`` (names that must acknowledge every tick),
 ``tick_period_s``, ``real_time_factor`` (1.0 = wall-clock pace, 0 = as fast as possible),
-``start_paused``, ``max_sim_time_s`` (0 = run until stopped), ``startup_grace_s``.
+``start_paused``, ``max_sim_time_s`` (0 = run until stopped), ``startup_grace_s``,
+``stall_warn_s`` (wall seconds without progress before the clock warns which participants a
+tick is waiting for).
 Service ``/sim/pause`` (``std_srvs/SetBool``: true pauses, false resumes).
 """
 

@@ -1,7 +1,7 @@
 """The bench-sensors participant: chamber transducers, two lasers, the tension sensor.
 
 Pure (no rclpy). Inputs each tick are the plant's true values of the previous tick (line
-pressure per channel, finger 0's fingertip, the sphere's top point, the pull force); outputs are
+pressure per channel, finger 0's fingertip, the sphere centre, the pull force); outputs are
 the samples the devices took during the step (each device samples on its own grid).
 """
 
@@ -28,7 +28,9 @@ from soft_gripper_ros.devices.status import DeviceStatus
 from soft_gripper_ros.models.constants import P_ATM_PA
 
 LASER_TARGETS = ("fingertip", "object")
-"""Laser names and what they look at: finger 0's fingertip; the sphere's top (palm side)."""
+"""Laser names and what they look at: finger 0's fingertip; the sphere centre (the ``object``
+laser looks down the palm axis at the sphere's rod target, so with config/bench.yaml's mount it
+reads the centre's axial position, growing when the sphere slips away from the palm)."""
 
 
 @dataclass
@@ -37,7 +39,9 @@ class SensorTruth:
 
     :param line_pressure_pa: absolute line pressure per channel [Pa].
     :param fingertip_m: finger 0's fingertip in the palm frame [m], (3,).
-    :param object_top_m: the sphere's top point (towards the palm) [m], (3,).
+    :param object_top_m: the ``object`` laser's target: the sphere centre in the palm frame
+        [m], (3,) (the plant's ``object_position_m`` / ``/egripper/object_pose``; not the top
+        point, despite the name).
     :param pull_force_n: force in the tension line [N].
     """
 
