@@ -6,7 +6,8 @@ tick, enum phases and outcomes, stall detection with a velocity threshold and a 
 preemption by a new goal and cancel = hold (or vent, configurable).
 
 Commands are text (in ROS: the ``grasp_controller`` node's ``/grasp/command`` topic,
-std_msgs/String; there is no service): a sequence name starts it,
+std_msgs/String, or its ``/gripper/set_closed`` (SetBool: close / open) and ``/grasp/cancel``
+(Trigger) services, which send the same text): a sequence name starts it,
 preempting a running one (that one ends PREEMPTED); ``cancel`` ends the running one CANCELED;
 anything else is REJECTED with the known names, and the running sequence is not disturbed.
 When a sequence fails (TIMEOUT, ERROR) or is canceled, the ``cancel_action`` is applied:

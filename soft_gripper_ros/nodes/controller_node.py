@@ -8,6 +8,20 @@ Subscribes (counted lockstep inputs): ``/sensors/pressure/<ch>`` (FluidPressure,
 ``/rig/object_mounted`` (Bool: the loading rig mounts / removes the sphere), ``/grasp/status``
 (DiagnosticStatus on every change and every ``status_period_s``) and ``/grasp/result`` (String,
 one strict JSON result row per message: a failed measurement's nan ``value`` is ``null``).
+
+Services (the plain boolean interface of real soft-gripper drivers, so the bench can be swapped
+for hardware): ``/gripper/set_closed`` (``std_srvs/SetBool``: true starts the sequence ``close``,
+false starts ``open``) and ``/grasp/cancel`` (``std_srvs/Trigger``: the ``cancel`` command). A
+service call is a ``/grasp/command`` message by another route: the callback pushes the command
+text as a std_msgs/String into the lockstep inbox as an external ``/grasp/command`` message
+(:meth:`LockstepParticipant.inject_external`), so it is applied at the next tick, logged and
+answered on ``/grasp/status`` exactly like a ``ros2 topic pub`` command (a new sequence preempts
+the running one; ``cancel`` with nothing running is REJECTED on ``/grasp/status``). The response
+only says the command was queued (``success=True``, naming the sequence and that it runs from the
+next tick); ``success=False`` when ``close``/``open`` is not a loaded sequence (a user's
+``sequences_file`` without it: nothing is queued). Nothing is published on ``/grasp/command``, so
+a bag holds no ``/grasp/command`` message for a service command, only its effects (valve
+commands, ``/grasp/status``, ``/grasp/result``).
 """
 
 from __future__ import annotations
@@ -22,8 +36,10 @@ from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, JointState, Range
 from std_msgs.msg import Bool, Float64, String
+from std_srvs.srv import SetBool, Trigger
 
 from soft_gripper_ros.control.outcomes import Outcome, Phase, ResultRow, Status
+from soft_gripper_ros.control.sequencer import CANCEL_COMMAND
 from soft_gripper_ros.control.sequences import load_sequences
 from soft_gripper_ros.control.types import CHANNELS, LASERS, SEGMENT_NAMES
 from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS, LockstepParticipant
@@ -36,6 +52,12 @@ COMMAND_TOPIC = "/grasp/command"
 STATUS_TOPIC = "/grasp/status"
 RESULT_TOPIC = "/grasp/result"
 RIG_TOPIC = "/rig/object_mounted"
+SET_CLOSED_SERVICE = "/gripper/set_closed"
+"""std_srvs/SetBool: true runs :data:`CLOSE_SEQUENCE`, false :data:`OPEN_SEQUENCE`."""
+CANCEL_SERVICE = "/grasp/cancel"
+"""std_srvs/Trigger: the ``cancel`` command."""
+CLOSE_SEQUENCE = "close"
+OPEN_SEQUENCE = "open"
 
 PARAMS = [
     ParamSpec("participant_name", "grasp_controller", "Name in the sim_clock participants list."),
@@ -152,6 +174,9 @@ class GraspControllerNode(Node):
         self._handlers[t] = self._on_joint_state
         t = self.lock.subscribe(String, COMMAND_TOPIC, COMMAND_QOS, external=True)
         self._handlers[t] = self._on_command
+        self._sequences_file = p["sequences_file"]
+        self.create_service(SetBool, SET_CLOSED_SERVICE, self._on_set_closed)
+        self.create_service(Trigger, CANCEL_SERVICE, self._on_cancel)
         self._setpoint_pub = {
             ch: self.lock.publisher(Float64, f"/valves/{ch}/set_pressure") for ch in CHANNELS
         }
@@ -163,7 +188,7 @@ class GraspControllerNode(Node):
         self._result_pub = self.lock.publisher(String, RESULT_TOPIC)
         self.get_logger().info(
             f"sequences: {sorted(sequences)}; autostart {p['autostart']}; send a name on "
-            f"{COMMAND_TOPIC} to start one"
+            f"{COMMAND_TOPIC} to start one (or call {SET_CLOSED_SERVICE} / {CANCEL_SERVICE})"
         )
 
     def _on_joint_state(self, msg: JointState) -> None:
@@ -181,6 +206,44 @@ class GraspControllerNode(Node):
     def _on_command(self, msg: String) -> None:
         self.get_logger().info(f"command {msg.data!r}")
         self.core.on_command(msg.data)
+
+    def _queue_command(self, text: str) -> None:
+        """Queue ``text`` exactly as an external ``/grasp/command`` message (next tick)."""
+        self.lock.inject_external(COMMAND_TOPIC, String(data=text))
+
+    def _on_set_closed(self, request: SetBool.Request, response: SetBool.Response):
+        """``/gripper/set_closed``: true queues ``close``, false queues ``open``."""
+        name = CLOSE_SEQUENCE if request.data else OPEN_SEQUENCE
+        call = f"{SET_CLOSED_SERVICE} {'true' if request.data else 'false'}"
+        known = self.core.sequencer.sequence_names
+        if name not in known:
+            response.success = False
+            response.message = (
+                f"{call}: sequence {name!r} is not loaded (sequences_file "
+                f"{self._sequences_file!r} has [{', '.join(known) or 'none'}]); nothing queued"
+            )
+            self.get_logger().warning(response.message)
+            return response
+        self._queue_command(name)
+        response.success = True
+        response.message = (
+            f"queued sequence {name!r}; it runs from the next tick (progress on {STATUS_TOPIC})"
+        )
+        self.get_logger().info(f"{call}: {response.message}")
+        return response
+
+    def _on_cancel(self, request: Trigger.Request, response: Trigger.Response):
+        """``/grasp/cancel``: queues the ``cancel`` command."""
+        self._queue_command(CANCEL_COMMAND)
+        response.success = True
+        response.message = (
+            f"queued {CANCEL_COMMAND!r}; applied at the next tick (cancel_action "
+            f"{self.core.sequencer.cancel_action}; outcome on {STATUS_TOPIC}"
+            + ("" if self.core.sequencer.running else ", rejected there if nothing runs then")
+            + ")"
+        )
+        self.get_logger().info(f"{CANCEL_SERVICE}: {response.message}")
+        return response
 
     def _on_tick(self, tick, delivered) -> None:
         for topic, msg in delivered:

@@ -169,6 +169,7 @@ class LockstepParticipant:
         self._gid_is_participant: dict[bytes, bool] = {}
         self._gid_node: dict[bytes, str] = {}
         self._participant_nodes: set[str] = set()
+        self._external_topics: dict[str, str] = {}
 
     # -- wiring -------------------------------------------------------------------------------
     def publisher(
@@ -215,7 +216,36 @@ class LockstepParticipant:
         self._inbox.add_topic(sub.topic_name)
         if external:
             self._inbox.add_topic(sub.topic_name + EXTERNAL_SUFFIX)
+            self._external_topics[topic] = sub.topic_name
+            self._external_topics[sub.topic_name] = sub.topic_name
         return sub.topic_name
+
+    def inject_external(self, topic: str, msg: Any) -> None:
+        """Deliver ``msg`` as if a node outside the lockstep had published it on ``topic``.
+
+        For in-node entry points that are not the topic itself (a service of the node, e.g. the
+        controller's ``/gripper/set_closed``): the message goes into the inbox under
+        ``<topic>#external`` (:data:`EXTERNAL_SUFFIX`) exactly like a user's ``ros2 topic pub``
+        message received by the ``external=True`` subscription, so it reaches ``on_tick`` at the
+        next tick (as ``(topic, msg)``, uncounted), and a tick already waiting for inputs is
+        retried as the subscription callback does. Nothing is published: other subscribers of
+        the topic (the recorder) never see the message.
+
+        Call it from a callback of the node's executor (as the subscription callbacks run).
+
+        :param topic: the topic as given to :meth:`subscribe` or its resolved name.
+        :param msg: a message of the topic's type (raw bytes for a ``raw=True`` subscription).
+        :raises ValueError: when ``topic`` was not subscribed with ``external=True``.
+        """
+        resolved = self._external_topics.get(topic)
+        if resolved is None:
+            raise ValueError(
+                f"topic={topic!r} was not subscribed with external=True on participant "
+                f"{self.name!r}; external topics: {sorted(set(self._external_topics.values()))}"
+            )
+        self._inbox.push(resolved + EXTERNAL_SUFFIX, msg)
+        if self._pending is not None:
+            self._try_run()
 
     def _from_participant(self, topic: str, info: dict) -> bool:
         gid = bytes((info.get("publisher_gid") or {}).get("data", b""))
