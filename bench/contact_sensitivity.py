@@ -18,7 +18,10 @@ tilt, segment wall thickness); this script varies them one at a time around the 
 Figures to compare, not a test::
 
     .venv/bin/python bench/contact_sensitivity.py [--only palm_radius|pad_offset|tilt|wall]
-        [--jobs N]
+        [--jobs N] [--load-test]
+
+``--load-test`` also runs the pull-off load test per variant (~12 s each) and adds the grip
+onset (``report.grip_onset_kpa``), its R^2 and the force at 150 kPa.
 """
 
 from __future__ import annotations

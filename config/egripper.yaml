@@ -101,10 +101,13 @@ load_cylinder:
   inlet_area_m2: 2.0e-6              # hose/fittings; the throttle valve (item 9) is in the valve
 
 integration:
-  # fixed RK4 substep; 2 per 2 ms tick. Results agree with 2.5e-4 s to < 0.3 % in angle and
-  # grip capacity on the 20-150 kPa grasps; the loading cylinder's pressure mode limits it to
-  # ~1.02e-3 s (EGripperPlant constructor check).
-  substep_s: 1.0e-3
+  # fixed RK4 substep; 4 per 2 ms tick. Segment angles and grip capacity of the 60/100/150 kPa
+  # step grasps on the sphere agree with 2.5e-4 s to < 0.1 % (test_egripper_plant.py checks it);
+  # 1e-3 s, enough for the lumped segments, was +0.4 % at 150 kPa with the joint-resolved
+  # fingers (stiffer contact modes). The loading cylinder's pressure mode caps it at ~1.02e-3 s
+  # (EGripperPlant constructor check). The multi-process demo is paced by the lockstep round
+  # trips, not by this (same 1m53 wall at 1e-3 and 5e-4).
+  substep_s: 5.0e-4
 
 # Contact/object/rig parameters: keys and provenance owned by models/contact.py
 # (MechanicsParams, provenance in config/egripper_mechanics.yaml). Missing keys = defaults.

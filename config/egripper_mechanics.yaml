@@ -9,7 +9,8 @@ mechanics:
   # Radius of the finger-base circle. Not given in 001 (design value). 55 mm: the palm must be
   # smaller than the 90 mm sphere radius so the sphere seats on the palm face while the 35 deg
   # outward-tilted finger roots lie almost tangent to it (root gap ~4.6 mm when straight, see
-  # skin/pad below). First-contact pressure sensitivity ~ +1 kPa per mm of palm radius.
+  # skin/pad below). First-contact pressure sensitivity ~ +2-4 kPa per mm of palm radius
+  # (bench/contact_sensitivity.py).
   palm_radius_m: 0.055
   # Angle between finger axis and palm axis, 001 Sec. 2.2.2 ("the angle between the axis of a
   # finger and that of the palm is 35 deg"), tilted outward (Fig. 4).
@@ -38,13 +39,14 @@ mechanics:
   # 5 mm thickness -> ~5e3 N/m (mm-scale indentation at a few N, as the soft skin really does).
   contact_stiffness_n_m: 5000.0
   # Hunt-Crossley damping factor: N = k d (1 + c d_dot). Restitution ~0.5 at 0.1 m/s impact
-  # (c = 1.5 (1 - e) / v ~ 7 s/m) lowered to 2 s/m to keep the RK4 substep (0.25 ms) stable with
-  # light segment inertias.
+  # (c = 1.5 (1 - e) / v ~ 7 s/m) lowered to 2 s/m to keep the explicit RK4 substep
+  # (config/egripper.yaml integration.substep_s, 0.5 ms) stable with light joint inertias.
   contact_damping_s_m: 2.0
   # Upper bound of the damping coefficient (normal and friction) per contact point. The tip
-  # segment is light (J_1 ~ 4.8e-6 kg m^2 in config/egripper.yaml): the explicit RK4 substep h
-  # stays stable while h * n_points * cap * lever^2 / J_1 < ~2 (~5 points in contact, lever
-  # ~ 30 mm, h = 1 ms -> cap < ~2 N s/m). Without it a fast tip impact diverges.
+  # joints are light (5 J_1 ~ 2.4e-5 kg m^2 per joint, J_1 in config/egripper.yaml): the
+  # explicit RK4 substep h stays stable while h * n_points * cap * lever^2 / J < ~2 (~5 points
+  # in contact, lever ~ 30 mm, h = 0.5 ms -> cap < ~20 N s/m; set when the lumped tip segment
+  # had J_1 and h = 1 ms: cap < ~2). Without it a fast tip impact diverges.
   damping_cap_n_s_m: 1.0
   # Palm face: rigid printed plate behind a thin pad (estimate); damping ~0.9 of critical for
   # the 0.54 kg sphere (2 sqrt(k m) = 330 N s/m).
@@ -75,10 +77,12 @@ mechanics:
   # sphere is free. 2 N: above the tension-sensor noise of a JHBM 10 kg cell, well below the
   # 35 N of interest.
   rig_release_force_n: 2.0
-  # The rod pulls through a throttle valve (001 Fig. 13, item 9: meter-out speed control), so a
-  # moving rod is a damper: the sensor carries pull - this * slip velocity. 300 N s/m lowers a
-  # sphere nothing holds at (5.3 N + pull) / 300 ~ 20-100 mm/s (a slow throttled stroke), and
-  # stays below the explicit-RK4 limit (damping / mass x substep = 0.56 at 1 ms). Estimate.
+  # The rod pulls through a throttle (001 Fig. 13 lists a throttle valve, item 9, in the loading
+  # circuit without saying where; assumed here as a meter-out speed control on the cylinder), so
+  # a moving rod is a damper: the sensor carries pull - this * slip velocity. 300 N s/m lowers a
+  # sphere nothing holds at (5.3 N + pull) / 300 ~ 25-135 mm/s for pulls of 2-35 N (a slow
+  # throttled stroke) and stays well inside the explicit-RK4 limit (damping / mass x substep =
+  # 0.28 at 0.5 ms). Estimate; 0 = an ideal force source (what the rig was before).
   rig_damping_n_s_m: 300.0
   # Slip beyond which the sphere has left the grip ("separated from the gripper and moved
   # downward", 001 Sec. 4.3.1); it then rests on the rig and the tension line is slack.
@@ -88,6 +92,6 @@ mechanics:
   # Seat capture distance: reseat slows down inside it; the separation latch resets in it.
   seat_tolerance_m: 0.001
   # First-order servo of the rig-driven motion and of the separation latch (numerical; fast vs
-  # the 10 kPa pressure steps, slow enough for the 0.25 ms RK4 substep).
+  # the 10 kPa pressure steps, >= 4 RK4 substeps of 0.5 ms).
   rig_time_constant_s: 0.002
   latch_time_constant_s: 0.001

@@ -161,14 +161,15 @@ def summary_rows(
             ref["gripping_force_linearity"]["role"],
         )
     )
-    # 001 Fig. 14 read as the paper does: the force line starts at the enveloping grip (its
-    # "minimum gripping force"). Onset = zero of the straight line through the load-test points
-    # the grip clearly holds (reading >= HELD_FACTOR x the unheld reading, i.e. the largest one
-    # below the first contact, where nothing can hold the sphere); R^2 of that line beside it.
+    # 001 Fig. 14: the force curve starts at the enveloping grip with its "minimum gripping
+    # force", then rises quasi-linearly. Our curve's minimum is the rig's floor (nothing holds the
+    # sphere), so the start is read as the zero of the straight line through the load-test points
+    # the grip clearly holds (grip_onset_kpa); R^2 of that line beside it. A third reading of the
+    # same 43 kPa, shown with the two contact rows, not instead of them.
     onset, onset_r2 = grip_onset_kpa(force, touch_value / 1e3 if touch_value is not None else None)
     rows.append(
         _row(
-            "grip onset (zero of the force line, load test)",
+            "grip onset (zero of the held force line)",
             float(c_ref["value"]),
             None if onset is None else onset * 1e3,
             "Pa",
@@ -178,7 +179,7 @@ def summary_rows(
     )
     rows.append(
         _row(
-            f"gripping force linearity R^2, grip onset..150 kPa (need >= "
+            f"gripping force linearity R^2, held points (need >= "
             f"{ref['gripping_force_linearity']['min_r2']})",
             None,
             onset_r2,
@@ -193,6 +194,10 @@ def summary_rows(
 HELD_FACTOR: float = 2.0
 """A load-test point counts as held when its reading is at least this many times the unheld one."""
 
+HELD_MIN_N: float = 1.0
+"""... and at least this [N] (well above the tension cell's noise, so a floor at or below 0 N
+cannot make noise count as a grip)."""
+
 
 def grip_onset_kpa(
     force_by_kpa: Mapping[float, float], first_contact_kpa: float | None
@@ -201,34 +206,40 @@ def grip_onset_kpa(
 
     The unheld reading is the largest gripping force below the first contact (no finger touches
     the sphere there: what the sensor reads is the rig, not a grip). The held points are those
-    at or above the first contact reading at least :data:`HELD_FACTOR` times that. The onset is
-    the pressure where the least-squares line through the held points is at zero force,
-    ``-intercept / slope`` (001 Fig. 14, force line from the enveloping
+    at or above the first contact reading at least :data:`HELD_FACTOR` times that and at least
+    :data:`HELD_MIN_N`. The onset is the pressure where the least-squares line through the held
+    points is at zero force, ``-intercept / slope`` (001 Fig. 14, force line from the enveloping
     grip).
 
     :param force_by_kpa: gripping force [N] per gauge pressure [kPa].
     :param first_contact_kpa: first contact of any segment [kPa], or None.
-    :returns: ``(onset_kpa, r2)``; ``(None, None)`` with fewer than 3 held points, no point
-        below the first contact, or a non-increasing line.
+    :returns: ``(onset_kpa, r2)`` (R^2 of the held points only); ``(None, None)`` with fewer than
+        3 held points, no point below the first contact (a grip touching at 0 kPa), a
+        non-increasing line, or an onset outside [lowest tested pressure, first held pressure].
+
+    With the force at 150 kPa calibrated, the onset is ~ 150 kPa - F(150) / slope: what it
+    predicts is the slope of the line (and that it is a line).
     """
     if first_contact_kpa is None:
         return None, None
     below = [f for p, f in force_by_kpa.items() if p < first_contact_kpa and math.isfinite(f)]
     if not below:
         return None, None
-    unheld = max(max(below), 0.0)
+    threshold = max(HELD_FACTOR * max(below), HELD_MIN_N)
     held = sorted(
         p
         for p, f in force_by_kpa.items()
-        if p >= first_contact_kpa and math.isfinite(f) and f >= HELD_FACTOR * unheld and f > 0.0
+        if p >= first_contact_kpa and math.isfinite(f) and f >= threshold
     )
     try:
         slope, intercept, r2 = linear_fit_r2(held, [force_by_kpa[p] for p in held])
     except MetricError:
         return None, None
-    if slope <= 0.0:
+    onset = -intercept / slope if slope > 0.0 else math.nan
+    # the line must start between the lowest tested pressure and the first held point
+    if not min(force_by_kpa) <= onset <= held[0]:
         return None, None
-    return -intercept / slope, r2
+    return onset, r2
 
 
 def checks(rows: Sequence[Mapping[str, Any]], reference: Mapping[str, Any] | None = None) -> dict:
@@ -260,17 +271,18 @@ def format_table(rows: Sequence[Mapping[str, Any]]) -> str:
             return f"{v:8.2f} N"
         return f"{v:10.4f}"
 
-    lines = [
-        f"{'quantity':<58} {'paper':>12} {'model':>12} {'error':>8} {'tol':>6} {'role':<11} ok",
-        "-" * 116,
-    ]
+    width = max([58, *(len(r["quantity"]) for r in rows)])
+    head = (
+        f"{'quantity':<{width}} {'paper':>12} {'model':>12} {'error':>8} {'tol':>6} {'role':<11} ok"
+    )
+    lines = [head, "-" * len(head)]
     for r in rows:
         err = "-" if r["error"] is None else f"{r['error'] * 100:+6.1f}%"
         tol = "-" if r["tolerance"] is None else f"{r['tolerance'] * 100:4.1f}%"
         ok = verdict.get(r["quantity"])
         mark = "" if ok is None and r["role"] == "reported" else ("yes" if ok else "NO")
         lines.append(
-            f"{r['quantity']:<58} {show(r['paper_value'], r['unit']):>12} "
+            f"{r['quantity']:<{width}} {show(r['paper_value'], r['unit']):>12} "
             f"{show(r['value'], r['unit']):>12} {err:>8} {tol:>6} {r['role']:<11} {mark}"
         )
     return "\n".join(lines)

@@ -35,7 +35,10 @@ noise does not reach the plant once the controller is replaced, but keep the ben
 TOLERANCE_RAD = 1e-9
 """Stated tolerance: the bench is deterministic and the ROS graph equals the in-process bench
 bit for bit (test_nodes_inprocess.py); JointState carries float64, so the replay must agree to
-round-off. 1e-9 rad leaves room for nothing else."""
+round-off. 1e-9 rad leaves room for nothing else. This checks determinism and regressions on
+the machine type the bags were recorded on (the CI's): stick-slip contact over 16 s amplifies a
+different floating-point summation order (another numpy/BLAS build or CPU) beyond round-off, so
+after such a change re-record the bags (``make reference-bags``) rather than loosen this."""
 
 
 @dataclass(frozen=True)

@@ -70,24 +70,40 @@ def test_missing_values_are_failures_for_claims() -> None:
 
 
 def test_grip_onset_is_the_zero_of_the_line_through_the_held_points() -> None:
-    from soft_gripper_ros.report import HELD_FACTOR, grip_onset_kpa
+    from soft_gripper_ros.report import HELD_FACTOR, HELD_MIN_N, grip_onset_kpa
 
-    # unheld reading 1.5 N below the first contact (30 kPa); held line F = 0.3 (p - 60) from 70
-    force = {float(p): 1.5 for p in range(0, 70, 10)}
-    force.update({float(p): 0.3 * (p - 60.0) for p in range(70, 160, 10)})
+    # unheld reading 1.5 N below the first contact (30 kPa); 30..60 kPa read 1.5-2.9 N (below
+    # HELD_FACTOR x 1.5 = 3 N: not held); the held line F = 0.3 (p - 55) from 70 kPa (4.5 N)
+    assert HELD_FACTOR * 1.5 == 3.0 and HELD_MIN_N < 3.0
+    force = {0.0: 1.5, 10.0: 1.4, 20.0: 1.5, 30.0: 1.6, 40.0: 1.5, 50.0: 2.0, 60.0: 2.9}
+    force.update({float(p): 0.3 * (p - 55.0) for p in range(70, 160, 10)})
     onset, r2 = grip_onset_kpa(force, 30.0)
-    # 70 kPa reads 3.0 N = HELD_FACTOR x 1.5 N: held; the line is exact
-    assert force[70.0] == pytest.approx(HELD_FACTOR * 1.5)
-    assert onset == pytest.approx(60.0) and r2 == pytest.approx(1.0)
-    # a noisy held part lowers R^2, the onset stays near the line's zero
+    assert onset == pytest.approx(55.0, abs=1e-9) and r2 == pytest.approx(1.0)
+    # one held point off the line by 4 N (10 % of full scale) lowers R^2 below the criterion;
+    # the onset moves by ~ offset / (n slope) = 4 / (9 x 0.3) ~ 1.5 kPa (least squares), < 5 kPa
     noisy = dict(force)
     noisy[110.0] += 4.0
     onset2, r2_noisy = grip_onset_kpa(noisy, 30.0)
-    assert r2_noisy < 0.99 and abs(onset2 - 60.0) < 5.0
-    # nothing below the first contact, or fewer than 3 held points: no onset
+    assert r2_noisy < 0.98 and abs(onset2 - 55.0) < 5.0
+    # nothing below the first contact (a grip touching at 0 kPa), no first contact, fewer than
+    # 3 held points, a falling line: no onset
     assert grip_onset_kpa(force, 0.0) == (None, None)
-    assert grip_onset_kpa({0.0: 1.0, 10.0: 1.0, 50.0: 5.0, 60.0: 6.0}, 20.0) == (None, None)
     assert grip_onset_kpa(force, None) == (None, None)
+    assert grip_onset_kpa({0.0: 1.0, 10.0: 1.0, 50.0: 5.0, 60.0: 6.0}, 20.0) == (None, None)
+    falling = {0.0: 1.0, 10.0: 1.0, 50.0: 9.0, 60.0: 8.0, 70.0: 7.0}
+    assert grip_onset_kpa(falling, 20.0) == (None, None)
+    # a floor at or below 0 N: the absolute minimum keeps sensor noise from counting as a grip
+    floor0 = {0.0: -5.0, 10.0: -5.1, 20.0: 0.3, 30.0: -0.2, 40.0: 0.4}
+    floor0.update({float(p): 0.3 * (p - 55.0) for p in range(70, 160, 10)})
+    onset3, _ = grip_onset_kpa(floor0, 15.0)
+    assert onset3 == pytest.approx(55.0, abs=1e-9)
+    # a line whose zero lies beyond its first held point (held points not from a grip onset)
+    odd = {0.0: 1.0, 10.0: 1.0, 50.0: 3.0, 60.0: 3.05, 70.0: 3.1}
+    assert grip_onset_kpa(odd, 20.0) == (None, None)
+    # non-finite readings are ignored
+    with_nan = dict(force)
+    with_nan[100.0] = float("nan")
+    assert grip_onset_kpa(with_nan, 30.0)[0] == pytest.approx(55.0, abs=1e-9)
 
 
 def test_write_json_writes_null_for_non_finite_floats(tmp_path) -> None:

@@ -58,7 +58,11 @@ Rig state machine (paper Fig. 13; the phase is a function of the pull force, the
   ``pull`` less a damper ``rig_damping_n_s_m * slip_velocity``, and the sensor reads that rod
   force. A sphere the grip holds does not move (the sensor reads the pull, up to the breakaway);
   a sphere nothing holds is lowered by the rod at ``(weight + pull) / rig_damping_n_s_m`` while
-  the sensor reads about minus its weight, so the largest tension of a pull is the grip's.
+  the sensor reads about minus its weight, so the largest tension of a pull is the larger of
+  the grip's and the pull at the release (``rig_release_force_n``, smoothed by the sensor).
+  What the sensor reads per phase: SUPPORTED / RESEATING the cylinder pull (below the release
+  force), FREE the rod force above, SEPARATED 0 (the sphere rests on the rig's stop, the cell
+  unloaded).
 * SEPARATED: the sphere has slipped more than ``release_slip_m``: it left the grip and rests on
   the rig at the end of the cylinder stroke (held where it is); the tension line is slack and the
   sensor reads 0. The latch is set when ``slip > release_slip_m`` and reset when the sphere is

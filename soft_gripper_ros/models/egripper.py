@@ -31,7 +31,8 @@ Dynamics per joint i of segment j, finger chamber c, 001 Eq. (17)-(19):
 dp/dt = kappa R T_s Q_m / V - kappa p / V dV/dt, V = S_j theta_j + A_j L_j + V_dead,j,
 Q_m = Q(source -> chamber) - Q(chamber -> sink), each through the valve port area in series with
 the chamber's own inlet (c_d A_s). The loading cylinder is a fixed volume (stroke volume
-neglected) with pull force (p - P_ATM) A_piston, clipped at 0 (a line cannot push).
+neglected) with pull force (p - P_ATM) A_piston, clipped at 0 (a single-acting pull chamber; what
+the rod then carries is the mechanics model's business, see ``contact.py``).
 
 001 gives J_j = 0.025-0.048 kg m^2 and C = 0.1 N m s/rad; with the chamber stiffness of
 Eq. (12) (~0.1-0.2 N m/rad) these give natural periods of seconds and time constants ~1 s,
@@ -40,9 +41,9 @@ defaulted to physical estimates (config/egripper.yaml) and calibrated on Table 2
 
 Integration: fixed RK4 substeps (``integration.substep_s``), ports held over a ``step``. The
 constructor rejects a substep too coarse for the fastest pressure mode
-(:meth:`EGripperPlant.pressure_stiffness_per_s`). The default substep is 1e-3 s (2 per 2 ms
-tick): segment angles and grip capacity agree with 2.5e-4 s to < 0.3 % on the 20-150 kPa
-grasps of the default config. The derivative uses the mechanics model's output-free hot path
+(:meth:`EGripperPlant.pressure_stiffness_per_s`). The default substep is 5e-4 s (4 per 2 ms
+tick): segment angles and grip capacity agree with 2.5e-4 s to < 0.1 % on the 60-150 kPa step
+grasps of the default config (tested). The derivative uses the mechanics model's output-free hot path
 (``torques_and_rates``) when it has one; ``outputs()`` evaluates the full result once per tick.
 """
 
@@ -72,6 +73,7 @@ from soft_gripper_ros.models.constants import (
     ModelError,
 )
 from soft_gripper_ros.models.integrators import rk4_step, substeps
+from soft_gripper_ros.models.kinematics import JOINT_SEGMENT_INDEX
 from soft_gripper_ros.models.pneumatics import (
     DEFAULT_DISCHARGE_COEFFICIENT,
     DEFAULT_LAMINAR_RATIO,
@@ -88,13 +90,11 @@ LOAD_CYLINDER_INDEX: int = 9
 JOINTS_PER_SEGMENT: int = 5
 JOINTS_PER_FINGER: int = N_SEGMENTS * JOINTS_PER_SEGMENT
 N_FINGER_JOINTS: int = N_FINGERS * JOINTS_PER_FINGER
-JOINT_SEGMENT: NDArray[np.intp] = np.repeat(
-    np.arange(N_SEGMENTS - 1, -1, -1, dtype=np.intp), JOINTS_PER_SEGMENT
-)
+JOINT_SEGMENT: NDArray[np.intp] = JOINT_SEGMENT_INDEX
 """(15,) segment column (segment - 1) of each joint of a finger, root joint first."""
 JOINT_CHAMBER: NDArray[np.intp] = N_SEGMENTS * np.repeat(
     np.arange(N_FINGERS), JOINTS_PER_FINGER
-) + np.tile(JOINT_SEGMENT, 3)
+) + np.tile(JOINT_SEGMENT, N_FINGERS)
 """(45,) finger chamber driving each joint (finger-major joint order)."""
 JOINT_TO_SEGMENT_SUM: NDArray[np.float64] = np.zeros((JOINTS_PER_FINGER, N_SEGMENTS))
 JOINT_TO_SEGMENT_SUM[np.arange(JOINTS_PER_FINGER), JOINT_SEGMENT] = 1.0
@@ -666,7 +666,7 @@ class EGripperPlant:
         self._port_high[:] = P_ATM_PA
         self._port_area[:] = 0.0
         self._outputs: PlantOutputs | None = None
-        # (state array, torque (9,), mechanics rate) of the last outputs() evaluation
+        # (state array, joint torque (45,), mechanics rate) of the last outputs() evaluation
         self._mech_cache: tuple[NDArray, NDArray, NDArray] | None = None
 
     def set_ports(self, ports: Sequence[PortLike]) -> None:
