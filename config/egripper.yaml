@@ -101,13 +101,17 @@ load_cylinder:
   inlet_area_m2: 2.0e-6              # hose/fittings; the throttle valve (item 9) is in the valve
 
 integration:
-  # fixed RK4 substep; 4 per 2 ms tick. Segment angles and grip capacity of the 60/100/150 kPa
-  # step grasps on the sphere agree with 2.5e-4 s to < 0.1 % (test_egripper_plant.py checks it);
-  # 1e-3 s, enough for the lumped segments, was +0.4 % at 150 kPa with the joint-resolved
-  # fingers (stiffer contact modes). The loading cylinder's pressure mode caps it at ~1.02e-3 s
-  # (EGripperPlant constructor check). The multi-process demo is paced by the lockstep round
-  # trips, not by this (same 1m53 wall at 1e-3 and 5e-4).
-  substep_s: 5.0e-4
+  # Fixed RK4 substeps, chosen per 2 ms tick from the state (EGripperPlant.substep_now_s).
+  # Free fingers: 1e-3 s (2 per tick) is converged. Near and in contact (a contact point within
+  # contact_margin_m of the sphere) the joint-resolved fingers have stiffer modes: 5e-4 s keeps
+  # segment angles and grip capacity of the 60/100/150 kPa step grasps within 0.1 % of 2.5e-4 s
+  # (test_egripper_plant.py checks it; 1e-3 s was +0.4 % at 150 kPa). With the sphere seated the
+  # straight root is already 4.6 mm from it, so the sphere grasp runs on the fine substep and the
+  # free-finger response test (sphere removed) on the coarse one. The loading cylinder's pressure mode caps
+  # substep_s at ~1.02e-3 s (EGripperPlant constructor check).
+  substep_s: 1.0e-3
+  contact_substep_s: 5.0e-4
+  contact_margin_m: 0.005
 
 # Contact/object/rig parameters: keys and provenance owned by models/contact.py
 # (MechanicsParams, provenance in config/egripper_mechanics.yaml). Missing keys = defaults.

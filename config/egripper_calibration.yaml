@@ -5,31 +5,31 @@
 # Do not edit by hand: rerun the command.
 segments:
   s1:
-    inlet_area_m2: 2.15714671e-07
-    damping_nm_s_rad: 0.000205000017
+    inlet_area_m2: 2.15753028e-07
+    damping_nm_s_rad: 0.00020500008
   s2:
-    inlet_area_m2: 2.15714671e-07
-    damping_nm_s_rad: 0.0012000001
+    inlet_area_m2: 2.15753028e-07
+    damping_nm_s_rad: 0.00120000047
   s3:
-    inlet_area_m2: 2.15714671e-07
-    damping_nm_s_rad: 0.00335000028
+    inlet_area_m2: 2.15753028e-07
+    damping_nm_s_rad: 0.0033500013
 mechanics:
-  mu_static: 0.665820952
-  mu_kinetic: 0.499365714
+  mu_static: 0.666779801
+  mu_kinetic: 0.500084851
 fit:
   paper: 001_48d883bd2c40a80c.txt
   command: soft-gripper calibrate
   date: '2026-12-12'
   bench: soft_gripper_ros.sim.bench.Bench (valves -> plant -> sensors -> controller)
-  runs: 35
-  wall_s: 270.4
+  runs: 34
+  wall_s: 224.5
   response_time:
     fitted:
     - segments.s1/s2/s3.inlet_area_m2 = inlet_area_scale x config/egripper.yaml
     - segments.s1/s2/s3.damping_nm_s_rad = damping_scale x config/egripper.yaml
     target: 001 Sec. 4.2, Table 2, E-Gripper row
     sequence: 'response_time_test (mechanics.object_mounted: false, 001 Fig. 11)'
-    inlet_area_scale: 1.078573
+    inlet_area_scale: 1.078765
     damping_scale: 0.05
     pressures_kpa:
     - 30.0
@@ -44,17 +44,17 @@ fit:
     - 0.277
     - 0.321
     model_s:
-    - 0.06981
-    - 0.14258
-    - 0.20207
-    - 0.26004
-    - 0.29511
+    - 0.0698
+    - 0.14253
+    - 0.20204
+    - 0.25995
+    - 0.29507
     relative_residuals:
-    - 0.0577
-    - 0.0332
-    - 0.0524
-    - -0.0612
-    - -0.0806
+    - 0.0575
+    - 0.0329
+    - 0.0523
+    - -0.0615
+    - -0.0808
     tolerance: 0.1
     optimizer: scipy.optimize.least_squares (trf, log-scaled factors, bounds inlet [0.05, 20.0], damping
       [0.05, 2.0] (= damping ratio), forward-difference Jacobian, step 0.05 in log; residual t_model/t_paper
@@ -71,15 +71,15 @@ fit:
     sequence: load_test_150
     pressure_kpa: 150.0
     paper_n: 35.0
-    model_n: 35.11
-    residual_n: 0.11
+    model_n: 35.12
+    residual_n: 0.12
     tolerance: 0.1
-    mu_static: 0.66582
+    mu_static: 0.66678
     mu_bounds:
     - 0.2
     - 1.0
     optimizer: scipy.optimize.brentq on F(mu_static) - 35 N, then the better of root -/+ xtol
-    evaluations: 8
-    status: brentq root 0.6633; F = 34.84 / 35.11 N at mu -/+ 0.0025; the closer one is kept
+    evaluations: 7
+    status: brentq root 0.6643; F = 34.87 / 35.12 N at mu -/+ 0.0025; the closer one is kept
   not_fitted: first-contact pressure, force at the other pressures (linearity) and the response-time
     shape are predictions of config/egripper.yaml

@@ -353,12 +353,13 @@ def test_a_finger_stopped_by_the_sphere_keeps_bending_distal_joints() -> None:
 
 
 def test_default_substep_is_converged_in_contact() -> None:
-    """The default RK4 substep against a 2x and 4x finer one on a 150 kPa step grasp of the
-    sphere (the stiffest contact case): grip capacity and segment angles within 0.3 %."""
+    """The default substeps (coarse while free, fine near contact) against a 4x finer fixed one
+    on a 150 kPa step grasp of the sphere (the stiffest contact case): grip capacity and segment
+    angles within 0.3 % (1e-3 s throughout gives +0.4 % on the capacity: the test would fail)."""
     results = []
-    default = EGripperParams.from_yaml(CONFIG).substep_s
-    for h in (default, default / 4):
-        params = EGripperParams.from_yaml(CONFIG, overrides={"integration": {"substep_s": h}})
+    fine = EGripperParams.from_yaml(CONFIG).contact_substep_s / 4
+    for integration in ({}, {"substep_s": fine, "contact_substep_s": fine}):
+        params = EGripperParams.from_yaml(CONFIG, overrides={"integration": integration})
         plant = EGripperPlant(params)
         plant.set_ports(source_ports([150e3] * 9 + [0.0]))
         for _ in range(300):
@@ -366,6 +367,29 @@ def test_default_substep_is_converged_in_contact() -> None:
         out = plant.outputs()
         assert out.in_contact[:, :2].all()  # tip and middle segments press on the sphere
         results.append(out)
-    coarse, fine = results
-    assert coarse.grip_capacity_n == pytest.approx(fine.grip_capacity_n, rel=3e-3)
-    np.testing.assert_allclose(coarse.segment_angle_rad, fine.segment_angle_rad, rtol=3e-3)
+    coarse, fine_out = results
+    assert coarse.grip_capacity_n == pytest.approx(fine_out.grip_capacity_n, rel=3e-3)
+    np.testing.assert_allclose(coarse.segment_angle_rad, fine_out.segment_angle_rad, rtol=3e-3)
+
+
+def test_substep_follows_the_distance_to_the_object() -> None:
+    params = EGripperParams.from_yaml(CONFIG)
+    assert params.contact_substep_s < params.substep_s
+    plant = EGripperPlant(params)
+    # straight fingers: the root segment's skin is 4.6 mm from the seated sphere (< 5 mm margin)
+    assert plant.substep_now_s() == params.contact_substep_s
+    tight = EGripperPlant(
+        EGripperParams.from_yaml(CONFIG, overrides={"integration": {"contact_margin_m": 0.004}})
+    )
+    assert tight.substep_now_s() == params.substep_s  # 4.6 mm > 4 mm margin
+    plant.set_ports(source_ports([60e3] * 9 + [0.0]))
+    for _ in range(200):
+        plant.step(0.002)
+    assert plant.outputs().in_contact.any()
+    assert plant.substep_now_s() == params.contact_substep_s
+    plant.set_object_mounted(False)
+    assert plant.substep_now_s() == params.substep_s  # nothing to touch
+    stub = EGripperPlant(fast_params(), mechanics=FreeFinger())  # no near_contact: always fine
+    assert stub.substep_now_s() == (stub.params.contact_substep_s or stub.params.substep_s)
+    with pytest.raises(ModelError, match="contact_substep_s"):
+        EGripperParams.from_yaml(CONFIG, overrides={"integration": {"contact_substep_s": 2e-3}})

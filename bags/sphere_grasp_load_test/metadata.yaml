@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 15608000000
+    nanoseconds: 15604000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 111583
+  message_count: 111554
   topics_with_message_count:
   - topic_metadata:
       name: /diagnostics
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a
-    message_count: 7804
+    message_count: 7802
   - topic_metadata:
       name: /sensors/laser/object
       type: sensor_msgs/msg/Range
@@ -138,7 +138,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a
-    message_count: 7804
+    message_count: 7802
   - topic_metadata:
       name: /sensors/pressure/load
       type: sensor_msgs/msg/FluidPressure
@@ -160,7 +160,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_22dfb2b145a0bd5a31a1ac3882a1b32148b51d9b2f3bab250290d66f3595bc32
-    message_count: 7804
+    message_count: 7802
   - topic_metadata:
       name: /sensors/pressure/p1
       type: sensor_msgs/msg/FluidPressure
@@ -182,7 +182,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_22dfb2b145a0bd5a31a1ac3882a1b32148b51d9b2f3bab250290d66f3595bc32
-    message_count: 7804
+    message_count: 7802
   - topic_metadata:
       name: /sensors/pressure/p2
       type: sensor_msgs/msg/FluidPressure
@@ -204,7 +204,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_22dfb2b145a0bd5a31a1ac3882a1b32148b51d9b2f3bab250290d66f3595bc32
-    message_count: 7804
+    message_count: 7802
   - topic_metadata:
       name: /sensors/pressure/p3
       type: sensor_msgs/msg/FluidPressure
@@ -226,7 +226,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_22dfb2b145a0bd5a31a1ac3882a1b32148b51d9b2f3bab250290d66f3595bc32
-    message_count: 7804
+    message_count: 7802
   - topic_metadata:
       name: /sensors/tension
       type: geometry_msgs/msg/WrenchStamped
@@ -248,7 +248,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_8dc3deaf06b2ab281f9f9a742a8961c328ca7cec16e3fd6586d3a5c83fa78f77
-    message_count: 7804
+    message_count: 7802
   - topic_metadata:
       name: /valves/load/directional
       type: std_msgs/msg/Bool
@@ -292,7 +292,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-    message_count: 1507
+    message_count: 1506
   - topic_metadata:
       name: /valves/p1/directional
       type: std_msgs/msg/Bool
@@ -446,7 +446,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f
-    message_count: 7805
+    message_count: 7803
   - topic_metadata:
       name: /egripper/chamber_pressure
       type: std_msgs/msg/Float64MultiArray
@@ -512,7 +512,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_af0cc36d190e104d546d168d6b39df04fa4b4ccecf59cb4c9ed328d3d5004aa0
-    message_count: 7804
+    message_count: 7802
   - topic_metadata:
       name: /egripper/joint_states
       type: sensor_msgs/msg/JointState
@@ -534,7 +534,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 7805
+    message_count: 7802
   - topic_metadata:
       name: /egripper/line_pressure
       type: std_msgs/msg/Float64MultiArray
@@ -556,7 +556,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f
-    message_count: 7805
+    message_count: 7802
   - topic_metadata:
       name: /egripper/load_line
       type: geometry_msgs/msg/WrenchStamped
@@ -578,7 +578,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_8dc3deaf06b2ab281f9f9a742a8961c328ca7cec16e3fd6586d3a5c83fa78f77
-    message_count: 7804
+    message_count: 7802
   - topic_metadata:
       name: /egripper/markers
       type: geometry_msgs/msg/PoseArray
@@ -622,7 +622,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-    message_count: 7804
+    message_count: 7802
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -632,7 +632,7 @@ rosbag2_bagfile_information:
     starting_time:
       nanoseconds_since_epoch: 0
     duration:
-      nanoseconds: 15608000000
-    message_count: 111583
+      nanoseconds: 15604000000
+    message_count: 111554
   custom_data: null
   ros_distro: kilted

@@ -498,6 +498,28 @@ class GraspMechanics:
         points = chain @ self._select + units @ self._local  # (6, P)
         return chain[:N_FINGERS], points[:N_FINGERS], points[N_FINGERS:]
 
+    def near_contact(self, theta_rad: ArrayLike, state: ArrayLike, margin_m: float) -> bool:
+        """Whether any contact point is within ``margin_m`` of the sphere surface (or in it).
+
+        The plant integrates with its finer contact substep then (``EGripperPlant.substep_now_s``).
+
+        :param theta_rad: (3, 15) joint angles or segment angles (:meth:`joint_angles`).
+        :param state: (n_states,) mechanics state (the slip moves the sphere).
+        :param margin_m: distance [m], >= 0.
+        :returns: False when no object is mounted.
+        """
+        if not self.object_mounted:
+            return False
+        x = np.asarray(state, dtype=np.float64)
+        theta = self.joint_angles(theta_rad)
+        angle = np.add.accumulate(theta, axis=1)
+        unit = np.exp(1j * angle)
+        chain = np.zeros((N_FINGERS, N_JOINTS + 1), dtype=np.complex128)
+        np.add.accumulate(self._len * unit, axis=1, out=chain[:, 1:])
+        q = chain[:, self._pt_link] + unit[:, self._pt_link] * self._local_pt
+        dist = np.abs(q - self._centre_planar(float(x[IDX_SLIP])))
+        return bool(dist.min() < self.params.sphere_radius_m + float(margin_m))
+
     def _centre_planar(self, slip_m: float) -> complex:
         return self._axis0 + (self.seat_height_m + slip_m) * self._ez
 

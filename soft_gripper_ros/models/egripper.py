@@ -39,11 +39,14 @@ Eq. (12) (~0.1-0.2 N m/rad) these give natural periods of seconds and time const
 inconsistent with the 66-321 ms responses of 001 Table 2. J_j and C_j are therefore parameters,
 defaulted to physical estimates (config/egripper.yaml) and calibrated on Table 2 later.
 
-Integration: fixed RK4 substeps (``integration.substep_s``), ports held over a ``step``. The
-constructor rejects a substep too coarse for the fastest pressure mode
-(:meth:`EGripperPlant.pressure_stiffness_per_s`). The default substep is 5e-4 s (4 per 2 ms
-tick): segment angles and grip capacity agree with 2.5e-4 s to < 0.1 % on the 60-150 kPa step
-grasps of the default config (tested). The derivative uses the mechanics model's output-free hot path
+Integration: fixed RK4 substeps, ports held over a ``step``: ``integration.substep_s``
+(default 1e-3 s, 2 per 2 ms tick) while no contact point is within ``contact_margin_m`` (5 mm)
+of the object, ``contact_substep_s`` (5e-4 s) near and in contact, chosen per step from the
+state (:meth:`EGripperPlant.substep_now_s`). The constructor rejects a substep too coarse for
+the fastest pressure mode (:meth:`EGripperPlant.pressure_stiffness_per_s`). Free fingers are
+converged at 1e-3 s; in contact the joint-resolved fingers need 5e-4 s: segment angles and grip
+capacity of the 60-150 kPa step grasps agree with 2.5e-4 s to < 0.1 % (tested; 1e-3 s was
++0.4 % at 150 kPa). The derivative uses the mechanics model's output-free hot path
 (``torques_and_rates``) when it has one; ``outputs()`` evaluates the full result once per tick.
 """
 
@@ -273,6 +276,9 @@ class EGripperParams:
     :param pneumatics: orifice-law options.
     :param load_cylinder: loading cylinder.
     :param substep_s: fixed RK4 substep [s], (0, 0.01].
+    :param contact_substep_s: substep near or in contact [s], (0, substep_s] (None = substep_s).
+    :param contact_margin_m: "near contact" = a contact point closer than this to the object
+        [m], [0, 0.1].
     :param mechanics: ``contact.MechanicsParams`` (or the raw mapping if that module is absent).
     """
 
@@ -282,11 +288,22 @@ class EGripperParams:
     load_cylinder: LoadCylinderParams = field(default_factory=LoadCylinderParams)
     substep_s: float = 1.0e-3
     mechanics: Any = None
+    contact_substep_s: float | None = None
+    contact_margin_m: float = 0.005
 
     def __post_init__(self) -> None:
         if len(self.segments) != N_SEGMENTS:
             raise ModelError(f"segments has {len(self.segments)} entries, must be {N_SEGMENTS}")
         _number("integration.substep_s", self.substep_s, 0.0, 0.01, low_open=True)
+        if self.contact_substep_s is not None:
+            _number(
+                "integration.contact_substep_s",
+                self.contact_substep_s,
+                0.0,
+                self.substep_s,
+                low_open=True,
+            )
+        _number("integration.contact_margin_m", self.contact_margin_m, 0.0, 0.1)
 
     @property
     def segment_length_m(self) -> tuple[float, float, float]:
@@ -397,8 +414,16 @@ class EGripperParams:
         )
 
         integ = _mapping("integration", data.get("integration", {}))
-        _check_keys("integration", integ, ("substep_s",))
+        _check_keys("integration", integ, ("substep_s", "contact_substep_s", "contact_margin_m"))
         substep = _number("integration.substep_s", integ.get("substep_s", 1.0e-3), 0.0, 0.01, True)
+        contact_substep = integ.get("contact_substep_s")
+        if contact_substep is not None:
+            contact_substep = _number(
+                "integration.contact_substep_s", contact_substep, 0.0, substep, True
+            )
+        margin = _number(
+            "integration.contact_margin_m", integ.get("contact_margin_m", 0.005), 0, 0.1
+        )
 
         mechanics = _parse_mechanics(data.get("mechanics", {}))
         return cls(
@@ -408,6 +433,8 @@ class EGripperParams:
             load_cylinder=load_cylinder,
             substep_s=substep,
             mechanics=mechanics,
+            contact_substep_s=contact_substep,
+            contact_margin_m=margin,
         )
 
     @classmethod
@@ -787,11 +814,31 @@ class EGripperPlant:
         out[N_PLANT_STATES:] = mech_rate
         return out
 
+    def substep_now_s(self) -> float:
+        """The RK4 substep the next :meth:`step` uses [s].
+
+        ``contact_substep_s`` when the mechanics model reports a contact point within
+        ``contact_margin_m`` of the object at the current state (``near_contact``; a model
+        without that method always gets the contact substep), else ``substep_s``. A function
+        of the state only, so runs stay deterministic.
+        """
+        p = self.params
+        fine = p.contact_substep_s
+        if fine is None or fine >= p.substep_s:
+            return p.substep_s
+        near = getattr(self._mechanics, "near_contact", None)
+        if near is None:
+            return fine
+        x = self._x
+        theta = x[_I_THETA].reshape(N_FINGERS, JOINTS_PER_FINGER)
+        return fine if near(theta, x[N_PLANT_STATES:], p.contact_margin_m) else p.substep_s
+
     def step(self, dt_s: float) -> None:
-        """Advance by dt_s with fixed RK4 substeps (the last one shortened), ports held."""
+        """Advance by dt_s with fixed RK4 substeps (the last one shortened), ports held; the
+        substep is chosen once per call (:meth:`substep_now_s`)."""
         x = self._x
         t = self._time_s
-        for h in substeps(dt_s, self.params.substep_s):
+        for h in substeps(dt_s, self.substep_now_s()):
             x = rk4_step(self.derivatives, t, x, h)
             t += h
         if not np.all(np.isfinite(x)):
