@@ -115,32 +115,29 @@ def summary_rows(
     # 43 kPa": compared with the pressure at which every segment presses on the sphere; the
     # first touch of any segment is shown beside it with no claim.
     c_ref = ref["first_contact_pressure"]
-    touch = [r for r in results if r.get("quantity") == "first_contact_pressure"]
-    envelope = [r for r in results if r.get("quantity") == "enveloping_grip_pressure"]
-    touch_value = _number(touch[-1]["value"]) if touch else None
-    c_value = _number(envelope[-1]["value"]) if envelope else None
-    touch_value = None if touch_value is not None and math.isnan(touch_value) else touch_value
-    c_value = None if c_value is not None and math.isnan(c_value) else c_value
+    lin_ref = ref["gripping_force_linearity"]
+
+    def last_value(quantity: str) -> float | None:
+        """The latest finite value of a result quantity (None: absent, nan or JSON null)."""
+        values = [_number(r["value"]) for r in results if r.get("quantity") == quantity]
+        return values[-1] if values and not math.isnan(values[-1]) else None
+
+    def contact_row(quantity: str, value_pa: float | None) -> dict[str, Any]:
+        tolerance = float(c_ref["tolerance_abs"]) / float(c_ref["value"])
+        return _row(quantity, float(c_ref["value"]), value_pa, "Pa", tolerance, c_ref["role"])
+
+    def linearity_row(over: str, r2: float | None) -> dict[str, Any]:
+        quantity = f"gripping force linearity R^2, {over} (need >= {lin_ref['min_r2']})"
+        return _row(quantity, None, r2, "-", None, lin_ref["role"])
+
+    touch_value = last_value("first_contact_pressure")
     rows.append(
-        _row(
+        contact_row(
             "enveloping grip accomplished (all segments in contact)",
-            float(c_ref["value"]),
-            c_value,
-            "Pa",
-            float(c_ref["tolerance_abs"]) / float(c_ref["value"]),
-            c_ref["role"],
+            last_value("enveloping_grip_pressure"),
         )
     )
-    rows.append(
-        _row(
-            "first contact (any segment)",
-            float(c_ref["value"]),
-            touch_value,
-            "Pa",
-            float(c_ref["tolerance_abs"]) / float(c_ref["value"]),
-            c_ref["role"],
-        )
-    )
+    rows.append(contact_row("first contact (any segment)", touch_value))
 
     # linearity from the first contact (the issue's criterion), not from the envelopment
     r2 = None
@@ -150,17 +147,7 @@ def summary_rows(
             r2 = linear_fit_r2(xs, [force[p] for p in xs])[2]
         except MetricError:
             r2 = None
-    rows.append(
-        _row(
-            f"gripping force linearity R^2, contact..150 kPa (need >= "
-            f"{ref['gripping_force_linearity']['min_r2']})",
-            None,
-            r2,
-            "-",
-            None,
-            ref["gripping_force_linearity"]["role"],
-        )
-    )
+    rows.append(linearity_row("contact..150 kPa", r2))
     # 001 Fig. 14: the force curve starts at the enveloping grip with its "minimum gripping
     # force", then rises quasi-linearly. Our curve's minimum is the rig's floor (nothing holds the
     # sphere), so the start is read as the zero of the straight line through the load-test points
@@ -168,26 +155,11 @@ def summary_rows(
     # same 43 kPa, shown with the two contact rows, not instead of them.
     onset, onset_r2 = grip_onset_kpa(force, touch_value / 1e3 if touch_value is not None else None)
     rows.append(
-        _row(
-            "grip onset (zero of the held force line)",
-            float(c_ref["value"]),
-            None if onset is None else onset * 1e3,
-            "Pa",
-            float(c_ref["tolerance_abs"]) / float(c_ref["value"]),
-            c_ref["role"],
+        contact_row(
+            "grip onset (zero of the held force line)", None if onset is None else onset * 1e3
         )
     )
-    rows.append(
-        _row(
-            f"gripping force linearity R^2, held points (need >= "
-            f"{ref['gripping_force_linearity']['min_r2']})",
-            None,
-            onset_r2,
-            "-",
-            None,
-            ref["gripping_force_linearity"]["role"],
-        )
-    )
+    rows.append(linearity_row("held points", onset_r2))
     return rows
 
 

@@ -195,7 +195,7 @@ def test_torque_is_virtual_work_of_the_penalty_potential() -> None:
 
     def energy(theta: np.ndarray, slip: float) -> float:
         # potential from the gaps: U = sum k d^2 / 2 over contact points, finger by finger
-        _, q, _ = mech._chain(mech.joint_angles(theta), np.zeros((3, 15)))
+        q = mech._positions(mech.joint_angles(theta))[2]
         gap = np.abs(q - mech._centre_planar(slip)) - mech.params.sphere_radius_m
         return float(0.5 * k * np.sum(np.minimum(gap, 0.0) ** 2))
 

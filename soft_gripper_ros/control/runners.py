@@ -159,6 +159,15 @@ RUNNING = StepResult()
 DONE = StepResult(done=True)
 
 
+def _expired(ctx: Context, policy: str, text: str) -> StepResult:
+    """A step's time ran out: end the sequence with TIMEOUT (``policy == "fail"``) or warn and
+    go on to the next step (``"continue"``)."""
+    if policy == "fail":
+        return StepResult(True, Outcome.TIMEOUT, text)
+    ctx.warn(text)
+    return DONE
+
+
 class Runner:
     """Base runner: instantaneous step."""
 
@@ -372,11 +381,9 @@ class WaitRunner(Runner):
         if self._met(ctx, m):
             return DONE
         if s.timeout_s is not None and m.time_s - self.t0_s >= s.timeout_s - _EPS_S:
-            text = f"{s.name}: no {s.condition} within timeout_s={s.timeout_s:g}"
-            if s.on_timeout == "fail":
-                return StepResult(True, Outcome.TIMEOUT, text)
-            ctx.warn(text)
-            return DONE
+            return _expired(
+                ctx, s.on_timeout, f"{s.name}: no {s.condition} within timeout_s={s.timeout_s:g}"
+            )
         return RUNNING
 
     def fraction(self, now_s: float) -> float:
@@ -515,10 +522,7 @@ class LoadTestRunner(Runner):
             self.seated_since_s = None
         if dt >= s.reseat_timeout_s - _EPS_S:
             text = f"{s.name}: no reseat within reseat_timeout_s={s.reseat_timeout_s:g}"
-            if s.on_reseat_timeout == "fail":
-                return StepResult(True, Outcome.TIMEOUT, text)
-            ctx.warn(text)
-            return DONE
+            return _expired(ctx, s.on_reseat_timeout, text)
         return RUNNING
 
     def fraction(self, now_s: float) -> float:

@@ -400,12 +400,8 @@ class GraspMechanics:
         self._pt_segment[np.arange(self.n_points), JOINT_SEGMENT_INDEX[self._pt_link]] = 1.0
         self._len: NDArray[np.float64] = self.kinematics.joint_length_m
         # planar vectors are complex numbers X + iY (finger frame of kinematics). Contact point i
-        # = chain point link(i) + (along_i + i skin) * unit(link(i)); as matrices for speed:
+        # = chain point link(i) + (along_i + i skin) * unit(link(i)) (see _positions)
         local = self._pt_along + 1j * params.skin_thickness_m
-        self._select: NDArray[np.float64] = np.zeros((N_JOINTS + 1, self.n_points))
-        self._select[self._pt_link, np.arange(self.n_points)] = 1.0
-        self._local: NDArray[np.complex128] = np.zeros((N_JOINTS, self.n_points), complex)
-        self._local[self._pt_link, np.arange(self.n_points)] = local
         ez = self.kinematics.palm_axis_planar
         self._ez: complex = complex(ez[0], ez[1])
         axis0 = self.kinematics.axis_point_planar(0.0)
@@ -478,25 +474,21 @@ class GraspMechanics:
             f"angle shape={a.shape} must be (3, 15) joints or (3, 3)/(9,)/(3,) segments"
         )
 
-    def _chain(
-        self, theta: NDArray[np.float64], omega: NDArray[np.float64]
-    ) -> tuple[NDArray[np.complex128], ...]:
-        """Planar chain and contact points as complex numbers X + iY (001 Eq. 14-16).
+    def _positions(
+        self, theta: NDArray[np.float64]
+    ) -> tuple[NDArray[np.complex128], NDArray[np.complex128], NDArray[np.complex128]]:
+        """Planar chain and contact points as complex numbers X + iY (001 Eq. 15-16).
 
         :param theta: (3, 15) joint angles [rad].
-        :param omega: (3, 15) joint rates [rad/s].
-        :returns: ``(o, q, v_q)``: chain points (3, 16), contact points (3, P) and contact point
-            velocities (3, P).
+        :returns: ``(unit, chain, q)``: link directions (3, 15), chain points (3, 16) and contact
+            points (3, P).
         """
-        both = np.concatenate((theta, omega))  # (6, 15) joint angles/rates
-        both = np.cumsum(both, axis=1)  # theta_{1,i} of Eq. (16) and its rate
-        unit = np.exp(1j * both[:N_FINGERS])  # (3, 15) link directions
-        # rows 0-2: unit vectors; rows 3-5: their time derivatives i * rate * unit
-        units = np.concatenate((unit, 1j * both[N_FINGERS:] * unit))
-        chain = np.zeros((2 * N_FINGERS, N_JOINTS + 1), dtype=np.complex128)
-        np.cumsum(self._len * units, axis=1, out=chain[:, 1:])  # Eq. (16) and its rate
-        points = chain @ self._select + units @ self._local  # (6, P)
-        return chain[:N_FINGERS], points[:N_FINGERS], points[N_FINGERS:]
+        angle = np.add.accumulate(theta, axis=1)  # theta_{1,i} of Eq. (16)
+        unit = np.exp(1j * angle)
+        chain = np.zeros((N_FINGERS, N_JOINTS + 1), dtype=np.complex128)
+        np.add.accumulate(self._len * unit, axis=1, out=chain[:, 1:])
+        q = chain[:, self._pt_link] + unit[:, self._pt_link] * self._local_pt
+        return unit, chain, q
 
     def near_contact(self, theta_rad: ArrayLike, state: ArrayLike, margin_m: float) -> bool:
         """Whether any contact point is within ``margin_m`` of the sphere surface (or in it).
@@ -511,12 +503,7 @@ class GraspMechanics:
         if not self.object_mounted:
             return False
         x = np.asarray(state, dtype=np.float64)
-        theta = self.joint_angles(theta_rad)
-        angle = np.add.accumulate(theta, axis=1)
-        unit = np.exp(1j * angle)
-        chain = np.zeros((N_FINGERS, N_JOINTS + 1), dtype=np.complex128)
-        np.add.accumulate(self._len * unit, axis=1, out=chain[:, 1:])
-        q = chain[:, self._pt_link] + unit[:, self._pt_link] * self._local_pt
+        q = self._positions(self.joint_angles(theta_rad))[2]
         dist = np.abs(q - self._centre_planar(float(x[IDX_SLIP])))
         return bool(dist.min() < self.params.sphere_radius_m + float(margin_m))
 
@@ -531,8 +518,7 @@ class GraspMechanics:
         :param slip_m: sphere slip from the seat [m].
         :returns: (3, 3) gap [m] [finger, segment-1]; negative = penetration.
         """
-        theta = self.joint_angles(theta_rad)
-        _, q, _ = self._chain(theta, np.zeros((N_FINGERS, N_JOINTS)))
+        q = self._positions(self.joint_angles(theta_rad))[2]
         gap = np.abs(q - self._centre_planar(slip_m)) - self.params.sphere_radius_m  # (3, P)
         out = np.full((N_FINGERS, N_SEGMENTS), np.inf)
         seg = JOINT_SEGMENT_INDEX[self._pt_link]
@@ -636,14 +622,8 @@ class GraspMechanics:
         bristle = x[IDX_BRISTLE:].reshape(N_FINGERS, self.n_points)
         deriv = np.empty(self.n_states)
 
-        # chain (001 Eq. 15-16): joint angles cumulated along the finger
-        angle = np.add.accumulate(theta, axis=1)
-        unit = np.exp(1j * angle)  # (3, 15) link directions
-        chain = np.zeros((N_FINGERS, N_JOINTS + 1), dtype=np.complex128)
-        np.add.accumulate(self._len * unit, axis=1, out=chain[:, 1:])
+        unit, chain, q = self._positions(theta)
         link = self._pt_link
-        unit_pt = unit[:, link]
-        q = chain[:, link] + unit_pt * self._local_pt  # (3, P) contact points
         offset = q - self._centre_planar(slip)
         dist = np.abs(offset)
         pen = p.sphere_radius_m - dist

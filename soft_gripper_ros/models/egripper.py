@@ -76,7 +76,7 @@ from soft_gripper_ros.models.constants import (
     ModelError,
 )
 from soft_gripper_ros.models.integrators import rk4_step, substeps
-from soft_gripper_ros.models.kinematics import JOINT_SEGMENT_INDEX
+from soft_gripper_ros.models.kinematics import JOINT_SEGMENT_INDEX, SEGMENT_TO_JOINT
 from soft_gripper_ros.models.pneumatics import (
     DEFAULT_DISCHARGE_COEFFICIENT,
     DEFAULT_LAMINAR_RATIO,
@@ -99,8 +99,7 @@ JOINT_CHAMBER: NDArray[np.intp] = N_SEGMENTS * np.repeat(
     np.arange(N_FINGERS), JOINTS_PER_FINGER
 ) + np.tile(JOINT_SEGMENT, N_FINGERS)
 """(45,) finger chamber driving each joint (finger-major joint order)."""
-JOINT_TO_SEGMENT_SUM: NDArray[np.float64] = np.zeros((JOINTS_PER_FINGER, N_SEGMENTS))
-JOINT_TO_SEGMENT_SUM[np.arange(JOINTS_PER_FINGER), JOINT_SEGMENT] = 1.0
+JOINT_TO_SEGMENT_SUM: NDArray[np.float64] = SEGMENT_TO_JOINT * JOINTS_PER_SEGMENT
 """(15, 3): ``theta_segment = theta_joint @ JOINT_TO_SEGMENT_SUM`` (001 Eq. (14))."""
 CHAMBER_NAMES: tuple[str, ...] = tuple(
     f"f{f}_s{s}" for f in range(N_FINGERS) for s in range(1, N_SEGMENTS + 1)
@@ -559,7 +558,8 @@ class PlantOutputs:
 
 
 def segment_angles(joint_angle_rad: ArrayLike) -> NDArray[np.float64]:
-    """Segment angles (3, 3) [finger, segment-1] from joint angles (45,) or (3, 15), 001 Eq. (14)."""
+    """Segment angles (3, 3) [finger, segment-1] from joint angles (45,) or (3, 15), 001
+    Eq. (14)."""
     theta = np.asarray(joint_angle_rad, dtype=np.float64).reshape(N_FINGERS, JOINTS_PER_FINGER)
     return theta @ JOINT_TO_SEGMENT_SUM
 
@@ -879,9 +879,8 @@ class EGripperPlant:
                 # generalised torque on the segment angle at equal joints (mean over its joints)
                 segment_moment_nm=-(
                     np.asarray(r.joint_torque_nm, dtype=np.float64).reshape(3, JOINTS_PER_FINGER)
-                    @ JOINT_TO_SEGMENT_SUM
-                )
-                / JOINTS_PER_SEGMENT,
+                    @ SEGMENT_TO_JOINT
+                ),
                 marker_position_m=np.array(r.marker_position_m, dtype=np.float64),
                 fingertip_position_m=np.array(r.fingertip_position_m, dtype=np.float64),
                 in_contact=np.array(r.in_contact, dtype=bool).reshape(3, 3),

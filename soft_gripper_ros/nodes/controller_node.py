@@ -43,7 +43,7 @@ from soft_gripper_ros.control.sequencer import CANCEL_COMMAND
 from soft_gripper_ros.control.sequences import load_sequences
 from soft_gripper_ros.control.types import CHANNELS, LASERS, SEGMENT_NAMES
 from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS, LockstepParticipant
-from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
+from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read, participant_param
 from soft_gripper_ros.nodes.runner import run_node
 from soft_gripper_ros.paths import config_path
 from soft_gripper_ros.sim.controller import ControllerParticipant
@@ -60,7 +60,7 @@ CLOSE_SEQUENCE = "close"
 OPEN_SEQUENCE = "open"
 
 PARAMS = [
-    ParamSpec("participant_name", "grasp_controller", "Name in the sim_clock participants list."),
+    participant_param("grasp_controller"),
     ParamSpec(
         "sequences_file", "sequences.yaml", "Sequence definitions (file name in config/ or a path)."
     ),

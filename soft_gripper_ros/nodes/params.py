@@ -102,6 +102,26 @@ class ParamSpec:
         return value
 
 
+def participant_param(default_name: str) -> ParamSpec:
+    """The ``participant_name`` parameter every lockstep participant declares."""
+    return ParamSpec("participant_name", default_name, "Name in the sim_clock participants list.")
+
+
+BENCH_CONFIG_PARAM = ParamSpec(
+    "bench_config", "bench.yaml", "Bench configuration (file in config/ or a path)."
+)
+"""The bench file parameter of the nodes that build a bench participant."""
+
+DIAGNOSTICS_PERIOD_PARAM = ParamSpec(
+    "diagnostics_period_s",
+    1.0,
+    "Diagnostics period in simulated time [s].",
+    low=0.001,
+    high=3600.0,
+)
+"""Period of the /diagnostics statuses of the device nodes."""
+
+
 def declare_and_read(node: Node, specs: Sequence[ParamSpec]) -> dict[str, Any]:
     """Declare every parameter of ``specs`` on ``node`` and return validated values.
 

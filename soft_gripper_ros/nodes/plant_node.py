@@ -7,8 +7,8 @@ controller's topic (a sequence's ``rig`` step): it is a counted lockstep input w
 ``grasp_controller`` in the loop, users mount / unmount the sphere through a sequence
 (``/grasp/command``), not by publishing the topic: a user's message would fill the slot of the
 controller's next one and shift every later message by one. Without a controller in the loop
-(no participant publishes the topic) a published message is applied at the next tick. Publishes every
-tick, stamped with the tick's simulated time, frame ``palm``:
+(no participant publishes the topic) a published message is applied at the next tick.
+Publishes every tick, stamped with the tick's simulated time, frame ``palm``:
 
 * ``/egripper/joint_states`` (JointState): the 9 segments ``f<finger>_s<segment>``, position =
   bending angle [rad], velocity [rad/s], effort = moment the segment exerts on the object [N m].
@@ -36,7 +36,12 @@ from soft_gripper_ros.devices.valves import PortState
 from soft_gripper_ros.models.egripper import CHAMBER_NAMES
 from soft_gripper_ros.nodes.convert import labels, stamp_msg
 from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS, LockstepParticipant
-from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
+from soft_gripper_ros.nodes.params import (
+    BENCH_CONFIG_PARAM,
+    ParamSpec,
+    declare_and_read,
+    participant_param,
+)
 from soft_gripper_ros.nodes.runner import run_node
 from soft_gripper_ros.sim.config import load_bench_config, plant_params
 from soft_gripper_ros.sim.plant import PlantParticipant
@@ -49,8 +54,8 @@ CONTACT_LABELS = (
 )
 
 PARAMS = [
-    ParamSpec("participant_name", "egripper_plant", "Name in the sim_clock participants list."),
-    ParamSpec("bench_config", "bench.yaml", "Bench configuration (file in config/ or a path)."),
+    participant_param("egripper_plant"),
+    BENCH_CONFIG_PARAM,
     ParamSpec("frame_id", "palm", "Frame of positions and wrenches."),
 ]
 

@@ -22,13 +22,13 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from soft_gripper_ros.bag.player import PlayerCore
 from soft_gripper_ros.bag.reader import BagReader
 from soft_gripper_ros.nodes.lockstep_ros import LOCKSTEP_QOS, LockstepParticipant
-from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
+from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read, participant_param
 from soft_gripper_ros.nodes.recorder_node import message_class
 from soft_gripper_ros.nodes.runner import run_node
 from soft_gripper_ros.paths import bags_dir
 
 PARAMS = [
-    ParamSpec("participant_name", "player", "Name in the sim_clock participants list."),
+    participant_param("player"),
     ParamSpec("bag", "", "Bag directory (a path, or a name in the package's bags/)."),
     ParamSpec(
         "topics", [], "Topics to replay; empty = every topic in the bag.", kind="string_array"

@@ -26,13 +26,13 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from soft_gripper_ros.bag.qos import make_qos_profile
 from soft_gripper_ros.bag.recorder import RecorderCore
 from soft_gripper_ros.nodes.lockstep_ros import LockstepParticipant
-from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
+from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read, participant_param
 from soft_gripper_ros.nodes.runner import run_node
 
 DEFAULT_EXCLUDE = ["/sim/tick", "/sim/ack", "/rosout", "/parameter_events", "/clock"]
 
 PARAMS = [
-    ParamSpec("participant_name", "recorder", "Name in the sim_clock participants list."),
+    participant_param("recorder"),
     ParamSpec("output", "bag", "Bag directory to create."),
     ParamSpec(
         "topics", [], "Topics to record; empty = every topic discovered.", kind="string_array"

@@ -26,22 +26,22 @@ from soft_gripper_ros.control.types import CHANNELS
 from soft_gripper_ros.nodes.convert import labels, stamp_msg
 from soft_gripper_ros.nodes.diagnostics import diagnostic_array
 from soft_gripper_ros.nodes.lockstep_ros import LockstepParticipant
-from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
+from soft_gripper_ros.nodes.params import (
+    BENCH_CONFIG_PARAM,
+    DIAGNOSTICS_PERIOD_PARAM,
+    ParamSpec,
+    declare_and_read,
+    participant_param,
+)
 from soft_gripper_ros.nodes.runner import run_node
 from soft_gripper_ros.sim.config import load_bench_config
 from soft_gripper_ros.sim.sensors import LASER_TARGETS, SensorsParticipant
 
 PARAMS = [
-    ParamSpec("participant_name", "bench_sensors", "Name in the sim_clock participants list."),
-    ParamSpec("bench_config", "bench.yaml", "Bench configuration (file in config/ or a path)."),
+    participant_param("bench_sensors"),
+    BENCH_CONFIG_PARAM,
     ParamSpec("seed", 1, "Seed of every sensor's noise generator.", low=0, high=2**62),
-    ParamSpec(
-        "diagnostics_period_s",
-        1.0,
-        "Diagnostics period in simulated time [s].",
-        low=0.001,
-        high=3600.0,
-    ),
+    DIAGNOSTICS_PERIOD_PARAM,
 ]
 
 

@@ -21,7 +21,12 @@ from std_msgs.msg import Bool, Float64, Float64MultiArray, MultiArrayDimension
 from soft_gripper_ros.nodes.convert import labels, stamp_msg
 from soft_gripper_ros.nodes.diagnostics import diagnostic_array
 from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS, LockstepParticipant
-from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
+from soft_gripper_ros.nodes.params import (
+    BENCH_CONFIG_PARAM,
+    DIAGNOSTICS_PERIOD_PARAM,
+    declare_and_read,
+    participant_param,
+)
 from soft_gripper_ros.nodes.runner import run_node
 from soft_gripper_ros.sim.config import load_bench_config, model_config
 from soft_gripper_ros.sim.valve_bank import ValveBankParticipant
@@ -29,15 +34,9 @@ from soft_gripper_ros.sim.valve_bank import ValveBankParticipant
 PORT_FIELDS = "source_pressure_pa,source_area_m2,sink_pressure_pa,sink_area_m2"
 
 PARAMS = [
-    ParamSpec("participant_name", "valve_bank", "Name in the sim_clock participants list."),
-    ParamSpec("bench_config", "bench.yaml", "Bench configuration (file in config/ or a path)."),
-    ParamSpec(
-        "diagnostics_period_s",
-        1.0,
-        "Diagnostics period in simulated time [s].",
-        low=0.001,
-        high=3600.0,
-    ),
+    participant_param("valve_bank"),
+    BENCH_CONFIG_PARAM,
+    DIAGNOSTICS_PERIOD_PARAM,
 ]
 
 
