@@ -11,6 +11,8 @@
   <maintainer email="dev@soft-gripper-ros.invalid">soft_gripper_ros developers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- Every key below is a ROS 2 Kilted package or a rosdep key (test/test_rosdep_keys.py checks
+       them against ../shared/ros/, extracted from ros/rosdistro). -->
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
@@ -21,15 +23,17 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>visualization_msgs</exec_depend>
-  <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>rmw_fastrtps_cpp</exec_depend>
+  <!-- launch/bench.launch.py (ros2 launch soft_gripper_ros bench.launch.py) -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-mcap-pip</exec_depend>
-  <exec_depend>python3-mcap-ros2-support-pip</exec_depend>
+  <!-- pip key; installs mcap-ros2-support and the mcap library it depends on (bag writer/reader) -->
+  <exec_depend>mcap-ros2-support</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-rosbags-pip</test_depend>

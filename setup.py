@@ -23,6 +23,7 @@ EXECUTABLES = {
     "grasp_controller": "soft_gripper_ros.nodes.controller_node:main",
     "recorder": "soft_gripper_ros.nodes.recorder_node:main",
     "player": "soft_gripper_ros.nodes.player_node:main",
+    "bench_all": "soft_gripper_ros.nodes.bench_all_node:main",
 }
 
 
@@ -44,6 +45,8 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
         ("share/" + PACKAGE + "/config", sorted(glob("config/*.yaml"))),
+        # ros2 launch soft_gripper_ros bench.launch.py
+        ("share/" + PACKAGE + "/launch", sorted(glob("launch/*.launch.py"))),
         *_bag_data_files(),
     ],
     install_requires=["setuptools"],

@@ -1,18 +1,26 @@
 # The E-Gripper test bench (001_48d883bd2c40a80c.txt Fig. 9, 11, 13) as the nodes and the
 # in-process bench (soft_gripper_ros.sim.bench) build it. Node-level ROS parameters are in
 # config/nodes.yaml; this file holds the nested device/model configuration they reference.
-tick_period_s: 0.002              # lockstep tick [s]; every hop between nodes costs one tick
+gripper: egripper                 # which gripper's participants (soft_gripper_ros.sim.participants.grippers)
+# Control period [s]: one lockstep tick. Couplings inside the bench hardware (valves -> plant ->
+# instruments) are same-tick; controller <-> bench hops cost one period each way, as in a
+# sampled-data controller (100 Hz, a usual rate for pneumatic grasp control).
+tick_period_s: 0.01
+diagnostics_period_s: 1.0         # /diagnostics of the device participants [s simulated]
 channels: [p1, p2, p3, load]      # valve channels (proportional + directional valve each)
 model: egripper.yaml              # plant physics + valves (valves: section)
 calibration: egripper_calibration.yaml   # fitted parameters merged on top (soft-gripper calibrate)
 # valve channel of each chamber, in the plant's chamber order f0_s1, f0_s2, f0_s3, f1_s1, ...
 chamber_channels: [p1, p2, p3, p1, p2, p3, p1, p2, p3, load]
 plant:
-  markers_period_ticks: 10        # /egripper/markers at 50 Hz (a camera-like rate)
-  state_period_ticks: 5           # /egripper/chamber_pressure and /contact at 100 Hz
+  state_period_s: 0.01            # /egripper/chamber_pressure and /contact at 100 Hz
+  markers_period_s: 0.04          # /egripper/markers at 25 Hz (the camera's frame rate)
 sensors:
   seed: 1
-  pressure: {}                    # PressureTransducerConfig defaults (0-1 MPa abs, 1 kHz)
+  # Instruments sample at the control rate (100 Hz): the DAQ of the bench reads every
+  # transducer, both lasers and the tension cell once per control period (the lasers' heads
+  # sample faster internally; the DAQ takes one reading per period).
+  pressure: {rate_hz: 100.0}      # PressureTransducerConfig (0-1 MPa abs)
   laser_fingertip:
     # Looks at finger 0's fingertip horizontally from outside, towards the palm axis (-x);
     # long-range triangulation head (50-350 mm). Reading = 0.25 m - x_tip: the free fingertip's
@@ -23,7 +31,7 @@ sensors:
     beam_direction: [-1.0, 0.0, 0.0]
     min_range_m: 0.05
     max_range_m: 0.35
-    rate_hz: 2000.0
+    rate_hz: 100.0
     noise_sigma_m: 2.0e-5
     resolution_m: 1.0e-5
   laser_object:
@@ -33,10 +41,10 @@ sensors:
     beam_direction: [0.0, 0.0, 1.0]
     min_range_m: 0.03
     max_range_m: 0.20
-    rate_hz: 2000.0
+    rate_hz: 100.0
     noise_sigma_m: 2.0e-5
     resolution_m: 1.0e-5
-  tension: {}                     # JHBM-10 kg defaults (98 N capacity, 1 kHz)
+  tension: {rate_hz: 100.0}       # JHBM-10 kg (98 N capacity)
 controller:
   sequences: sequences.yaml
   cancel_action: hold

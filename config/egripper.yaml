@@ -38,12 +38,13 @@ segments:
     height_m: 10.0e-3                # h
     length_m: 55.0e-3                # L_1 = 5 joints x 11 mm (equivalent chamber, 001 Sec. 3.3)
     wall_thickness_m: 6.0e-3         # t
-    # Inlet: the chamber is fed through a thin air tube embedded in the endoskeleton (001 Fig.
-    # 5b). Default 2e-7 m^2 (0.5 mm equivalent orifice: a ~2 mm tube a few hundred mm long has a
-    # much smaller effective area than its bore): a choked fill of the 51 cm^3 root chamber from
-    # the 400 kPa line then takes ~2 ms/kPa, the order of 001 Table 2. CALIBRATED: one scale
-    # factor for the three inlets, fitted to Table 2 (config/egripper_calibration.yaml).
-    inlet_area_m2: 2.0e-7
+    # Inlet: the chamber is fed through a short air tube embedded in the endoskeleton (001 Fig.
+    # 5b): 6e-6 m^2 before the discharge coefficient (a ~2.8 mm equivalent orifice, a 3 mm bore
+    # tube). Not fitted: the flow restriction that carries the response time is the
+    # regulator's main stage (valves.default.proportional, calibrated on 001 Table 2); a
+    # larger inlet would make the tip chamber's pressure mode too stiff for the 1 ms RK4 step
+    # (EGripperPlant constructor check).
+    inlet_area_m2: 6.0e-6
     dead_volume_m3: 0.5e-6           # embedded tube + fitting (~1 mm bore x 0.3 m + fitting)
     # J, C: 001 prints J = 0.025-0.048 kg m^2, C = 0.1 N m s/rad, inconsistent with its own
     # Table 2 (natural periods of seconds with the ~1 N m/rad chamber stiffness). Physical
@@ -62,7 +63,7 @@ segments:
     height_m: 11.0e-3
     length_m: 60.0e-3                # 5 joints x 12 mm
     wall_thickness_m: 6.5e-3
-    inlet_area_m2: 2.0e-7
+    inlet_area_m2: 6.0e-6
     dead_volume_m3: 0.5e-6
     inertia_kg_m2: 1.2e-4
     damping_nm_s_rad: 2.4e-2
@@ -71,7 +72,7 @@ segments:
     height_m: 12.0e-3
     length_m: 65.0e-3                # 5 joints x 13 mm
     wall_thickness_m: 7.0e-3
-    inlet_area_m2: 2.0e-7
+    inlet_area_m2: 6.0e-6
     dead_volume_m3: 0.5e-6
     inertia_kg_m2: 6.5e-4
     damping_nm_s_rad: 6.7e-2
@@ -91,7 +92,11 @@ pneumatics:
   # 001 Eq. (21) c_c = 1.5 is > 1, impossible for a discharge coefficient: c_c A_s is taken as
   # one effective area = discharge_coefficient x inlet_area_m2. 0.8: usual for short passages.
   discharge_coefficient: 0.8
-  laminar_ratio: 0.999               # orifice law linearised above this ratio (Simscape value)
+  # Orifice (and ISO 6358) law linearised above this pressure ratio: a laminar regime for
+  # |dp| < 1 % of the upstream pressure (Simscape uses 0.999). 0.99 keeps the steepest slope of
+  # the flow law (and so the pressure eigenvalue of the tip chamber behind its wide inlet) at a
+  # third of the 0.999 value, inside the 1 ms RK4 step (EGripperPlant constructor check).
+  laminar_ratio: 0.99
 
 load_cylinder:
   # Loading cylinder of 001 Fig. 13 (item 12). Bore not given: 32 mm, a standard ISO 15552 size;
@@ -123,25 +128,41 @@ valves:
     proportional:
       supply_pressure_gauge_pa: 4.0e+5   # line behind the reducing valve (item 3); > 150 kPa
       max_setpoint_gauge_pa: 3.0e+5
-      feed_model: line_regulator         # throttles the line (choked fill -> Table 2 shape)
+      # main_stage: the plant integrates the regulator's main stage (ISO 6358 conductance from
+      # the supply, relief to atmosphere, opening = clip((set - outlet) / band, 0, 1)), the hose
+      # and the directional valve with the chambers (models/regulator.py). The main stage,
+      # choked from the 400 kPa supply while it is open, is the flow restriction that carries
+      # the response time (001 Sec. 4.2: "the flow resistance"): its conductance is CALIBRATED
+      # on Table 2 (config/egripper_calibration.yaml, valves.p1/p2/p3).
+      feed_model: main_stage
       time_constant_s: 5.0e-3            # setpoint filter of the valve electronics
       rate_limit_pa_s: .inf
       deadband_pa: 2.0e+2                # ~0.1 % of 0.3 MPa full scale, typical spec
       resolution_pa: 1.0e+2              # setpoint quantisation (12-bit of 0.4 MPa ~ 100 Pa)
-      flow_area_m2: 2.0e-6               # small proportional regulator, S ~ 2 mm^2
+      flow_area_m2: 2.0e-6               # used when sonic_conductance_m3_s_pa = 0 (ISO C = S / 5)
       exhaust_area_m2: 2.0e-6
-      sonic_conductance_m3_s_pa: 0.0     # > 0: ISO 6358 C replaces the two areas
-      proportional_band_pa: 5.0e+3       # full opening at 5 kPa error
-      spool_time_constant_s: 3.0e-3
+      # ISO 6358 C of the main stage (and relief), 1e-9 m^3/(s Pa) = 0.1 dm^3/(s bar) ~ 30 l/min
+      # ANR choked from 400 kPa: a miniature proportional regulator (SMC ITV00x0 / ITV10x0 lie
+      # at 6 / 150 l/min). Nominal; the calibration scales it for p1-p3.
+      sonic_conductance_m3_s_pa: 1.0e-9
+      critical_ratio: 0.3                # ISO 6358 b, typical of a poppet main stage
+      proportional_band_pa: 5.0e+3       # main stage fully open at 5 kPa below set
+      spool_time_constant_s: 3.0e-3      # legacy port path only (line_regulator)
+      # Regulator outlet + hose (6 mm OD / 4 mm ID, ~2 m) + manifold up to the directional
+      # valve. With C, band and supply it sets the regulator loop's eigenvalue (~300 1/s).
+      hose_volume_m3: 5.0e-5
     directional:
       # 001 Sec. 4.2: "the open response time of the directional valve can be ignored because it
       # is much shorter than that of the finger": a fast 3/2 solenoid (2-5 ms class), not fitted.
       switching_delay_s: 3.0e-3
-      flow_area_m2: 1.5e-6
-      exhaust_area_m2: 1.5e-6
+      # a 3/2 solenoid of ~3.5 mm orifice (shared by the three chambers of a channel)
+      flow_area_m2: 9.0e-6
+      exhaust_area_m2: 9.0e-6
   p1: {}
   p2: {}
   p3: {}
   load:
     proportional:
       time_constant_s: 5.0e-2            # slow first-order loading ramp of 001 Sec. 4.3.1
+      # the loading cylinder's own regulator: the former 2 mm^2 effective area (C = S / 5)
+      sonic_conductance_m3_s_pa: 4.0e-9

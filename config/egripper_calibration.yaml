@@ -5,13 +5,10 @@
 # Do not edit by hand: rerun the command.
 segments:
   s1:
-    inlet_area_m2: 2.15753028e-07
     damping_nm_s_rad: 0.00020500008
   s2:
-    inlet_area_m2: 2.15753028e-07
     damping_nm_s_rad: 0.00120000047
   s3:
-    inlet_area_m2: 2.15753028e-07
     damping_nm_s_rad: 0.0033500013
 mechanics:
   mu_static: 0.666779801

@@ -3,7 +3,7 @@
 /sim_clock:
   ros__parameters:
     participants: [valve_bank, egripper_plant, bench_sensors, grasp_controller, recorder]
-    tick_period_s: 0.002            # must equal bench.yaml tick_period_s
+    tick_period_s: 0.01             # must equal bench.yaml tick_period_s
     real_time_factor: 0.0           # 0 = as fast as possible (lockstep), 1.0 = wall-clock pace
     start_paused: false
     max_sim_time_s: 0.0

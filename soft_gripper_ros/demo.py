@@ -23,38 +23,20 @@ from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec
 
 PARTICIPANTS = ["valve_bank", "egripper_plant", "bench_sensors", "grasp_controller", "recorder"]
 DEFAULT_SEQUENCES = ["response_time_test", "sphere_grasp_load_test"]
+BENCH_NODES = ["valve_bank", "egripper_plant", "bench_sensors", "grasp_controller"]
+"""The bench's participant executables (one process each), in same-tick order."""
 
-BENCH_TOPICS = [
-    "/valves/p1/set_pressure",
-    "/valves/p2/set_pressure",
-    "/valves/p3/set_pressure",
-    "/valves/load/set_pressure",
-    "/valves/p1/directional",
-    "/valves/p2/directional",
-    "/valves/p3/directional",
-    "/valves/load/directional",
-    "/valve_bank/ports",
-    "/rig/object_mounted",
-    "/egripper/joint_states",
-    "/egripper/line_pressure",
-    "/egripper/chamber_pressure",
-    "/egripper/fingertips",
-    "/egripper/object_pose",
-    "/egripper/load_line",
-    "/egripper/contact",
-    "/egripper/markers",
-    "/sensors/pressure/p1",
-    "/sensors/pressure/p2",
-    "/sensors/pressure/p3",
-    "/sensors/pressure/load",
-    "/sensors/laser/fingertip",
-    "/sensors/laser/object",
-    "/sensors/tension",
-    "/grasp/status",
-    "/grasp/result",
-    "/diagnostics",
-]
-"""Every topic of the bench (what the demo records)."""
+
+def bench_topics(bench: dict[str, Any] | None = None) -> list[str]:
+    """Every user-facing topic the bench publishes (what the demo records), from the
+    participants' port declarations; internal couplings (``/_bench/...``) excluded."""
+    from soft_gripper_ros.sim.participants.grippers import build_bench
+
+    parts = build_bench(bench if bench is not None else load_bench_config())
+    out: set[str] = set()
+    for p in parts:
+        out.update(s.topic for s in p.outputs() if not s.internal)
+    return sorted(out)
 
 
 def bench_processes(
@@ -65,12 +47,19 @@ def bench_processes(
     record: bool = True,
     max_sim_time_s: float = 0.0,
     overrides: dict[str, dict[str, Any]] | None = None,
+    one_process: bool = False,
 ) -> list[ProcessSpec]:
-    """The process list of a bench run (used by the demo and the multi-process tests).
+    """The process list of a bench run (used by the demo, the benchmark and the tests).
 
     Writes ``<out_dir>/params.yaml``: config/nodes.yaml with this run's values (a params file
     takes precedence over ``-p`` overrides in rcl, so the run's values go into the file), and
-    keeps it beside the bag as the record of how the run was configured.
+    keeps it beside the bag as the record of how the run was configured. With sequences the
+    controller asks the clock to end the run when they are done (``stop_when_done``): the clock
+    sends one final tick (the recorder writes the last tick's messages) and exits, so where a
+    bag ends is a function of simulated time only.
+
+    :param one_process: every node in one ``bench_all`` process on one executor (composition)
+        instead of one process per node.
     """
     import yaml
 
@@ -86,19 +75,42 @@ def bench_processes(
             "max_sim_time_s": float(max_sim_time_s),
         },
         "bench_sensors": {"seed": int(seed)},
-        "grasp_controller": {"autostart": list(sequences)} if sequences else {},
-        "recorder": {"output": str(out_dir / "bag"), "topics": BENCH_TOPICS},
+        "grasp_controller": (
+            {"autostart": list(sequences), "stop_when_done": True} if sequences else {}
+        ),
+        "recorder": {"output": str(out_dir / "bag"), "topics": bench_topics(bench)},
     }
+    if one_process:
+        run["bench_all"] = {
+            "roles": ["valve_bank", "plant", "sensors", "controller"],
+            "with_clock": True,
+            "with_recorder": bool(record),
+        }
     for node, values in list(run.items()) + list((overrides or {}).items()):
         params.setdefault(f"/{node}", {}).setdefault("ros__parameters", {}).update(values)
     out_dir.mkdir(parents=True, exist_ok=True)
     params_path = out_dir / "params.yaml"
     with open(params_path, "w", encoding="utf-8") as f:
         yaml.safe_dump(params, f, sort_keys=False)
-    names = ["sim_clock", "valve_bank", "egripper_plant", "bench_sensors", "grasp_controller"]
+    args = ["--ros-args", "--params-file", str(params_path)]
+    if one_process:
+        return [ProcessSpec("bench_all", "bench_all", args)]
+    names = ["sim_clock", *BENCH_NODES]
     if record:
         names.append("recorder")
-    return [ProcessSpec(n, n, ["--ros-args", "--params-file", str(params_path)]) for n in names]
+    return [ProcessSpec(n, n, args) for n in names]
+
+
+def __getattr__(name: str) -> Any:
+    # BENCH_TOPICS: computed on first use (it builds the participants to read their ports)
+    if name == "BENCH_TOPICS":
+        return bench_topics()
+    raise AttributeError(name)
+
+
+def clock_process(specs: list[ProcessSpec]) -> str:
+    """Name of the process that hosts sim_clock (it exits when the run is finished)."""
+    return "bench_all" if any(s.name == "bench_all" for s in specs) else "sim_clock"
 
 
 class Monitor:
@@ -107,14 +119,15 @@ class Monitor:
     def __init__(self, domain_id: int) -> None:
         import rclpy
         from diagnostic_msgs.msg import DiagnosticStatus
-        from rclpy.context import Context
         from rclpy.experimental import EventsExecutor
         from std_msgs.msg import String
 
         from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS
+        from soft_gripper_ros.sim.domain import init_context
 
-        self.context = Context()
-        rclpy.init(context=self.context, domain_id=domain_id)
+        # the same environment as the launcher's children (localhost-only unless the user set
+        # discovery): a bare rclpy.init here sent SPDP multicast out of the machine (issue 7)
+        self.context, self.ros = init_context(domain_id)
         self.node = rclpy.create_node("demo_monitor", context=self.context)
         self.status: dict[str, str] = {}
         self.message = ""
@@ -176,10 +189,15 @@ def read_results(bag_dir: Path) -> list[dict[str, Any]]:
 
 def main(argv: list[str] | None = None) -> int:
     """``soft-gripper demo``."""
+    from soft_gripper_ros.cli import add_sequence_argument, non_negative_float, positive_float
     from soft_gripper_ros.plot import plot_bag
     from soft_gripper_ros.report import format_table, summary_rows, write_json
 
-    ap = argparse.ArgumentParser(prog="soft-gripper demo", description=__doc__)
+    ap = argparse.ArgumentParser(
+        prog="soft-gripper demo",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     ap.add_argument(
         "--out", type=Path, default=None, help="run directory (default out/demo_<time>)"
     )
@@ -187,19 +205,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--plot", type=Path, default=None, help="PNG path (default <out>/demo.png)")
     ap.add_argument(
         "--real-time-factor",
-        type=float,
+        type=non_negative_float,
         default=0.0,
         help="1.0 = wall-clock pace, 0 = as fast as possible (default)",
     )
-    ap.add_argument(
-        "--sequence",
-        action="append",
-        default=None,
-        help=f"sequence to run (repeatable; default {DEFAULT_SEQUENCES})",
-    )
+    add_sequence_argument(ap, DEFAULT_SEQUENCES)
     ap.add_argument("--seed", type=int, default=1, help="sensor noise seed")
-    ap.add_argument("--timeout", type=float, default=900.0, help="wall-clock limit [s]")
+    ap.add_argument("--timeout", type=positive_float, default=900.0, help="wall-clock limit [s]")
+    ap.add_argument(
+        "--one-process",
+        action="store_true",
+        help="every node in one process on one executor (bench_all) instead of one each",
+    )
     a = ap.parse_args(argv)
+    for opt, path in (("--out", a.out), ("--json", a.json), ("--plot", a.plot)):
+        if path is not None and path.exists() and path.is_dir() != (opt == "--out"):
+            ap.error(f"{opt} {path}: {'not a directory' if opt == '--out' else 'is a directory'}")
     out = a.out or Path("out") / datetime.now().strftime("demo_%Y%m%d_%H%M%S")
     out.mkdir(parents=True, exist_ok=True)
     sequences = a.sequence or DEFAULT_SEQUENCES
@@ -210,14 +231,25 @@ def main(argv: list[str] | None = None) -> int:
             f"logs in {out / 'logs'}",
             flush=True,
         )
-        for spec in bench_processes(out, sequences, a.real_time_factor, a.seed):
+        specs = bench_processes(
+            out, sequences, a.real_time_factor, a.seed, one_process=a.one_process
+        )
+        clock = clock_process(specs)
+        for spec in specs:
             launcher.start(spec)
         monitor = Monitor(launcher.domain_id)
         try:
             last_print = 0.0
-            while not monitor.done:
+            # the controller asks the clock to stop once the sequences are done; the clock sends
+            # the final tick and exits 0: the run ends at a simulated time, not a wall time
+            while True:
                 monitor.spin(0.25)
-                failed = launcher.poll_failures()
+                exited = launcher.poll_failures()
+                if exited.get(clock) == 0 and len(specs) > 1:
+                    break
+                failed = {n: c for n, c in exited.items() if c != 0 or n != clock}
+                if exited.get(clock) == 0 and len(specs) == 1:
+                    break
                 if failed:
                     name, code = next(iter(failed.items()))
                     print(f"\nprocess {name} exited with {code}:\n{launcher.log_tail(name)}")

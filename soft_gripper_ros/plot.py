@@ -1,4 +1,4 @@
-"""Plot a bench bag: line pressures, segment angles, tension, over simulated time (PNG)."""
+"""Plot a bench bag: line pressures (transducers), segment angles, tension, over simulated time."""
 
 from __future__ import annotations
 
@@ -13,21 +13,24 @@ from soft_gripper_ros.models.constants import P_ATM_PA
 def bag_series(bag_dir: Path) -> dict[str, np.ndarray]:
     """Time series of a bench bag (times in s from the bag start).
 
-    :returns: ``t_p`` / ``p_kpa`` (n, channels) gauge line pressure, ``channels``,
+    :returns: ``t_p`` / ``p_kpa`` (n, channels) gauge line pressure measured by the transducers
+        (``/sensors/pressure/<ch>``, aligned on the samples of the first channel), ``channels``,
         ``t_q`` / ``angle_deg`` (n, 9), ``names``, ``t_f`` / ``tension_n``.
     """
-    t_p, p, t_q, q, t_f, f = [], [], [], [], [], []
-    channels: list[str] = []
+    t_q, q, t_f, f = [], [], [], []
     names: list[str] = []
+    per_channel: dict[str, list[tuple[float, float]]] = {}
+    prefix = "/sensors/pressure/"
     with BagReader(bag_dir) as reader:
-        topics = ["/egripper/line_pressure", "/egripper/joint_states", "/sensors/tension"]
+        pressure_topics = sorted(t for t in reader.topics if t.startswith(prefix))
+        topics = [*pressure_topics, "/egripper/joint_states", "/sensors/tension"]
         present = [t for t in topics if t in reader.topics]
         for m in reader.decoded_messages(present):
             t = m.log_time_ns * 1e-9
-            if m.topic == "/egripper/line_pressure":
-                channels = m.message.layout.dim[0].label.split(",")
-                t_p.append(t)
-                p.append((np.asarray(m.message.data) - P_ATM_PA) / 1e3)
+            if m.topic.startswith(prefix):
+                per_channel.setdefault(m.topic[len(prefix) :], []).append(
+                    (t, (m.message.fluid_pressure - P_ATM_PA) / 1e3)
+                )
             elif m.topic == "/egripper/joint_states":
                 names = list(m.message.name)
                 t_q.append(t)
@@ -35,6 +38,10 @@ def bag_series(bag_dir: Path) -> dict[str, np.ndarray]:
             else:
                 t_f.append(t)
                 f.append(m.message.wrench.force.z)
+    channels = list(per_channel)
+    n = min((len(v) for v in per_channel.values()), default=0)
+    t_p = [per_channel[channels[0]][i][0] for i in range(n)] if channels else []
+    p = [[per_channel[ch][i][1] for ch in channels] for i in range(n)]
     return {
         "t_p": np.asarray(t_p),
         "p_kpa": np.asarray(p),

@@ -299,7 +299,7 @@ def test_empty_marker_set_and_shape_errors() -> None:
         ({"principal_point_px": [1.0]}, r"principal_point_px="),
         ({"plane_normal": [0, 0, 0]}, r"plane_normal="),
         ({"look_at_m": [0.06, -0.6, 0.12]}, r"look_at_m=.* must differ"),
-        ({"fps": 30}, r"unknown field"),
+        ({"fps": 30}, r"fps=30 is an unknown key; allowed: "),
     ],
 )
 def test_invalid_camera_config(data: dict[str, object], pattern: str) -> None:

@@ -8,7 +8,7 @@ import math
 import pytest
 
 from soft_gripper_ros.control.outcomes import ResultRow
-from soft_gripper_ros.nodes.controller_node import result_to_json
+from soft_gripper_ros.sim.participants.grasp_controller import result_to_json
 
 
 def _strict(text: str):

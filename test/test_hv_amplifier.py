@@ -41,7 +41,7 @@ def test_defaults_follow_the_paper() -> None:
         ({"max_voltage_v": 0.0}, r"max_voltage_v=0\.0 .*\(0, 100000\]"),
         ({"current_limit_a": -1e-6}, r"current_limit_a=-1e-06"),
         ({"max_slew_rate_v_per_s": 0.0}, r"max_slew_rate_v_per_s=0\.0"),
-        ({"volts": 1.0}, r"unknown field"),
+        ({"volts": 1.0}, r"volts=1\.0 is an unknown key; allowed: current_limit_a, "),
     ],
 )
 def test_invalid_config(data: dict[str, object], pattern: str) -> None:

@@ -9,43 +9,50 @@ from pathlib import Path
 import pytest
 
 from soft_gripper_ros.bag.reader import BagReader
-from soft_gripper_ros.demo import BENCH_TOPICS, bench_processes
+from soft_gripper_ros.demo import bench_processes, bench_topics, clock_process
+from soft_gripper_ros.sim.config import load_bench_config
 from soft_gripper_ros.sim.launcher import Launcher, resolve_executable
 
 pytestmark = pytest.mark.multiprocess
 
-TICKS = 150
+TICKS = 60
+TICK_S = float(load_bench_config()["tick_period_s"])
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _run_bench(out: Path, seed: int = 1, sequences=("close",)) -> dict[str, int | None]:
-    """Run the bench until the clock's max_sim_time_s, then stop every process."""
+def _run_bench(
+    out: Path, seed: int = 1, sequences=("close",), one_process: bool = False
+) -> dict[str, int | None]:
+    """Run the bench until the clock's max_sim_time_s (the clock then exits 0), stop the rest."""
     specs = bench_processes(
-        out, list(sequences), 0.0, seed, record=True, max_sim_time_s=TICKS * 0.002
+        out,
+        list(sequences),
+        0.0,
+        seed,
+        record=True,
+        max_sim_time_s=TICKS * TICK_S,
+        one_process=one_process,
     )
+    clock = clock_process(specs)
     with Launcher(out / "logs") as launcher:
         for spec in specs:
             launcher.start(spec)
         deadline = time.monotonic() + 240.0
         try:
             while time.monotonic() < deadline:
-                failed = launcher.poll_failures()
-                assert not failed, {n: launcher.log_tail(n) for n in failed}
-                if "tick" in launcher.log_tail("sim_clock") and _clock_done(out):
+                exited = launcher.poll_failures()
+                if exited.get(clock) == 0:
                     break
-                time.sleep(0.5)
+                assert not exited, {n: launcher.log_tail(n) for n in exited}
+                time.sleep(0.2)
             else:
                 pytest.fail("bench did not reach max_sim_time_s in 240 s")
         finally:
-            codes = {"recorder": launcher.stop("recorder")}
+            codes = {clock: launcher.stop(clock)}
+            if "recorder" in launcher.procs:
+                codes["recorder"] = launcher.stop("recorder")
             codes.update(launcher.stop_all())
     return codes
-
-
-def _clock_done(out: Path) -> bool:
-    # the controller's status heartbeat carries time_s; the clock stops at TICKS
-    log = (out / "logs" / "sim_clock.log").read_text(errors="replace")
-    return "max_sim_time_s reached" in log
 
 
 def _messages(bag: Path) -> dict[str, list]:
@@ -56,25 +63,31 @@ def _messages(bag: Path) -> dict[str, list]:
     return out
 
 
-def test_same_seed_same_bag_message_for_message(tmp_path: Path) -> None:
+def test_same_seed_same_bag_message_for_message_in_every_mode(tmp_path: Path) -> None:
+    """One process per node twice, and all nodes in one process: the same bag, ending at the
+    same simulated time (the clock's final tick, not a wall-clock stop)."""
     codes_a = _run_bench(tmp_path / "a")
     codes_b = _run_bench(tmp_path / "b")
+    codes_c = _run_bench(tmp_path / "c", one_process=True)
     assert all(c == 0 for c in codes_a.values()), codes_a
     assert all(c == 0 for c in codes_b.values()), codes_b
+    assert all(c == 0 for c in codes_c.values()), codes_c
     a, b = _messages(tmp_path / "a" / "bag"), _messages(tmp_path / "b" / "bag")
-    assert set(a) == set(b)
-    per_tick = {
-        t for t in BENCH_TOPICS if t.startswith(("/egripper/", "/sensors/", "/valve_bank/"))
-    }
+    c = _messages(tmp_path / "c" / "bag")
+    assert set(a) == set(b) == set(c)
+    per_tick = {t for t in bench_topics() if t.startswith(("/egripper/", "/sensors/"))}
     assert per_tick <= set(a), sorted(per_tick - set(a))
     assert "/valves/p1/set_pressure" in a and "/grasp/status" in a
-    for topic in a:
-        assert len(a[topic]) == len(b[topic]), topic
-        for (ta, ma), (tb, mb) in zip(a[topic], b[topic], strict=True):
-            assert ta == tb, topic
-            assert ma == mb, (topic, ta)
-    # the run covered the whole window on every per-tick topic
+    for other in (b, c):
+        for topic in a:
+            assert len(a[topic]) == len(other[topic]), topic
+            for (ta, ma), (tb, mb) in zip(a[topic], other[topic], strict=True):
+                assert ta == tb, topic
+                assert ma == mb, (topic, ta)
+    # the run covered the whole window on every per-tick topic and ends where it should
     assert len(a["/egripper/joint_states"]) == TICKS + 1
+    last = max(t for msgs in a.values() for t, _ in msgs)
+    assert last == round(TICKS * TICK_S * 1e9)
 
 
 def test_invalid_parameter_exits_2_with_name_value_range(tmp_path: Path) -> None:
@@ -110,8 +123,9 @@ def test_user_grasp_command_runs_a_sequence_at_wall_clock_pace(tmp_path: Path) -
     with Launcher(tmp_path / "logs") as launcher:
         for spec in specs:
             launcher.start(spec)
-        ctx = Context()
-        rclpy.init(context=ctx, domain_id=launcher.domain_id)
+        from soft_gripper_ros.sim.domain import init_context
+
+        ctx, _ = init_context(launcher.domain_id, context=Context())
         node = rclpy.create_node("user", context=ctx)
         statuses: list[dict[str, str]] = []
         messages: list[str] = []

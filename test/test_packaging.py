@@ -42,8 +42,13 @@ def test_package_xml_is_format_3_ament_python() -> None:
         "std_msgs",
         "std_srvs",
         "rmw_fastrtps_cpp",
+        "launch",
+        "launch_ros",
+        "mcap-ros2-support",
     ):
         assert needed in deps, needed
+    # declared but unused before issue 7 (test_rosdep_keys.py checks every key against rosdep)
+    assert not deps & {"visualization_msgs", "trajectory_msgs"}
     assert (ROOT / "resource" / "soft_gripper_ros").is_file()
 
 
@@ -96,6 +101,8 @@ def test_ament_index_and_executables(colcon_like_install: Path) -> None:
     assert Path(pkg_prefix) == prefix
     assert (Path(share) / "package.xml").is_file()
     assert (Path(share) / "config" / "bench.yaml").is_file()
+    # where `ros2 launch soft_gripper_ros bench.launch.py` looks
+    assert (Path(share) / "launch" / "bench.launch.py").is_file()
     # where `ros2 run soft_gripper_ros <exe>` looks: <prefix>/lib/<package>/<exe>
     libexec = prefix / "lib" / "soft_gripper_ros"
     for exe in EXECUTABLES:

@@ -9,13 +9,15 @@ import numpy as np
 import pytest
 
 from soft_gripper_ros.bag.reader import BagReader
-from soft_gripper_ros.demo import BENCH_TOPICS, bench_processes
+from soft_gripper_ros.demo import bench_processes, bench_topics
+from soft_gripper_ros.sim.config import load_bench_config
 from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec
 
 ROOT = Path(__file__).resolve().parents[1]
 BAGS = sorted(p for p in (ROOT / "bags").glob("*") if (p / "metadata.yaml").is_file())
 REPLAY_S = 2.0
 """Simulated seconds of the response-time bag replayed (covers the 30 and 60 kPa steps)."""
+TICK_S = float(load_bench_config()["tick_period_s"])
 
 pytestmark = pytest.mark.skipif(not BAGS, reason="no reference bags in bags/")
 
@@ -89,7 +91,7 @@ def test_replaying_the_valve_commands_reproduces_the_states(tmp_path: Path) -> N
             },
             # no controller in the loop: record everything but its status and results
             "recorder": {
-                "topics": [t for t in BENCH_TOPICS if t not in ("/grasp/status", "/grasp/result")]
+                "topics": [t for t in bench_topics() if t not in ("/grasp/status", "/grasp/result")]
             },
             "player": {
                 "bag": str(ref),
@@ -110,19 +112,18 @@ def test_replaying_the_valve_commands_reproduces_the_states(tmp_path: Path) -> N
             launcher.start(s)
         deadline = time.monotonic() + 300
         try:
-            while "max_sim_time_s reached" not in launcher.log_tail("sim_clock", 20000):
-                assert not launcher.poll_failures(), {
-                    n: launcher.log_tail(n) for n in launcher.poll_failures()
-                }
+            while launcher.poll_failures().get("sim_clock") != 0:
+                failed = {n: c for n, c in launcher.poll_failures().items() if n != "sim_clock"}
+                assert not failed, {n: launcher.log_tail(n) for n in failed}
                 assert time.monotonic() < deadline, "replay did not finish in 300 s"
-                time.sleep(0.5)
+                time.sleep(0.2)
         finally:
             launcher.stop("recorder")
             launcher.stop_all()
     until = int(REPLAY_S * 1e9)
     want = _joint_states(ref, until)
     got = _joint_states(tmp_path / "bag", until)
-    assert len(got) == len(want) == int(REPLAY_S / 0.002) + 1
+    assert len(got) == len(want) == round(REPLAY_S / TICK_S) + 1
     # Stated tolerance: the bench is deterministic, so the replayed states equal the recorded
     # ones to round-off; 1e-9 rad leaves room for nothing but float formatting.
     worst = max(float(np.max(np.abs(got[t] - want[t]))) for t in want)

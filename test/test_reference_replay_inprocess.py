@@ -1,14 +1,11 @@
 """Replaying a reference bag's controller commands into the in-process bench reproduces its states.
 
-The controller of :class:`soft_gripper_ros.sim.bench.Bench` is replaced by a stand-in that
-publishes, at each tick, exactly the commands the grasp controller published at that tick in the
-bag (``/valves/<ch>/set_pressure``, ``/valves/<ch>/directional``, ``/rig/object_mounted``). The
-recorder logs every message with the simulated time of the tick it was published in, so a
-command logged at tick k is what ``Bench.step`` of tick k+1 consumes as "the previous tick's
-command", and the joint state logged at tick k is the plant output of tick k (checked against
-the bags: this mapping reproduces them exactly; the commands shifted by one tick either way
-differ by 0.016 to 0.12 rad once the fingers move). The plant's segment angles (and velocities and
-moments) must then equal the bag's ``/egripper/joint_states`` tick by tick.
+The grasp controller is replaced by a :class:`~soft_gripper_ros.sim.participants.replay.Replay`
+participant that publishes, at each tick, exactly the commands the controller published at that
+tick in the bag (``/valves/<ch>/set_pressure``, ``/valves/<ch>/directional``,
+``/rig/object_mounted``): the recorder logs every message with the simulated time of the tick it
+was published in. The plant's segment angles (and velocities and moments) must then equal the
+bag's ``/egripper/joint_states`` tick by tick.
 
 Unlike test_reference_bags.py (multi-process, 2 s of free fingers) this runs without ROS and
 covers contact: the whole sphere bag (contact ramp, load test) and 3 s of the response bag.
@@ -16,16 +13,17 @@ covers contact: the whole sphere bag (contact ramp, load test) and 3 s of the re
 
 from __future__ import annotations
 
-from collections import defaultdict
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from soft_gripper_ros.bag.reader import BagReader
-from soft_gripper_ros.control.types import SEGMENT_NAMES, ValveCommands
-from soft_gripper_ros.sim.bench import Bench
+from soft_gripper_ros.control.types import SEGMENT_NAMES
+from soft_gripper_ros.sim.inprocess import Bench
+from soft_gripper_ros.sim.lockstep.graph import Graph
+from soft_gripper_ros.sim.participants.replay import Replay
 
 ROOT = Path(__file__).resolve().parents[1]
 SEED = 1
@@ -65,87 +63,23 @@ CASES = [
 COMMAND_TOPIC_KINDS = ("set_pressure", "directional")
 
 
-@dataclass
-class _Tick:
-    set_pressure_gauge_pa: dict[str, float] = field(default_factory=dict)
-    directional_charge: dict[str, bool] = field(default_factory=dict)
-    object_mounted: bool | None = None
+def _read_bag(bag: Path, ports: dict) -> tuple[list[tuple[int, str, object]], dict]:
+    """The controller's commands as ``(log time, topic, port value)`` and the joint states per
+    log time (rows: position, velocity, effort; columns: the 9 segments in message order)."""
+    from soft_gripper_ros.nodes.codecs import CODECS
 
-
-@dataclass
-class _Output:
-    """Same shape as :class:`soft_gripper_ros.sim.controller.ControllerOutput`."""
-
-    commands: ValveCommands
-    status: None = None
-    new_results: list = field(default_factory=list)
-    autostart_done: bool = False
-    replies: list = field(default_factory=list)
-
-
-class ReplayController:
-    """Stand-in for ControllerParticipant: returns the bag's commands of each tick."""
-
-    def __init__(self, commands_by_ns: dict[int, _Tick], tick_ns: int) -> None:
-        self._commands = commands_by_ns
-        self._tick_ns = tick_ns
-        self.autostart_done = False
-        self.laser_distance_m = {"fingertip": float("nan"), "object": float("nan")}
-        self.tension_n = 0.0
-        self.ticks: list[int] = []
-
-    # inputs Bench.step feeds the controller: ignored
-    def on_pressure(self, channel: str, pressure_pa: float) -> None:
-        pass
-
-    def on_laser(self, name: str, distance_m: float) -> None:
-        pass
-
-    def on_tension(self, force_n: float) -> None:
-        pass
-
-    def on_joint_state(self, angle_rad, velocity_rad_s, moment_nm) -> None:
-        pass
-
-    def tick(self, time_s: float) -> _Output:
-        stamp_ns = int(round(time_s * 1e9 / self._tick_ns)) * self._tick_ns
-        self.ticks.append(stamp_ns)
-        c = self._commands.get(stamp_ns)
-        if c is None:
-            return _Output(ValveCommands())
-        return _Output(
-            ValveCommands(
-                dict(c.set_pressure_gauge_pa), dict(c.directional_charge), c.object_mounted
-            )
-        )
-
-
-def _read_bag(bag: Path) -> tuple[dict[int, _Tick], dict[int, np.ndarray]]:
-    """The controller's commands per log time and the joint states per log time (rows: position,
-    velocity, effort; columns: the 9 segments in message order)."""
-    commands: dict[int, _Tick] = defaultdict(_Tick)
+    commands: list[tuple[int, str, object]] = []
     joints: dict[int, np.ndarray] = {}
     with BagReader(bag) as reader:
-        topics = [
-            t
-            for t in reader.topics
-            if t == "/rig/object_mounted"
-            or (t.startswith("/valves/") and t.rsplit("/", 1)[-1] in COMMAND_TOPIC_KINDS)
-        ]
+        topics = [t for t in reader.topics if t in ports]
         for m in reader.decoded_messages([*topics, "/egripper/joint_states"], decoder="rclpy"):
             t, msg = m.log_time_ns, m.message
             if m.topic == "/egripper/joint_states":
                 assert list(msg.name) == list(SEGMENT_NAMES)
                 joints[t] = np.array([msg.position, msg.velocity, msg.effort], dtype=float)
-            elif m.topic == "/rig/object_mounted":
-                commands[t].object_mounted = bool(msg.data)
             else:
-                _, _, ch, kind = m.topic.split("/")
-                if kind == "set_pressure":
-                    commands[t].set_pressure_gauge_pa[ch] = float(msg.data)
-                else:
-                    commands[t].directional_charge[ch] = bool(msg.data)
-    return dict(commands), joints
+                commands.append((t, m.topic, CODECS[ports[m.topic].kind].decode(msg)))
+    return commands, joints
 
 
 @pytest.fixture(params=CASES, ids=[c.name for c in CASES])
@@ -160,24 +94,25 @@ def test_replaying_the_commands_reproduces_the_joint_states(case: Case) -> None:
     bag = ROOT / "bags" / case.name
     bench = Bench(seed=SEED)
     tick_ns = bench.tick_ns
-    commands, want = _read_bag(bag)
+    ports = {p.topic: p for p in bench.controller.outputs()}
+    commands, want = _read_bag(bag, ports)
     if case.replay_s is None:
         n_ticks = len(want)
     else:
         n_ticks = int(round(case.replay_s * 1e9 / tick_ns)) + 1
     stamps = [k * tick_ns for k in range(n_ticks)]
     assert sorted(want)[:n_ticks] == stamps, "one joint state per tick from t = 0"
-    assert min(commands) == 0, "the controller commands from tick 0 on"
-
-    replay = ReplayController(commands, tick_ns)
-    bench.controller = replay
+    assert min(t for t, _, _ in commands) == 0, "the controller commands from tick 0 on"
+    topics = {t for _, t, _ in commands}
+    replay = Replay(commands, [ports[t] for t in sorted(topics)])
+    graph = Graph([bench.valves, bench.plant, bench.sensors, replay], tick_ns)
     worst = np.zeros(3)  # position [rad], velocity [rad/s], effort [N m]
     worst_at = [0, 0, 0]
     max_angle = max_pull = 0.0
     contact_ticks = 0
     for k, stamp in enumerate(stamps):
-        bench.step()
-        out = bench._plant_out  # noqa: SLF001 - the plant output of tick k
+        graph.step()
+        out = bench.plant.last_outputs  # the plant output of tick k
         # the plant node's JointState: reshape(-1) of the (finger, segment) arrays
         got = np.array(
             [
@@ -192,7 +127,6 @@ def test_replaying_the_commands_reproduces_the_joint_states(case: Case) -> None:
         max_angle = max(max_angle, float(np.max(np.abs(got[0]))))
         max_pull = max(max_pull, float(out.pull_force_n))
         contact_ticks += bool(np.any(out.in_contact))
-    assert replay.ticks == stamps
     at = [f"{k * tick_ns * 1e-9:.3f} s" for k in worst_at]
     print(
         f"\n{case.name}: {n_ticks} ticks ({stamps[-1] * 1e-9:.3f} s); worst |difference|: "

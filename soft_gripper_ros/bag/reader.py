@@ -4,9 +4,12 @@
 
 - a rosbag2 directory with ``metadata.yaml`` (format versions 4..9: QoS as YAML string with
   integer policies up to v8, as a list with string policies in v9; storage ``mcap`` only),
-- a directory without ``metadata.yaml`` (e.g. the writer process was killed): the metadata is
-  rebuilt from the ``.mcap`` files, by a linear scan that stops at the first damaged record
-  when a file has no summary,
+- a directory without ``metadata.yaml``: the metadata is rebuilt from the ``.mcap`` files,
+- the bag of a killed writer (``.mcap`` without summary/footer, ``metadata.yaml`` from the start
+  of the recording or none): ``mcap``'s indexed reader cannot open such a file, so it is read
+  with ``mcap``'s stream reader up to its last complete record (:class:`CompleteRecords`: every
+  closed chunk, CRC-checked); counts and times come from those records, topic QoS and
+  ``custom_data`` from ``metadata.yaml``. ``soft_gripper_ros.bag.repair`` makes such a bag whole,
 - a single ``.mcap`` file.
 
 Messages come in log-time order (``log_time_ns`` = rosbag2 receive time), merged across files,
@@ -23,16 +26,16 @@ import importlib
 import os
 import struct
 from collections.abc import Callable, Iterable, Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Any, NamedTuple
 
 import yaml
 from mcap.exceptions import McapError
-from mcap.reader import NonSeekingReader, SeekingReader
-from mcap.records import Channel, Message, Schema
-from mcap.stream_reader import StreamReader
+from mcap.reader import SeekingReader
+from mcap.records import Channel, Chunk, Footer, McapRecord, Message, Schema
+from mcap.stream_reader import MAGIC_SIZE, StreamReader, breakup_chunk
 
 from . import BagError
 from .qos import QosError, QosProfileDict, normalize_qos_profiles
@@ -41,6 +44,7 @@ from .schema import split_type_name
 METADATA_FILENAME = "metadata.yaml"
 SUPPORTED_VERSIONS = range(4, 10)
 DECODERS = ("mcap_ros2", "rclpy")
+_MCAP_MAGIC = b"\x89MCAP0\r\n"
 
 
 class RawMessage(NamedTuple):
@@ -195,9 +199,68 @@ def parse_metadata(document: Mapping[str, Any]) -> BagMetadata:
         raise BagError(f"metadata.yaml is malformed: missing or bad field {exc}") from None
 
 
+class CompleteRecords:
+    """The records of an MCAP file up to its last complete one, read with ``mcap``'s stream reader.
+
+    Iterating yields the records in file order; a Chunk record is yielded (after its CRC and
+    decompression checked out) followed by the Schema/Channel/Message records inside it. The
+    first incomplete or damaged record (the tail a killed writer left) ends the iteration
+    quietly; then :attr:`end_offset` is the file offset after the last complete record and
+    :attr:`error` says what stopped the read.
+
+    :param stream: the file, opened ``rb`` and seekable (read from offset 0).
+    """
+
+    def __init__(self, stream: IO[bytes]) -> None:
+        self._stream = stream
+        self.end_offset = 0
+        self.file_size = 0
+        self.error: str | None = None
+        self.footer_found = False
+
+    @property
+    def truncated_bytes(self) -> int:
+        """Bytes after the last complete record (0 for a complete file)."""
+        return self.file_size - self.end_offset
+
+    def __iter__(self) -> Iterator[McapRecord]:
+        """Complete records in file order (see the class)."""
+        stream = self._stream
+        self.file_size = stream.seek(0, os.SEEK_END)
+        stream.seek(0)
+        self.end_offset = 0
+        self.error = None
+        self.footer_found = False
+        reader = StreamReader(
+            stream, emit_chunks=True, validate_crcs=True, record_size_limit=self.file_size
+        )
+        try:
+            for record in reader.records:
+                if isinstance(record, Chunk):
+                    if record.compression == "" and len(record.data) != record.uncompressed_size:
+                        raise McapError("chunk shorter than its uncompressed_size")
+                    inner = breakup_chunk(record, validate_crc=True)
+                    self.end_offset = stream.tell()
+                    yield record
+                    yield from inner
+                    continue
+                if isinstance(record, Footer):
+                    self.footer_found = True
+                    self.end_offset = stream.tell() + MAGIC_SIZE
+                else:
+                    self.end_offset = stream.tell()
+                yield record
+        except Exception as exc:  # noqa: BLE001 - any damage (truncation, CRC, codec) ends it
+            self.error = f"{type(exc).__name__}: {exc}".rstrip(": ")
+
+
 @dataclass
 class _FileSummary:
-    """Schemas, channels and statistics of one MCAP file (from its summary or a scan)."""
+    """Schemas, channels and statistics of one MCAP file (from its summary or a scan).
+
+    ``complete``: the file has a valid footer (it was finished); ``indexed``: it has chunk
+    indexes (the seeking reader can be used).
+    """
 
     schemas: dict[int, Schema]
     channels: dict[int, Channel]
@@ -206,40 +269,53 @@ class _FileSummary:
     end_ns: int
     message_count: int
     indexed: bool
+    complete: bool
 
 
-def _scan(stream: IO[bytes]) -> _FileSummary:
+def _scan(stream: IO[bytes], complete: bool) -> _FileSummary:
     """Linear scan of an MCAP file without summary; stops quietly at a truncated tail."""
     schemas: dict[int, Schema] = {}
     channels: dict[int, Channel] = {}
     counts: dict[int, int] = {}
     start, end, total = -1, -1, 0
-    stream.seek(0)
+    for record in CompleteRecords(stream):
+        if isinstance(record, Message):
+            counts[record.channel_id] = counts.get(record.channel_id, 0) + 1
+            start = record.log_time if total == 0 else min(start, record.log_time)
+            end = max(end, record.log_time)
+            total += 1
+        elif isinstance(record, Schema):
+            schemas[record.id] = record
+        elif isinstance(record, Channel):
+            channels[record.id] = record
+    return _FileSummary(
+        schemas, channels, counts, max(start, 0), max(end, 0), total, False, complete
+    )
+
+
+def has_footer(stream: IO[bytes]) -> bool:
+    """Whether an MCAP file ends with the magic (it was finished; a killed writer's file not)."""
     try:
-        for record in StreamReader(stream, skip_magic=False).records:
-            if isinstance(record, Schema):
-                schemas[record.id] = record
-            elif isinstance(record, Channel):
-                channels[record.id] = record
-            elif isinstance(record, Message):
-                counts[record.channel_id] = counts.get(record.channel_id, 0) + 1
-                start = record.log_time if total == 0 else min(start, record.log_time)
-                end = max(end, record.log_time)
-                total += 1
-    except (McapError, EOFError, ValueError, OSError, struct.error):
-        pass
-    return _FileSummary(schemas, channels, counts, max(start, 0), max(end, 0), total, False)
+        size = stream.seek(0, os.SEEK_END)
+        if size < 2 * MAGIC_SIZE:
+            return False
+        stream.seek(size - MAGIC_SIZE)
+        return stream.read(MAGIC_SIZE) == _MCAP_MAGIC
+    finally:
+        stream.seek(0)
 
 
 def _summarize(stream: IO[bytes]) -> _FileSummary:
     """Summary of one MCAP file; falls back to :func:`_scan` if it has none or it is damaged."""
-    try:
-        stream.seek(0)
-        summary = SeekingReader(stream).get_summary()
-    except (McapError, EOFError, ValueError, OSError, struct.error):
-        summary = None
+    summary = None
+    complete = has_footer(stream)
+    if complete:
+        try:
+            summary = SeekingReader(stream).get_summary()
+        except (McapError, EOFError, ValueError, OSError, struct.error):
+            complete = False
     if summary is None or summary.statistics is None:
-        return _scan(stream)
+        return _scan(stream, complete)
     stats = summary.statistics
     return _FileSummary(
         dict(summary.schemas),
@@ -249,6 +325,28 @@ def _summarize(stream: IO[bytes]) -> _FileSummary:
         stats.message_end_time,
         stats.message_count,
         bool(summary.chunk_indexes),
+        True,
+    )
+
+
+def _merge_unfinished(from_yaml: BagMetadata, from_files: BagMetadata) -> BagMetadata:
+    """Metadata of an unfinished bag: counts and times from the files, the rest from the YAML.
+
+    A killed writer's ``metadata.yaml`` lists the topics added (with their QoS) but counts 0.
+    """
+    counted = {t.name: t for t in from_files.topics}
+    topics = [
+        replace(t, message_count=counted[t.name].message_count if t.name in counted else 0)
+        for t in from_yaml.topics
+    ]
+    known = {t.name for t in topics}
+    topics.extend(t for t in from_files.topics if t.name not in known)
+    return replace(
+        from_files,
+        version=from_yaml.version,
+        ros_distro=from_yaml.ros_distro,
+        topics=tuple(topics),
+        custom_data=from_yaml.custom_data,
     )
 
 
@@ -313,7 +411,11 @@ class BagReader:
             self._summaries.append(_summarize(stream))
         self._files = files
         from_files = self._metadata_from_files()
-        self._metadata = metadata if metadata is not None else from_files
+        if metadata is None:
+            metadata = from_files
+        elif not all(s.complete for s in self._summaries):
+            metadata = _merge_unfinished(metadata, from_files)
+        self._metadata = metadata
         self._topics = {t.name: t for t in self._metadata.topics}
         # Topics present in the MCAP channels but absent from metadata.yaml (should not happen).
         for topic in from_files.topics:
@@ -370,6 +472,11 @@ class BagReader:
             relative_file_paths=tuple(f.path for f in files),
             files=tuple(files),
         )
+
+    @property
+    def complete(self) -> bool:
+        """False if a storage file has no footer (its writer was killed; see ``repair``)."""
+        return all(s.complete for s in self._summaries)
 
     # -- context manager ---------------------------------------------------------------------
     def __enter__(self) -> BagReader:
@@ -492,21 +599,26 @@ class BagReader:
             ):
                 yield index, schema, channel, message
             return
-        # Unindexed or damaged file: linear read in file order, then sort (fits in memory for
-        # the bags this project writes; a finished bag is always indexed).
-        stream.seek(0)
+        # Unindexed or unfinished file: stream read of the complete records in file order, then
+        # sort (fits in memory for the bags this project writes; a finished bag is indexed).
+        schemas: dict[int, Schema] = {}
+        channels: dict[int, Channel] = {}
+        wanted = None if topics is None else set(topics)
         records: list[tuple[int, Schema | None, Channel, Message]] = []
-        try:
-            for schema, channel, message in NonSeekingReader(stream).iter_messages(
-                topics, log_time_order=False
-            ):
-                if start_ns is not None and message.log_time < start_ns:
+        for record in CompleteRecords(stream):
+            if isinstance(record, Message):
+                channel = channels.get(record.channel_id)
+                if channel is None or (wanted is not None and channel.topic not in wanted):
                     continue
-                if end_ns is not None and message.log_time >= end_ns:
+                if start_ns is not None and record.log_time < start_ns:
                     continue
-                records.append((index, schema, channel, message))
-        except (McapError, EOFError, ValueError, OSError, struct.error):
-            pass
+                if end_ns is not None and record.log_time >= end_ns:
+                    continue
+                records.append((index, schemas.get(channel.schema_id), channel, record))
+            elif isinstance(record, Schema):
+                schemas[record.id] = record
+            elif isinstance(record, Channel):
+                channels[record.id] = record
         records.sort(key=lambda item: item[3].log_time)
         yield from records
 

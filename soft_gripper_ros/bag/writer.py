@@ -30,13 +30,37 @@ Choices:
   body raised, so an interrupted recording still leaves a readable bag. Nothing relies on
   ``__del__``. The writer is not thread-safe nor re-entrant: use
   :class:`~soft_gripper_ros.bag.recorder.RecorderCore` from callbacks and signal handlers.
+
+Durability (what a SIGKILL of the writing process loses). The MCAP header and
+``metadata.yaml`` are on disk as soon as the writer is constructed, and ``metadata.yaml`` is
+rewritten whenever a topic is added (message counts 0 until :meth:`BagWriter.finish` writes the
+true ones). Messages are buffered in the open MCAP chunk, which is closed and handed to the
+operating system (``write`` + ``flush``; also ``fsync`` with ``fsync=True``) as soon as
+
+- a message's ``log_time_ns`` is ``chunk_interval_ns`` or more after the chunk's first message
+  (default 1 s of recorded time: simulated time on the bench), or
+- ``chunk_max_age_s`` of wall time have passed since the chunk's first message (default 1 s;
+  checked on every write and by :meth:`BagWriter.flush_if_due`, which the recorder node calls
+  from a timer so a silent bench cannot keep a chunk open), or
+- the chunk holds ``chunk_size`` bytes of records (default 1 MiB).
+
+So a killed writer loses only the open chunk: less than ``chunk_interval_ns`` of log time, less
+than ``chunk_max_age_s`` (+ the caller's timer period) of wall time and at most ``chunk_size``
+bytes, whichever is smallest (:func:`loss_bound` returns the sentence). Every closed chunk is
+recovered: :class:`~soft_gripper_ros.bag.reader.BagReader` reads such a bag directly (stream read
+of the complete chunks), and :func:`soft_gripper_ros.bag.repair.repair` (``soft-gripper bag
+repair DIR``) rewrites it with summary, indexes, footer and a true ``metadata.yaml`` so ``mcap``'s
+indexed reader, rosbags and ``ros2 bag`` open it. Without ``fsync`` a crash of the whole machine
+may lose more (what the page cache held); a SIGKILL never does.
 """
 
 from __future__ import annotations
 
 import operator
 import os
+import time
 from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Any, NoReturn
@@ -68,6 +92,151 @@ _BAG_FILE_SUFFIXES = (".mcap", ".db3")
 _BAG_FILE_NAMES = frozenset({METADATA_FILENAME, METADATA_FILENAME + ".tmp"})
 _MIN_CHUNK_BYTES = 1024
 _MAX_CHUNK_BYTES = 1 << 30
+DEFAULT_CHUNK_SIZE = 1024 * 1024
+"""Default chunk size bound [bytes of uncompressed records] (mcap's default)."""
+DEFAULT_CHUNK_INTERVAL_NS = 1_000_000_000
+"""Default chunk length in log time [ns]: a chunk is closed after 1 s of recorded time."""
+DEFAULT_CHUNK_MAX_AGE_S = 1.0
+"""Default chunk age bound in wall time [s]."""
+_NO_CHUNK = -1
+_monotonic_ns = time.monotonic_ns
+
+
+@dataclass(frozen=True)
+class LossBound:
+    """What a SIGKILL of a writing process can lose: the open chunk, bounded three ways.
+
+    :param chunk_interval_ns: log-time span of the open chunk is below this [ns] (None: no bound).
+    :param chunk_max_age_s: wall time since the open chunk's first message is below this, plus
+        the period of the caller's :meth:`BagWriter.flush_if_due` timer [s] (None: no bound).
+    :param chunk_size_bytes: uncompressed records in the open chunk, at most about this [bytes].
+    :param fsync: closed chunks are also fsync'ed (then an OS crash loses no closed chunk).
+    """
+
+    chunk_interval_ns: int | None
+    chunk_max_age_s: float | None
+    chunk_size_bytes: int
+    fsync: bool
+
+    def __str__(self) -> str:
+        """The bound as one sentence (quoted by the README)."""
+        parts = []
+        if self.chunk_interval_ns is not None:
+            parts.append(f"less than {self.chunk_interval_ns / 1e9:g} s of recorded (log) time")
+        if self.chunk_max_age_s is not None:
+            parts.append(
+                f"less than {self.chunk_max_age_s:g} s of wall time (+ the flush timer period)"
+            )
+        parts.append(f"at most {self.chunk_size_bytes} bytes of records")
+        disk = (
+            "closed chunks are fsync'ed, so an OS crash loses no more"
+            if self.fsync
+            else "closed chunks are flushed to the OS (not fsync'ed: a machine crash may lose "
+            "what the page cache held)"
+        )
+        return (
+            "A killed recorder loses only the open MCAP chunk: "
+            + ", ".join(parts)
+            + ", whichever is smallest; every closed chunk is kept and metadata.yaml exists from "
+            "the start; "
+            + disk
+            + ". 'soft-gripper bag repair DIR' restores index, footer and metadata."
+        )
+
+
+def loss_bound(
+    chunk_interval_ns: int | None = DEFAULT_CHUNK_INTERVAL_NS,
+    chunk_max_age_s: float | None = DEFAULT_CHUNK_MAX_AGE_S,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    fsync: bool = False,
+) -> LossBound:
+    """The documented SIGKILL loss bound of a :class:`BagWriter` with these options.
+
+    ``str(loss_bound())`` is the sentence for the default options. All arguments as in
+    :class:`BagWriter`.
+    """
+    return LossBound(chunk_interval_ns, chunk_max_age_s, chunk_size, fsync)
+
+
+def build_metadata(
+    *,
+    topics: Iterable[Mapping[str, Any]],
+    files: Iterable[tuple[str, int, int, int]],
+    ros_distro: str,
+    custom_data: Mapping[str, str] | None = None,
+) -> dict[str, Any]:
+    """A ``rosbag2_bagfile_information`` mapping (format version 9), times in integer ns.
+
+    :param topics: per topic ``name``, ``type``, ``serialization_format``,
+        ``offered_qos_profiles`` (list of v9 dicts), ``type_description_hash``,
+        ``message_count``, in bag order.
+    :param files: per storage file ``(relative path, start_ns, end_ns, message_count)``; start
+        and end are ignored for a file without messages.
+    :param ros_distro: ``ros_distro`` field.
+    :param custom_data: ``custom_data`` (``None`` or empty: written as null, as rosbag2).
+    """
+    file_entries = []
+    total, start_all, end_all = 0, -1, -1
+    for path, start_ns, end_ns, count in files:
+        start = start_ns if count else 0
+        duration = end_ns - start_ns if count else 0
+        file_entries.append(
+            {
+                "path": path,
+                "starting_time": {"nanoseconds_since_epoch": start},
+                "duration": {"nanoseconds": duration},
+                "message_count": count,
+            }
+        )
+        if count:
+            start_all = start_ns if start_all < 0 else min(start_all, start_ns)
+            end_all = max(end_all, end_ns)
+        total += count
+    topic_entries = [
+        {
+            "topic_metadata": {
+                "name": t["name"],
+                "type": t["type"],
+                "serialization_format": t["serialization_format"],
+                "offered_qos_profiles": [dict(p) for p in t["offered_qos_profiles"]],
+                "type_description_hash": t["type_description_hash"],
+            },
+            "message_count": t["message_count"],
+        }
+        for t in topics
+    ]
+    return {
+        "version": METADATA_VERSION,
+        "storage_identifier": STORAGE_IDENTIFIER,
+        "duration": {"nanoseconds": end_all - start_all if total else 0},
+        "starting_time": {"nanoseconds_since_epoch": start_all if total else 0},
+        "message_count": total,
+        "topics_with_message_count": topic_entries,
+        "compression_format": "",
+        "compression_mode": "",
+        "relative_file_paths": [f["path"] for f in file_entries],
+        "files": file_entries,
+        "custom_data": dict(custom_data or {}) or None,
+        "ros_distro": ros_distro,
+    }
+
+
+def metadata_yaml(info: Mapping[str, Any]) -> str:
+    """The ``metadata.yaml`` text of a ``rosbag2_bagfile_information`` mapping."""
+    return yaml.safe_dump(
+        {"rosbag2_bagfile_information": dict(info)}, sort_keys=False, default_flow_style=False
+    )
+
+
+def write_metadata_file(dir_path: Path, info: Mapping[str, Any], *, fsync: bool = False) -> None:
+    """Write ``dir_path/metadata.yaml`` atomically (temporary file + rename)."""
+    tmp = dir_path / (METADATA_FILENAME + ".tmp")
+    with open(tmp, "w", encoding="utf-8") as stream:
+        stream.write(metadata_yaml(info))
+        if fsync:
+            stream.flush()
+            os.fsync(stream.fileno())
+    os.replace(tmp, dir_path / METADATA_FILENAME)
 
 
 class _Topic:
@@ -179,6 +348,12 @@ class BagWriter:
     :param compression: MCAP chunk compression: ``None``, ``"zstd"`` or ``"lz4"``.
     :param chunk_size: target uncompressed chunk size [bytes], in [1024, 2**30]; messages are
         buffered in memory up to this size (rosbag2's default is 768 KiB, mcap's 1 MiB).
+    :param chunk_interval_ns: close the open chunk once a message's ``log_time_ns`` is this
+        much [ns] after the chunk's first message (integer > 0; ``None``: no log-time bound).
+    :param chunk_max_age_s: close the open chunk once this much wall time [s] has passed since
+        its first message (checked on writes and by :meth:`flush_if_due`; > 0 or ``None``).
+    :param fsync: ``os.fsync`` the file after each closed chunk and ``metadata.yaml`` after
+        each rewrite (survives an OS crash; costs a disk sync per chunk).
     :param overwrite: replace a previous bag in ``dir_path`` instead of failing.
     :param ros_distro: ``ros_distro`` written to metadata (default ``$ROS_DISTRO`` or kilted).
     :param custom_data: string key/value pairs for metadata ``custom_data``.
@@ -191,11 +366,14 @@ class BagWriter:
         dir_path: str | os.PathLike[str],
         *,
         compression: str | None = None,
-        chunk_size: int = 1024 * 1024,
+        chunk_size: int = DEFAULT_CHUNK_SIZE,
         overwrite: bool = False,
         ros_distro: str | None = None,
         custom_data: Mapping[str, str] | None = None,
         enable_crcs: bool = True,
+        chunk_interval_ns: int | None = DEFAULT_CHUNK_INTERVAL_NS,
+        chunk_max_age_s: float | None = DEFAULT_CHUNK_MAX_AGE_S,
+        fsync: bool = False,
     ) -> None:
         if compression not in _COMPRESSIONS:
             raise BagError(f"compression={compression!r} must be one of None, 'zstd', 'lz4'")
@@ -208,6 +386,31 @@ class BagWriter:
                 f"chunk_size={chunk_size!r} must be an integer in "
                 f"[{_MIN_CHUNK_BYTES}, {_MAX_CHUNK_BYTES}] bytes"
             )
+        if chunk_interval_ns is not None and (
+            isinstance(chunk_interval_ns, bool)
+            or not isinstance(chunk_interval_ns, int)
+            or not 0 < chunk_interval_ns <= MAX_STAMP_NS
+        ):
+            raise BagError(
+                f"chunk_interval_ns={chunk_interval_ns!r} must be an integer > 0 [ns] or None"
+            )
+        if chunk_max_age_s is not None and (
+            isinstance(chunk_max_age_s, bool)
+            or not isinstance(chunk_max_age_s, (int, float))
+            or not 0 < chunk_max_age_s < 1e9
+        ):
+            raise BagError(f"chunk_max_age_s={chunk_max_age_s!r} must be in (0, 1e9) [s] or None")
+        self._chunk_size = chunk_size
+        self._chunk_interval_ns = chunk_interval_ns
+        self._chunk_max_age_s = chunk_max_age_s
+        # "never" deadlines are past any uint64 stamp / monotonic clock reading
+        self._interval_ns = MAX_STAMP_NS + 1 if chunk_interval_ns is None else chunk_interval_ns
+        self._max_age_ns = (
+            MAX_STAMP_NS + 1 if chunk_max_age_s is None else round(chunk_max_age_s * 1e9)
+        )
+        self._fsync = bool(fsync)
+        self._chunk_log_deadline_ns = _NO_CHUNK
+        self._chunk_wall_deadline_ns = _NO_CHUNK
         self._custom_data: dict[str, str] = {}
         for key, value in (custom_data or {}).items():
             self.set_custom_data(key, value)
@@ -229,6 +432,7 @@ class BagWriter:
                 enable_crcs=enable_crcs,
             )
             self._mcap.start(profile="ros2", library="soft_gripper_ros.bag (python mcap)")
+            self._file.flush()
         except Exception:
             self._file.close()
             raise
@@ -244,6 +448,7 @@ class BagWriter:
         self._byte_count = 0
         self._finished = False
         self._metadata: dict[str, Any] | None = None
+        self._write_metadata()
 
     # -- context manager ---------------------------------------------------------------------
     def __enter__(self) -> BagWriter:
@@ -396,6 +601,7 @@ class BagWriter:
         )
         self._channel_of[name] = channel_id
         self._counts[name] = 0
+        self._write_metadata()
         return True
 
     def write(
@@ -430,6 +636,14 @@ class BagWriter:
         if sequence.__class__ is not int or not 0 <= sequence <= 0xFFFFFFFF:
             raise BagError(f"sequence={sequence!r} must be an integer in [0, 4294967295]")
         self._mcap.add_message(channel_id, log_time_ns, serialized, publish_time_ns, sequence)
+        if self._chunk_log_deadline_ns == _NO_CHUNK:  # first message of a new chunk
+            self._chunk_log_deadline_ns = log_time_ns + self._interval_ns
+            self._chunk_wall_deadline_ns = _monotonic_ns() + self._max_age_ns
+        elif (
+            log_time_ns >= self._chunk_log_deadline_ns
+            or _monotonic_ns() >= self._chunk_wall_deadline_ns
+        ):
+            self._close_chunk()
         self._counts[topic] += 1
         self._byte_count += len(serialized)
         if self._message_count == 0:
@@ -461,46 +675,67 @@ class BagWriter:
             "serialize with rclpy.serialization.serialize_message"
         )
 
+    # -- durability --------------------------------------------------------------------------
+    def _close_chunk(self) -> None:
+        """Write the open chunk (if any) to the file and flush it to the OS (+ fsync)."""
+        self._chunk_log_deadline_ns = _NO_CHUNK
+        self._mcap.flush()  # finalizes the chunk with its message indexes, flushes the stream
+        if self._fsync:
+            os.fsync(self._file.fileno())
+
+    def flush(self) -> None:
+        """Close the open chunk now and hand it to the OS (``fsync`` too with ``fsync=True``).
+
+        :raises BagError: the bag is finished.
+        """
+        if self._finished:
+            raise BagError(f"flush: the bag {str(self._path)!r} is finished")
+        self._close_chunk()
+
+    def flush_if_due(self) -> bool:
+        """Close the open chunk if it is ``chunk_max_age_s`` old (wall time); call from a timer.
+
+        :returns: True if a chunk was closed.
+        """
+        if (
+            self._finished
+            or self._chunk_log_deadline_ns == _NO_CHUNK
+            or _monotonic_ns() < self._chunk_wall_deadline_ns
+        ):
+            return False
+        self._close_chunk()
+        return True
+
+    def loss_bound(self) -> LossBound:
+        """What a SIGKILL of this process would lose (see the module docstring)."""
+        return loss_bound(
+            self._chunk_interval_ns, self._chunk_max_age_s, self._chunk_size, self._fsync
+        )
+
+    def _write_metadata(self) -> None:
+        """(Re)write metadata.yaml for what is known now (counts as of this call)."""
+        write_metadata_file(self._path, self.metadata(), fsync=self._fsync)
+
     # -- closing -----------------------------------------------------------------------------
     def metadata(self) -> dict[str, Any]:
         """The ``rosbag2_bagfile_information`` mapping for the messages written so far."""
-        count = self._message_count
-        start = self._start_ns if count else 0
-        duration = (self._end_ns - self._start_ns) if count else 0
         topics = [
             {
-                "topic_metadata": {
-                    "name": t.name,
-                    "type": t.type_name,
-                    "serialization_format": t.serialization_format,
-                    "offered_qos_profiles": [dict(p) for p in t.offered_qos_profiles],
-                    "type_description_hash": t.type_hash,
-                },
+                "name": t.name,
+                "type": t.type_name,
+                "serialization_format": t.serialization_format,
+                "offered_qos_profiles": t.offered_qos_profiles,
+                "type_description_hash": t.type_hash,
                 "message_count": self._counts[t.name],
             }
             for t in self._topics.values()
         ]
-        return {
-            "version": METADATA_VERSION,
-            "storage_identifier": STORAGE_IDENTIFIER,
-            "duration": {"nanoseconds": duration},
-            "starting_time": {"nanoseconds_since_epoch": start},
-            "message_count": count,
-            "topics_with_message_count": topics,
-            "compression_format": "",
-            "compression_mode": "",
-            "relative_file_paths": [self._mcap_name],
-            "files": [
-                {
-                    "path": self._mcap_name,
-                    "starting_time": {"nanoseconds_since_epoch": start},
-                    "duration": {"nanoseconds": duration},
-                    "message_count": count,
-                }
-            ],
-            "custom_data": dict(self._custom_data) or None,
-            "ros_distro": self._ros_distro,
-        }
+        return build_metadata(
+            topics=topics,
+            files=[(self._mcap_name, self._start_ns, self._end_ns, self._message_count)],
+            ros_distro=self._ros_distro,
+            custom_data=self._custom_data,
+        )
 
     def finish(self) -> dict[str, Any]:
         """Close the MCAP file and write ``metadata.yaml``; idempotent.
@@ -516,12 +751,10 @@ class BagWriter:
         try:
             self._mcap.add_metadata("rosbag2", {"serialized_metadata": inner_yaml})
             self._mcap.finish()
+            if self._fsync:
+                self._file.flush()
+                os.fsync(self._file.fileno())
         finally:
             self._file.close()
-            text = yaml.safe_dump(
-                {"rosbag2_bagfile_information": info}, sort_keys=False, default_flow_style=False
-            )
-            tmp = self._path / (METADATA_FILENAME + ".tmp")
-            tmp.write_text(text, encoding="utf-8")
-            os.replace(tmp, self._path / METADATA_FILENAME)
+            write_metadata_file(self._path, info, fsync=self._fsync)
         return info

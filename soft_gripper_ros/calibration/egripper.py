@@ -7,9 +7,11 @@ independent fits, in this order, each on one published result of 001_48d883bd2c4
 1. **Response time** (001 Sec. 4.2, Table 2, E-Gripper row: 66, 138, 192, 277, 321 ms at 30 ..
    150 kPa). Sequence ``response_time_test`` with no object on the bench (the free-finger rig of
    001 Fig. 11: ``mechanics.object_mounted: false``). Two scale factors on the nominal values of
-   config/egripper.yaml, the same for the three segments: the chamber inlet area A_s (001 Eq. 21;
-   the fill rate) and the segment damping C_j (001 Eq. 17; the nominal C_j is critical damping, a
-   guess). Least squares on the relative errors ``t_model / t_paper - 1``
+   config/egripper.yaml: the ISO 6358 conductance of the finger channels' regulator main stage
+   (``valves.p1/p2/p3.proportional.sonic_conductance_m3_s_pa``; the flow restriction that
+   carries the response time, choked from the supply while the regulator is open,
+   ``models/regulator.py``) and the segment damping C_j (001 Eq. 17; the nominal C_j is critical
+   damping, so the factor is the damping ratio). Least squares on the relative errors ``t_model / t_paper - 1``
    (``scipy.optimize.least_squares``, trust-region reflective, log-scaled factors, bounds).
 2. **Gripping force** (001 Sec. 4.3.1, Fig. 14: 35 N at 150 kPa). Sequence ``load_test_150``
    (reseat, close to 150 kPa, pull until slip), the sphere mounted. One parameter, the static
@@ -69,7 +71,10 @@ MU_KINETIC_RATIO: float = 0.75
 """mu_kinetic / mu_static (silicone sliding friction 20-30 % below static; kept fixed)."""
 
 SCALE_BOUNDS: tuple[float, float] = (0.05, 20.0)
-"""Bounds of the inlet-area scale factor [-]."""
+"""Bounds of the main-stage conductance scale factor [-]."""
+
+FINGER_CHANNELS: tuple[str, ...] = ("p1", "p2", "p3")
+"""Valve channels of the finger segments (the load channel is not fitted)."""
 
 DAMPING_SCALE_BOUNDS: tuple[float, float] = (0.05, 2.0)
 """Bounds of the damping scale factor [-]. The nominal C_j is critical damping, so the factor
@@ -99,18 +104,19 @@ class CalibrationError(ValueError):
 class CalibratedValues:
     """The fitted quantities, as scale factors on config/egripper.yaml plus the friction.
 
-    :param inlet_area_scale: factor on the three nominal ``segments.s*.inlet_area_m2`` [-].
+    :param conductance_scale: factor on the nominal main-stage conductance
+        ``valves.default.proportional.sonic_conductance_m3_s_pa`` of p1, p2, p3 [-].
     :param damping_scale: factor on the three nominal ``segments.s*.damping_nm_s_rad`` [-].
     :param mu_static: static friction coefficient sphere/finger skin [-], in :data:`MU_BOUNDS`.
     """
 
-    inlet_area_scale: float = 1.0
+    conductance_scale: float = 1.0
     damping_scale: float = 1.0
     mu_static: float = 0.8
 
     def __post_init__(self) -> None:
         for name, (low, high) in (
-            ("inlet_area_scale", SCALE_BOUNDS),
+            ("conductance_scale", SCALE_BOUNDS),
             ("damping_scale", DAMPING_SCALE_BOUNDS),
         ):
             value = getattr(self, name)
@@ -144,17 +150,38 @@ def model_overrides(
     for key in SEGMENT_KEYS:
         seg = nominal["segments"][key]
         segments[key] = {
-            "inlet_area_m2": float(seg["inlet_area_m2"]) * values.inlet_area_scale,
             "damping_nm_s_rad": float(seg["damping_nm_s_rad"]) * values.damping_scale,
         }
+    conductance = nominal_conductance(nominal) * values.conductance_scale
     return {
         "segments": segments,
+        "valves": {
+            ch: {"proportional": {"sonic_conductance_m3_s_pa": conductance}}
+            for ch in FINGER_CHANNELS
+        },
         "mechanics": {
             "mu_static": values.mu_static,
             "mu_kinetic": MU_KINETIC_RATIO * values.mu_static,
             "object_mounted": object_mounted,
         },
     }
+
+
+def nominal_conductance(nominal: Mapping[str, Any]) -> float:
+    """The nominal main-stage conductance of the finger channels [m^3/(s Pa)].
+
+    :raises CalibrationError: when config/egripper.yaml does not give one (> 0).
+    """
+    try:
+        value = float(nominal["valves"]["default"]["proportional"]["sonic_conductance_m3_s_pa"])
+    except (KeyError, TypeError, ValueError):
+        value = 0.0
+    if not value > 0.0:
+        raise CalibrationError(
+            "config/egripper.yaml valves.default.proportional.sonic_conductance_m3_s_pa must be "
+            "> 0 (the nominal main-stage conductance the calibration scales)"
+        )
+    return value
 
 
 def values_from_file(data: Mapping[str, Any], nominal: Mapping[str, Any]) -> CalibratedValues:
@@ -165,8 +192,9 @@ def values_from_file(data: Mapping[str, Any], nominal: Mapping[str, Any]) -> Cal
     try:
         segs = data["segments"]
         inlet = [
-            float(segs[k]["inlet_area_m2"]) / float(nominal["segments"][k]["inlet_area_m2"])
-            for k in SEGMENT_KEYS
+            float(data["valves"][ch]["proportional"]["sonic_conductance_m3_s_pa"])
+            / nominal_conductance(nominal)
+            for ch in FINGER_CHANNELS
         ]
         damping = [
             float(segs[k]["damping_nm_s_rad"]) / float(nominal["segments"][k]["damping_nm_s_rad"])
@@ -175,10 +203,13 @@ def values_from_file(data: Mapping[str, Any], nominal: Mapping[str, Any]) -> Cal
         mu = float(data["mechanics"]["mu_static"])
     except (KeyError, TypeError, ValueError) as exc:
         raise CalibrationError(f"calibration file lacks a fitted key: {exc!r}") from None
-    for name, factors in (("inlet_area_m2", inlet), ("damping_nm_s_rad", damping)):
+    for name, factors in (
+        ("valves.p*.proportional.sonic_conductance_m3_s_pa", inlet),
+        ("segments.*.damping_nm_s_rad", damping),
+    ):
         if max(factors) - min(factors) > 1e-6 * max(factors):
             raise CalibrationError(
-                f"segments.*.{name} scale factors {factors} must be equal (one factor is fitted)"
+                f"{name} scale factors {factors} must be equal (one factor is fitted)"
             )
     return CalibratedValues(float(np.mean(inlet)), float(np.mean(damping)), mu)
 
@@ -272,7 +303,7 @@ class BenchRunner:
         times = np.array([measured.get(float(p), math.nan) for p in wanted])
         self.history.append(("response_time", values, times))
         self.log(
-            f"  run {self.runs:3d}: inlet x{values.inlet_area_scale:.4f} damping "
+            f"  run {self.runs:3d}: conductance x{values.conductance_scale:.4f} damping "
             f"x{values.damping_scale:.4f} -> " + ", ".join(f"{t * 1e3:.1f}" for t in times) + " ms"
         )
         return times
@@ -298,7 +329,7 @@ class BenchRunner:
 class ResponseFit:
     """Result of the response-time fit."""
 
-    inlet_area_scale: float
+    conductance_scale: float
     damping_scale: float
     model_s: tuple[float, ...]
     relative_residuals: tuple[float, ...]
@@ -356,7 +387,7 @@ def fit_response(
             columns.append((residuals(z + step) - base) / step[i])
         return np.stack(columns, axis=1)
 
-    z0 = np.clip(np.log([start.inlet_area_scale, start.damping_scale]), lower + 1e-9, upper - 1e-9)
+    z0 = np.clip(np.log([start.conductance_scale, start.damping_scale]), lower + 1e-9, upper - 1e-9)
     sol = least_squares(
         residuals,
         z0,
@@ -371,7 +402,7 @@ def fit_response(
     best = residuals(sol.x)
     values = CalibratedValues(float(np.exp(sol.x[0])), float(np.exp(sol.x[1])), start.mu_static)
     return ResponseFit(
-        inlet_area_scale=values.inlet_area_scale,
+        conductance_scale=values.conductance_scale,
         damping_scale=values.damping_scale,
         model_s=tuple(float(t) for t in (best + 1.0) * targets),
         relative_residuals=tuple(float(r) for r in best),
@@ -402,7 +433,7 @@ def fit_friction(
     def force(mu: float) -> float:
         key = round(mu, 9)
         if key not in cache:
-            values = CalibratedValues(start.inlet_area_scale, start.damping_scale, mu)
+            values = CalibratedValues(start.conductance_scale, start.damping_scale, mu)
             cache[key] = runner.gripping_force_n(values)
         return cache[key]
 
@@ -447,12 +478,18 @@ def calibration_document(
     date: str | None = None,
 ) -> dict[str, Any]:
     """The calibration mapping: fitted values at their key paths + the ``fit:`` record."""
-    values = CalibratedValues(response.inlet_area_scale, response.damping_scale, friction.mu_static)
+    values = CalibratedValues(
+        response.conductance_scale, response.damping_scale, friction.mu_static
+    )
     doc = model_overrides(values, nominal, True)
     del doc["mechanics"]["object_mounted"]  # a bench set-up choice, not a fitted value
     for seg in doc["segments"].values():
         for key, value in seg.items():
             seg[key] = float(f"{value:.9g}")
+    for ch in doc["valves"].values():
+        prop = ch["proportional"]
+        for key, value in prop.items():
+            prop[key] = float(f"{value:.9g}")
     for key, value in doc["mechanics"].items():
         doc["mechanics"][key] = float(f"{value:.9g}")
     today = date or datetime.date.today().isoformat()
@@ -465,12 +502,13 @@ def calibration_document(
         "wall_s": round(wall_s, 1),
         "response_time": {
             "fitted": [
-                "segments.s1/s2/s3.inlet_area_m2 = inlet_area_scale x config/egripper.yaml",
+                "valves.p1/p2/p3.proportional.sonic_conductance_m3_s_pa = conductance_scale x "
+                "config/egripper.yaml valves.default",
                 "segments.s1/s2/s3.damping_nm_s_rad = damping_scale x config/egripper.yaml",
             ],
             "target": "001 Sec. 4.2, Table 2, E-Gripper row",
             "sequence": f"{RESPONSE_SEQUENCE} (mechanics.object_mounted: false, 001 Fig. 11)",
-            "inlet_area_scale": round(response.inlet_area_scale, 6),
+            "conductance_scale": round(response.conductance_scale, 6),
             "damping_scale": round(response.damping_scale, 6),
             "pressures_kpa": list(targets.pressures_kpa),
             "paper_s": list(targets.response_time_s),
@@ -486,7 +524,7 @@ def calibration_document(
             "at_bound": [
                 name
                 for name, value, (low, high) in (
-                    ("inlet_area_scale", response.inlet_area_scale, SCALE_BOUNDS),
+                    ("conductance_scale", response.conductance_scale, SCALE_BOUNDS),
                     ("damping_scale", response.damping_scale, DAMPING_SCALE_BOUNDS),
                 )
                 if value <= low * (1 + 1e-3) or value >= high * (1 - 1e-3)
@@ -631,7 +669,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.check:
         values = values_from_file(load_calibration(current_path), nominal)
         print(
-            f"checking {current_path}: inlet x{values.inlet_area_scale:.4f}, damping "
+            f"checking {current_path}: inlet x{values.conductance_scale:.4f}, damping "
             f"x{values.damping_scale:.4f}, mu_static {values.mu_static:.4f}"
         )
         ok = check(runner, values)
@@ -660,10 +698,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"response-time fit ({RESPONSE_SEQUENCE}, no object, Table 2 of {PAPER_001})")
     response = fit_response(runner, start, max_nfev=budget, tolerance=tol)
     print(
-        f"  -> inlet x{response.inlet_area_scale:.4f}, damping x{response.damping_scale:.4f}, "
+        f"  -> inlet x{response.conductance_scale:.4f}, damping x{response.damping_scale:.4f}, "
         "residuals " + ", ".join(f"{r * 100:+.1f} %" for r in response.relative_residuals)
     )
-    fitted = CalibratedValues(response.inlet_area_scale, response.damping_scale, start.mu_static)
+    fitted = CalibratedValues(response.conductance_scale, response.damping_scale, start.mu_static)
     print(f"friction fit ({FORCE_SEQUENCE}, {targets.force_n:g} N at {FORCE_PRESSURE_KPA:g} kPa)")
     friction = fit_friction(runner, fitted, bracket=mu_bracket)
     print(

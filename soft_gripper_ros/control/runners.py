@@ -4,8 +4,9 @@ A runner is created when its step starts. ``start(ctx, m)`` and then ``tick(ctx,
 the same measurements; ``tick`` runs once per controller tick afterwards and returns a
 :class:`StepResult`. Runners write the valve state they want into the :class:`Context`; the
 sequencer turns changes into :class:`~soft_gripper_ros.control.types.ValveCommands`.
-A command decided on the measurements stamped ``m.time_s`` is taken as issued at ``m.time_s``
-(the lockstep hop to the valves adds one tick, 2 ms by default, to every measured time).
+A command decided on the measurements of ``m.time_s`` is issued at ``m.time_s`` (the valves apply
+it over the next tick); timing metrics take each laser reading at its own sample instant
+(``m.laser_time_s``), one control period before it reached the controller.
 """
 
 from __future__ import annotations
@@ -419,7 +420,7 @@ class ResponseTimeRunner(Runner):
 
     def tick(self, ctx: Context, m: Measurements) -> StepResult:
         s = self.step
-        self.times.append(m.time_s)
+        self.times.append(m.laser_time_s.get(s.laser, m.time_s))
         self.values.append(laser_m(m, s.laser))
         dt = m.time_s - self.t_stage_s
         if self.stage == "settle" and dt >= s.settle_s - _EPS_S:

@@ -9,23 +9,23 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
-FINGER_CHANNELS: tuple[str, ...] = ("p1", "p2", "p3")
+from soft_gripper_ros import names
+
+# The names are defined once, in soft_gripper_ros.names; re-exported here for the controller.
+FINGER_CHANNELS: tuple[str, ...] = names.FINGER_CHANNELS
 """Finger valve channels: segment 1 (tip), 2 (middle), 3 (root) of all three fingers."""
 
-LOAD_CHANNEL: str = "load"
+LOAD_CHANNEL: str = names.LOAD_CHANNEL
 """Valve channel of the loading cylinder (001_48d883bd2c40a80c.txt Fig. 13, items 10-12)."""
 
-CHANNELS: tuple[str, ...] = (*FINGER_CHANNELS, LOAD_CHANNEL)
+CHANNELS: tuple[str, ...] = names.VALVE_CHANNELS
 """Every valve channel of the bench, in configuration order."""
 
-SEGMENT_NAMES: tuple[str, ...] = tuple(f"f{f}_s{s}" for f in range(3) for s in range(1, 4))
+SEGMENT_NAMES: tuple[str, ...] = names.SEGMENT_NAMES
 """The 9 finger chambers/segments in joint-state order f0_s1, f0_s2, f0_s3, f1_s1, ... f2_s3."""
 
-LASERS: tuple[str, ...] = ("fingertip", "object")
-"""Laser displacement sensors: distance to finger 0's fingertip; distance to the sphere centre
-along the palm axis (the ``object`` laser looks down the palm axis at the sphere's rod target,
-which moves with the sphere centre: its reading grows when the sphere slips away from the palm).
-See ``LASER_TARGETS`` in ``sim/sensors.py`` and ``sensors:`` in config/bench.yaml."""
+LASERS: tuple[str, ...] = names.LASERS
+"""Laser displacement sensors ('fingertip', 'object'), see :data:`soft_gripper_ros.names.LASERS`."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +49,9 @@ class Measurements:
     segment_angle_rad: Sequence[float]
     segment_velocity_rad_s: Sequence[float]
     segment_moment_nm: Sequence[float]
+    laser_time_s: Mapping[str, float] = field(default_factory=dict)
+    """Sample instant of each laser reading [s] (a reading arrives one control period after it
+    was taken; timing metrics use this, not ``time_s``). Missing = ``time_s``."""
 
 
 @dataclass(frozen=True)

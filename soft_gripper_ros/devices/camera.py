@@ -23,9 +23,8 @@ Frames are taken on the fixed grid ``t_m = m / frame_rate_hz`` with the rule of
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -33,11 +32,10 @@ from numpy.typing import ArrayLike, NDArray
 from soft_gripper_ros.devices.sensors import (
     DeviceConfigError,
     SampleClock,
-    check_real,
     check_vector3,
-    config_from_dict,
 )
 from soft_gripper_ros.devices.status import OK, WARN, DeviceStatus
+from soft_gripper_ros.fields import Field, Section, join_path, spec
 
 __all__ = [
     "CameraFrame",
@@ -87,7 +85,7 @@ def look_at_rotation(
 
 
 @dataclass(frozen=True)
-class MarkerCameraConfig:
+class MarkerCameraConfig(Section):
     """Pinhole marker camera looking at a finger plane.
 
     Defaults: 1920 x 1080 (HDTV, 001 Sect. 4.1), 30 frame/s, focal length 1800 px, camera 0.6 m
@@ -111,68 +109,72 @@ class MarkerCameraConfig:
     :param pixel_noise_sigma_px: std of the Gaussian marker-centroid noise [px], [0, 100].
     """
 
-    width_px: int = 1920
-    height_px: int = 1080
-    focal_length_px: float = 1800.0
-    principal_point_px: Sequence[float] | None = None
-    frame_rate_hz: float = 30.0
-    position_m: Sequence[float] = (0.06, -0.6, 0.12)
-    look_at_m: Sequence[float] = (0.06, 0.0, 0.12)
-    down_hint: Sequence[float] = (0.0, 0.0, 1.0)
-    plane_point_m: Sequence[float] = (0.0, 0.0, 0.0)
-    plane_normal: Sequence[float] = (0.0, 1.0, 0.0)
-    pixel_noise_sigma_px: float = 0.3
+    ERROR = DeviceConfigError
+
+    width_px: int = spec(1920, "px", "image width", low=1, high=100000)
+    height_px: int = spec(1080, "px", "image height", low=1, high=100000)
+    focal_length_px: float = spec(1800.0, "px", "focal length", low=0.0, high=1e6, low_open=True)
+    principal_point_px: Sequence[float] | None = spec(
+        None,
+        "px",
+        "principal point (c_u, c_v), none = image centre",
+        type=list,
+        item=float,
+        length=2,
+        optional=True,
+    )
+    frame_rate_hz: float = spec(30.0, "Hz", "frame rate", low=0.0, high=1e4, low_open=True)
+    position_m: Sequence[float] = spec(
+        (0.06, -0.6, 0.12), "m", "camera centre, palm frame", length=3, as_array=True
+    )
+    look_at_m: Sequence[float] = spec(
+        (0.06, 0.0, 0.12), "m", "point on the optical axis, palm frame", length=3, as_array=True
+    )
+    down_hint: Sequence[float] = spec(
+        (0.0, 0.0, 1.0),
+        "",
+        "palm-frame direction shown as image down",
+        length=3,
+        unit_vector=True,
+        as_array=True,
+    )
+    plane_point_m: Sequence[float] = spec(
+        (0.0, 0.0, 0.0), "m", "a point of the finger plane, palm frame", length=3, as_array=True
+    )
+    plane_normal: Sequence[float] = spec(
+        (0.0, 1.0, 0.0),
+        "",
+        "finger-plane normal, palm frame (normalised)",
+        length=3,
+        unit_vector=True,
+        as_array=True,
+    )
+    pixel_noise_sigma_px: float = spec(
+        0.3, "px", "std of the Gaussian marker-centroid noise", low=0.0, high=100.0
+    )
 
     def __post_init__(self) -> None:
-        set_ = object.__setattr__
-        for name in ("width_px", "height_px"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | np.integer):
-                raise DeviceConfigError(f"{name}={value!r} must be an integer in [1, 100000]")
-            set_(self, name, int(check_real(name, value, 1, 100000)))
-        set_(
-            self,
-            "focal_length_px",
-            check_real("focal_length_px", self.focal_length_px, 0.0, 1e6, lo_open=True),
-        )
+        super().__post_init__()
+        file, path = self._location()
         if self.principal_point_px is None:
-            set_(self, "principal_point_px", (self.width_px / 2.0, self.height_px / 2.0))
+            centre = (self.width_px / 2.0, self.height_px / 2.0)
+            object.__setattr__(self, "principal_point_px", centre)
         else:
-            try:
-                c_u, c_v = self.principal_point_px
-            except (TypeError, ValueError):
-                raise DeviceConfigError(
-                    f"principal_point_px={self.principal_point_px!r} must be 2 numbers"
-                ) from None
-            set_(
-                self,
-                "principal_point_px",
-                (
-                    check_real("principal_point_px[0]", c_u, 0.0, self.width_px),
-                    check_real("principal_point_px[1]", c_v, 0.0, self.height_px),
-                ),
+            c_u, c_v = self.principal_point_px
+            checked = tuple(
+                Field(key, type=float, low=0.0, high=float(size), unit="px").check(
+                    value, file=file, path=join_path(path, key), error=DeviceConfigError
+                )
+                for key, value, size in (
+                    ("principal_point_px[0]", c_u, self.width_px),
+                    ("principal_point_px[1]", c_v, self.height_px),
+                )
             )
-        set_(
-            self,
-            "frame_rate_hz",
-            check_real("frame_rate_hz", self.frame_rate_hz, 0.0, 1e4, lo_open=True),
-        )
-        set_(self, "position_m", check_vector3("position_m", self.position_m))
-        set_(self, "look_at_m", check_vector3("look_at_m", self.look_at_m))
-        set_(self, "down_hint", check_vector3("down_hint", self.down_hint, unit=True))
-        set_(self, "plane_point_m", check_vector3("plane_point_m", self.plane_point_m))
-        set_(self, "plane_normal", check_vector3("plane_normal", self.plane_normal, unit=True))
-        set_(
-            self,
-            "pixel_noise_sigma_px",
-            check_real("pixel_noise_sigma_px", self.pixel_noise_sigma_px, 0.0, 100.0),
-        )
-        look_at_rotation(self.position_m, self.look_at_m, self.down_hint)  # validates the pose
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> MarkerCameraConfig:
-        """:returns: validated config from a mapping. :raises DeviceConfigError: on bad input."""
-        return config_from_dict(cls, data)
+            object.__setattr__(self, "principal_point_px", checked)
+        try:
+            look_at_rotation(self.position_m, self.look_at_m, self.down_hint)  # the pose
+        except DeviceConfigError as exc:
+            raise DeviceConfigError(f"{file}: {join_path(path, str(exc))}") from None
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,6 @@ the next accepted command.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -35,15 +34,15 @@ from soft_gripper_ros.devices.sensors import (
     DeviceConfigError,
     SampleClock,
     check_real,
-    config_from_dict,
 )
 from soft_gripper_ros.devices.status import OK, WARN, DeviceStatus
+from soft_gripper_ros.fields import Section, spec
 
 __all__ = ["HighVoltageAmplifier", "HighVoltageAmplifierConfig", "HighVoltageReading"]
 
 
 @dataclass(frozen=True)
-class HighVoltageAmplifierConfig:
+class HighVoltageAmplifierConfig(Section):
     """Amplifier parameters.
 
     :param max_voltage_v: top of the command and output range [V] (000: 5.4 kV), (0, 1e5].
@@ -58,59 +57,36 @@ class HighVoltageAmplifierConfig:
     :param monitor_noise_a: std of the current-monitor noise in ``read()`` [A], [0, 1e-3].
     """
 
-    max_voltage_v: float = 5400.0
-    current_limit_a: float = 50e-6
-    sink_current_limit_a: float = 50e-6
-    time_constant_s: float = 0.010
-    max_slew_rate_v_per_s: float | None = None
-    max_substep_s: float = 1e-4
-    monitor_noise_v: float = 0.0
-    monitor_noise_a: float = 0.0
+    ERROR = DeviceConfigError
 
-    def __post_init__(self) -> None:
-        set_ = object.__setattr__
-        set_(
-            self,
-            "max_voltage_v",
-            check_real("max_voltage_v", self.max_voltage_v, 0.0, 1e5, lo_open=True),
-        )
-        set_(
-            self,
-            "current_limit_a",
-            check_real("current_limit_a", self.current_limit_a, 0.0, 1.0, lo_open=True),
-        )
-        set_(
-            self,
-            "sink_current_limit_a",
-            check_real("sink_current_limit_a", self.sink_current_limit_a, 0.0, 1.0, lo_open=True),
-        )
-        set_(
-            self, "time_constant_s", check_real("time_constant_s", self.time_constant_s, 0.0, 10.0)
-        )
-        if self.max_slew_rate_v_per_s == math.inf:
-            set_(self, "max_slew_rate_v_per_s", None)
-        if self.max_slew_rate_v_per_s is not None:
-            set_(
-                self,
-                "max_slew_rate_v_per_s",
-                check_real(
-                    "max_slew_rate_v_per_s", self.max_slew_rate_v_per_s, 0.0, 1e9, lo_open=True
-                ),
-            )
-        set_(
-            self,
-            "max_substep_s",
-            check_real("max_substep_s", self.max_substep_s, 0.0, 0.01, lo_open=True),
-        )
-        set_(self, "monitor_noise_v", check_real("monitor_noise_v", self.monitor_noise_v, 0.0, 1e3))
-        set_(
-            self, "monitor_noise_a", check_real("monitor_noise_a", self.monitor_noise_a, 0.0, 1e-3)
-        )
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> HighVoltageAmplifierConfig:
-        """:returns: validated config from a mapping. :raises DeviceConfigError: on bad input."""
-        return config_from_dict(cls, data)
+    max_voltage_v: float = spec(
+        5400.0, "V", "top of the command and output range", low=0.0, high=1e5, low_open=True
+    )
+    current_limit_a: float = spec(
+        50e-6, "A", "source current limit", low=0.0, high=1.0, low_open=True
+    )
+    sink_current_limit_a: float = spec(
+        50e-6, "A", "discharge (bleeder) current limit", low=0.0, high=1.0, low_open=True
+    )
+    time_constant_s: float = spec(
+        0.010, "s", "voltage-loop time constant, 0 = ideal", low=0.0, high=10.0
+    )
+    max_slew_rate_v_per_s: float | None = spec(
+        None,
+        "V/s",
+        "slew-rate limit, inf = unlimited",
+        type=float,
+        optional=True,
+        inf_is_none=True,
+        low=0.0,
+        high=1e9,
+        low_open=True,
+    )
+    max_substep_s: float = spec(
+        1e-4, "s", "longest internal integration substep", low=0.0, high=0.01, low_open=True
+    )
+    monitor_noise_v: float = spec(0.0, "V", "std of the voltage-monitor noise", low=0.0, high=1e3)
+    monitor_noise_a: float = spec(0.0, "A", "std of the current-monitor noise", low=0.0, high=1e-3)
 
 
 @dataclass(frozen=True)

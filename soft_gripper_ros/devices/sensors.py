@@ -41,6 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from soft_gripper_ros.devices.status import ERROR, OK, WARN, DeviceStatus
+from soft_gripper_ros.fields import ConfigError, Field, Section, build, join_path, spec
 from soft_gripper_ros.models.constants import GRAVITY_M_S2
 
 __all__ = [
@@ -65,11 +66,21 @@ _GRID_EPS: float = 1e-6
 """Tolerance (in sample periods) when deciding that a grid instant has been reached."""
 
 
-class DeviceConfigError(ValueError):
+class DeviceConfigError(ConfigError):
     """Invalid device configuration (root error of the devices in this package)."""
 
 
 # --------------------------------------------------------------------------- validation helpers
+
+BANDWIDTH: dict[str, Any] = {
+    "type": float,
+    "optional": True,
+    "inf_is_none": True,
+    "low": 0.0,
+    "high": 1e9,
+    "low_open": True,
+}
+"""Field options of an optional first-order bandwidth: None / inf (ideal) or (0, 1e9] Hz."""
 
 
 def check_real(
@@ -81,7 +92,7 @@ def check_real(
     lo_open: bool = False,
     hi_open: bool = False,
 ) -> float:
-    """Validate a finite real number in a range.
+    """Validate a finite real number in a range (a function argument; see :mod:`fields`).
 
     :param name: field name used in the error message.
     :param value: candidate value (int or float, not bool).
@@ -92,21 +103,19 @@ def check_real(
     :returns: ``value`` as float.
     :raises DeviceConfigError: naming the field, the value and the allowed range.
     """
-    left = "(" if lo_open else "["
-    right = ")" if hi_open else "]"
-    allowed = f"{left}{lo:g}, {hi:g}{right}"
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise DeviceConfigError(f"{name}={value!r} must be a real number in {allowed}")
-    number = float(value)
-    too_low = number <= lo if lo_open else number < lo
-    too_high = number >= hi if hi_open else number > hi
-    if not math.isfinite(number) or too_low or too_high:
-        raise DeviceConfigError(f"{name}={value!r} must be finite and in {allowed}")
-    return number
+    spec_ = Field(
+        name,
+        type=float,
+        low=None if lo == -math.inf else lo,
+        high=None if hi == math.inf else hi,
+        low_open=lo_open,
+        high_open=hi_open,
+    )
+    return float(spec_.check(value, file="", error=DeviceConfigError))
 
 
 def check_vector3(name: str, value: Any, *, unit: bool = False) -> NDArray[np.float64]:
-    """Validate a finite 3-vector.
+    """Validate a finite 3-vector (a function argument; see :mod:`fields`).
 
     :param name: field name used in the error message.
     :param value: sequence of 3 numbers.
@@ -115,55 +124,49 @@ def check_vector3(name: str, value: Any, *, unit: bool = False) -> NDArray[np.fl
     :raises DeviceConfigError: if the shape is not (3,), an entry is not finite, or ``unit`` and
         the norm is below 1e-12.
     """
-    try:
-        vector = np.array(value, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        raise DeviceConfigError(f"{name}={value!r} must be 3 finite numbers") from None
-    if vector.shape != (3,) or not np.all(np.isfinite(vector)):
-        raise DeviceConfigError(f"{name}={value!r} must be 3 finite numbers")
-    if unit:
-        norm = float(np.linalg.norm(vector))
-        if norm < 1e-12:
-            raise DeviceConfigError(f"{name}={value!r} must have a norm in (1e-12, inf)")
-        vector = vector / norm
-    vector.setflags(write=False)
-    return vector
+    spec_ = Field(name, type=list, item=float, length=3, unit_vector=unit, as_array=True)
+    return spec_.check(value, file="", error=DeviceConfigError)
 
 
 def _check_optional_bandwidth(name: str, value: Any) -> float | None:
     """Validate an optional bandwidth: ``None`` or ``inf`` (ideal) or a number in (0, 1e9] Hz."""
-    if value is None or (isinstance(value, float) and value == math.inf):
-        return None
-    return check_real(name, value, 0.0, 1e9, lo_open=True)
+    return Field(name, unit="Hz", **BANDWIDTH).check(value, file="", error=DeviceConfigError)
 
 
 _ConfigT = TypeVar("_ConfigT")
 
 
-def config_from_dict(cls: type[_ConfigT], data: Mapping[str, Any]) -> _ConfigT:
+def config_from_dict(
+    cls: type[_ConfigT], data: Mapping[str, Any], *, file: str | None = None, path: str = ""
+) -> _ConfigT:
     """Build a config dataclass from a mapping (YAML/ROS parameters), rejecting unknown keys.
 
-    Missing keys take the dataclass defaults; the dataclass ``__post_init__`` validates values.
+    A :class:`~soft_gripper_ros.fields.Section` is validated field by field (file and key path
+    in the message); another dataclass gets its defaults for missing keys and validates itself
+    in ``__post_init__``.
 
     :param cls: a dataclass type.
     :param data: field name -> value.
+    :param file: source for error messages (default: the class name).
+    :param path: key path of the section in the file.
     :returns: the validated configuration.
     :raises DeviceConfigError: on an unknown key or an invalid value.
     """
+    if isinstance(cls, type) and issubclass(cls, Section):
+        return build(cls, data, file=file, path=path, error=DeviceConfigError)
+    source = file or cls.__name__
     if not isinstance(data, Mapping):
-        raise DeviceConfigError(f"config={data!r} must be a mapping of field name -> value")
-    known = {f.name for f in fields(cls)}  # type: ignore[arg-type]
-    unknown = sorted(set(data) - known)
+        raise DeviceConfigError.at(source, path, data, "must be a mapping of key -> value")
+    known = sorted(f.name for f in fields(cls))  # type: ignore[arg-type]
+    unknown = sorted(str(k) for k in data if k not in known)
     if unknown:
-        raise DeviceConfigError(
-            f"{cls.__name__}: unknown field(s) {unknown}; allowed fields are {sorted(known)}"
+        raise DeviceConfigError.at(
+            source,
+            join_path(path, unknown[0]),
+            data[unknown[0]],
+            f"is an unknown key; allowed: {', '.join(known)}",
         )
     return cls(**dict(data))
-
-
-def _set(obj: object, name: str, value: Any) -> None:
-    """Assign a coerced value to a field of a frozen dataclass (inside ``__post_init__``)."""
-    object.__setattr__(obj, name, value)
 
 
 # --------------------------------------------------------------------------- building blocks
@@ -427,7 +430,7 @@ def _saturate(name: str, measured: float, lo: float, hi: float) -> _Reading:
 
 
 @dataclass(frozen=True)
-class PressureTransducerConfig:
+class PressureTransducerConfig(Section):
     """Absolute pressure transducer on a valve channel / chamber line.
 
     Defaults (the paper gives no transducer data): a 0-1 MPa absolute piezoresistive
@@ -445,27 +448,21 @@ class PressureTransducerConfig:
     :param max_pa: upper end of the measuring range, absolute [Pa], (min_pa, 1e8].
     """
 
-    rate_hz: float = 1000.0
-    bandwidth_hz: float | None = 500.0
-    noise_sigma_pa: float = 200.0
-    offset_pa: float = 0.0
-    resolution_pa: float = 1e6 / 65536.0
-    min_pa: float = 0.0
-    max_pa: float = 1e6
+    ERROR = DeviceConfigError
 
-    def __post_init__(self) -> None:
-        _set(self, "rate_hz", check_real("rate_hz", self.rate_hz, 0.0, 1e6, lo_open=True))
-        _set(self, "bandwidth_hz", _check_optional_bandwidth("bandwidth_hz", self.bandwidth_hz))
-        _set(self, "noise_sigma_pa", check_real("noise_sigma_pa", self.noise_sigma_pa, 0.0, 1e5))
-        _set(self, "offset_pa", check_real("offset_pa", self.offset_pa, -1e5, 1e5))
-        _set(self, "resolution_pa", check_real("resolution_pa", self.resolution_pa, 0.0, 1e5))
-        _set(self, "min_pa", check_real("min_pa", self.min_pa, 0.0, 1e8))
-        _set(self, "max_pa", check_real("max_pa", self.max_pa, self.min_pa, 1e8, lo_open=True))
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> PressureTransducerConfig:
-        """:returns: validated config from a mapping. :raises DeviceConfigError: on bad input."""
-        return config_from_dict(cls, data)
+    rate_hz: float = spec(1000.0, "Hz", "sample rate", low=0.0, high=1e6, low_open=True)
+    bandwidth_hz: float | None = spec(
+        500.0, "Hz", "first-order bandwidth, inf = ideal", **BANDWIDTH
+    )
+    noise_sigma_pa: float = spec(200.0, "Pa", "std of the Gaussian noise", low=0.0, high=1e5)
+    offset_pa: float = spec(0.0, "Pa", "zero offset of every sample", low=-1e5, high=1e5)
+    resolution_pa: float = spec(
+        1e6 / 65536.0, "Pa", "quantisation step, 0 = none", low=0.0, high=1e5
+    )
+    min_pa: float = spec(0.0, "Pa", "lower end of the range, absolute", low=0.0, high=1e8)
+    max_pa: float = spec(
+        1e6, "Pa", "upper end of the range, absolute", low="min_pa", high=1e8, low_open=True
+    )
 
 
 class PressureTransducer(_ScalarSensor):
@@ -512,7 +509,7 @@ class PressureTransducer(_ScalarSensor):
 
 
 @dataclass(frozen=True)
-class LaserDisplacementConfig:
+class LaserDisplacementConfig(Section):
     """Laser triangulation displacement sensor (001 Fig. 11, item 7).
 
     Defaults (no data in the paper): a 30-130 mm triangulation head (100 mm span), 10 um
@@ -534,56 +531,43 @@ class LaserDisplacementConfig:
         (+inf); None / inf = the target is always on the beam (pure projection).
     """
 
-    origin_m: Sequence[float] = (0.0, 0.0, 0.0)
-    beam_direction: Sequence[float] = (0.0, 0.0, 1.0)
-    min_range_m: float = 0.030
-    max_range_m: float = 0.130
-    rate_hz: float = 2000.0
-    bandwidth_hz: float | None = None
-    noise_sigma_m: float = 20e-6
-    offset_m: float = 0.0
-    resolution_m: float = 10e-6
-    field_of_view_rad: float = 0.005
-    max_lateral_offset_m: float | None = None
+    ERROR = DeviceConfigError
 
-    def __post_init__(self) -> None:
-        _set(self, "origin_m", check_vector3("origin_m", self.origin_m))
-        _set(
-            self, "beam_direction", check_vector3("beam_direction", self.beam_direction, unit=True)
-        )
-        _set(
-            self,
-            "min_range_m",
-            check_real("min_range_m", self.min_range_m, 0.0, 100.0, hi_open=True),
-        )
-        _set(
-            self,
-            "max_range_m",
-            check_real("max_range_m", self.max_range_m, self.min_range_m, 100.0, lo_open=True),
-        )
-        _set(self, "rate_hz", check_real("rate_hz", self.rate_hz, 0.0, 1e6, lo_open=True))
-        _set(self, "bandwidth_hz", _check_optional_bandwidth("bandwidth_hz", self.bandwidth_hz))
-        _set(self, "noise_sigma_m", check_real("noise_sigma_m", self.noise_sigma_m, 0.0, 0.01))
-        _set(self, "offset_m", check_real("offset_m", self.offset_m, -0.01, 0.01))
-        _set(self, "resolution_m", check_real("resolution_m", self.resolution_m, 0.0, 0.01))
-        _set(
-            self,
-            "field_of_view_rad",
-            check_real("field_of_view_rad", self.field_of_view_rad, 0.0, math.pi, hi_open=True),
-        )
-        if self.max_lateral_offset_m == math.inf:
-            _set(self, "max_lateral_offset_m", None)
-        if self.max_lateral_offset_m is not None:
-            _set(
-                self,
-                "max_lateral_offset_m",
-                check_real("max_lateral_offset_m", self.max_lateral_offset_m, 0.0, 100.0),
-            )
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> LaserDisplacementConfig:
-        """:returns: validated config from a mapping. :raises DeviceConfigError: on bad input."""
-        return config_from_dict(cls, data)
+    origin_m: Sequence[float] = spec(
+        (0.0, 0.0, 0.0), "m", "beam origin in the palm frame", length=3, as_array=True
+    )
+    beam_direction: Sequence[float] = spec(
+        (0.0, 0.0, 1.0),
+        "",
+        "beam direction in the palm frame (normalised)",
+        length=3,
+        unit_vector=True,
+        as_array=True,
+    )
+    min_range_m: float = spec(
+        0.030, "m", "nearest measurable distance", low=0.0, high=100.0, high_open=True
+    )
+    max_range_m: float = spec(
+        0.130, "m", "farthest measurable distance", low="min_range_m", high=100.0, low_open=True
+    )
+    rate_hz: float = spec(2000.0, "Hz", "sample rate", low=0.0, high=1e6, low_open=True)
+    bandwidth_hz: float | None = spec(None, "Hz", "first-order bandwidth, inf = ideal", **BANDWIDTH)
+    noise_sigma_m: float = spec(20e-6, "m", "std of the Gaussian noise", low=0.0, high=0.01)
+    offset_m: float = spec(0.0, "m", "zero offset", low=-0.01, high=0.01)
+    resolution_m: float = spec(10e-6, "m", "quantisation step, 0 = none", low=0.0, high=0.01)
+    field_of_view_rad: float = spec(
+        0.005, "rad", "beam divergence", low=0.0, high=math.pi, high_open=True
+    )
+    max_lateral_offset_m: float | None = spec(
+        None,
+        "m",
+        "largest distance of the target from the beam axis with a return, inf = any",
+        type=float,
+        optional=True,
+        inf_is_none=True,
+        low=0.0,
+        high=100.0,
+    )
 
 
 class LaserDisplacementSensor(_ScalarSensor):
@@ -680,7 +664,7 @@ TENSION_CAPACITY_N: float = 10.0 * GRAVITY_M_S2
 
 
 @dataclass(frozen=True)
-class TensionSensorConfig:
+class TensionSensorConfig(Section):
     """S-type load cell in the sphere's pull line (001 Fig. 13 item 11, "JHBM-10 kg").
 
     Defaults: capacity 10 kgf = 98.07 N (the part name); safe overload 150 % of capacity (the
@@ -697,31 +681,25 @@ class TensionSensorConfig:
     :param resolution_n: quantisation step [N], [0, 100].
     """
 
-    capacity_n: float = TENSION_CAPACITY_N
-    overload_limit_n: float = 1.5 * TENSION_CAPACITY_N
-    rate_hz: float = 1000.0
-    bandwidth_hz: float | None = 100.0
-    noise_sigma_n: float = 0.02
-    offset_n: float = 0.0
-    resolution_n: float = 0.01
+    ERROR = DeviceConfigError
 
-    def __post_init__(self) -> None:
-        _set(self, "capacity_n", check_real("capacity_n", self.capacity_n, 0.0, 1e5, lo_open=True))
-        _set(
-            self,
-            "overload_limit_n",
-            check_real("overload_limit_n", self.overload_limit_n, self.capacity_n, 1e6),
-        )
-        _set(self, "rate_hz", check_real("rate_hz", self.rate_hz, 0.0, 1e6, lo_open=True))
-        _set(self, "bandwidth_hz", _check_optional_bandwidth("bandwidth_hz", self.bandwidth_hz))
-        _set(self, "noise_sigma_n", check_real("noise_sigma_n", self.noise_sigma_n, 0.0, 100.0))
-        _set(self, "offset_n", check_real("offset_n", self.offset_n, -100.0, 100.0))
-        _set(self, "resolution_n", check_real("resolution_n", self.resolution_n, 0.0, 100.0))
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> TensionSensorConfig:
-        """:returns: validated config from a mapping. :raises DeviceConfigError: on bad input."""
-        return config_from_dict(cls, data)
+    capacity_n: float = spec(
+        TENSION_CAPACITY_N, "N", "rated capacity", low=0.0, high=1e5, low_open=True
+    )
+    overload_limit_n: float = spec(
+        1.5 * TENSION_CAPACITY_N,
+        "N",
+        "true force magnitude that latches an overload ERROR",
+        low="capacity_n",
+        high=1e6,
+    )
+    rate_hz: float = spec(1000.0, "Hz", "sample rate", low=0.0, high=1e6, low_open=True)
+    bandwidth_hz: float | None = spec(
+        100.0, "Hz", "first-order bandwidth, inf = ideal", **BANDWIDTH
+    )
+    noise_sigma_n: float = spec(0.02, "N", "std of the Gaussian noise", low=0.0, high=100.0)
+    offset_n: float = spec(0.0, "N", "zero offset", low=-100.0, high=100.0)
+    resolution_n: float = spec(0.01, "N", "quantisation step, 0 = none", low=0.0, high=100.0)
 
 
 class TensionSensor(_ScalarSensor):

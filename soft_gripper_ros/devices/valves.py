@@ -6,7 +6,18 @@ supply/line pressure). A :class:`ValveChannel` is one proportional valve followe
 directional valve; it offers the chamber line a :class:`PortState` (docs/CONTRACTS.md) that the
 plant turns into orifice flows (001 Eq. (21)-(22)).
 
-Proportional valve feed models (``feed_model``):
+What the plant integrates (``feed_model: main_stage``, the default): :meth:`ValveChannel.drive`
+hands the plant a :class:`~soft_gripper_ros.models.regulator.ValveDrive` per channel (pilot set
+pressure, directional state, supply, conductances, band, hose volume) and the plant integrates
+the regulator's main stage (ISO 6358 conductance from the supply, relief to atmosphere, opening a
+continuous function of set minus *outlet* pressure), the hose volume and the directional valve
+together with the chambers (:mod:`soft_gripper_ros.models.regulator`). The device keeps what a
+device does: command validation, set-point quantisation and limits, the electronics' set-point
+filter, the solenoid's switching delay. This replaces the regulator loop closed on the previous
+tick's line pressure, a sampled-data artefact that limit-cycled with the tip chambers.
+
+Legacy port models (:meth:`ValveChannel.port`, kept for the ROS port topic until the nodes move
+to drives):
 
 * ``"regulated_source"``: the outlet pressure p_out(t) follows the setpoint (first order and/or
   rate limited) and the chamber line fills/exhausts through the valve area from/into p_out.
@@ -36,8 +47,24 @@ import numpy as np
 from soft_gripper_ros.devices.status import OK, WARN, DeviceStatus
 from soft_gripper_ros.models.constants import P_ATM_PA
 from soft_gripper_ros.models.pneumatics import iso6358_effective_area_m2, series_area_scalar_m2
+from soft_gripper_ros.models.regulator import ValveDrive
 
-FEED_MODELS: tuple[str, ...] = ("line_regulator", "regulated_source")
+__all__ = [
+    "CLOSED_PORT",
+    "DirectionalValveParams",
+    "FEED_MODELS",
+    "PortState",
+    "ProportionalPressureValve",
+    "ProportionalValveParams",
+    "SolenoidDirectionalValve",
+    "ValveChannel",
+    "ValveChannelParams",
+    "ValveConfigError",
+    "ValveDrive",
+    "load_valve_channels",
+]
+
+FEED_MODELS: tuple[str, ...] = ("main_stage", "line_regulator", "regulated_source")
 STANDARD_CHANNELS: tuple[str, ...] = ("p1", "p2", "p3", "load")
 
 
@@ -95,9 +122,14 @@ class ProportionalValveParams:
     :param exhaust_area_m2: effective area of the relief (exhaust) path [m^2], (0, 1e-3].
     :param sonic_conductance_m3_s_pa: ISO 6358 C [m^3/(s Pa)]; if > 0 it replaces both areas
         by the equivalent effective area (:func:`pneumatics.iso6358_effective_area_m2`).
-    :param feed_model: ``"line_regulator"`` or ``"regulated_source"`` (module doc).
-    :param proportional_band_pa: line-pressure error for full opening [Pa], (0, 1e6].
+    :param feed_model: ``"main_stage"`` (default), ``"line_regulator"`` or
+        ``"regulated_source"`` (module doc; only :meth:`ValveChannel.port` reads it).
+    :param proportional_band_pa: set minus outlet pressure for full opening [Pa], (0, 1e6].
     :param spool_time_constant_s: spool lag of ``line_regulator`` [s], [0, 1].
+    :param critical_ratio: ISO 6358 critical pressure ratio b of the main stage and the relief
+        [-], [0, 0.99].
+    :param hose_volume_m3: regulator outlet + hose + manifold up to the directional valve
+        [m^3], (0, 1e-2].
     """
 
     supply_pressure_gauge_pa: float = 4.0e5
@@ -109,9 +141,11 @@ class ProportionalValveParams:
     flow_area_m2: float = 2.0e-6
     exhaust_area_m2: float = 2.0e-6
     sonic_conductance_m3_s_pa: float = 0.0
-    feed_model: str = "line_regulator"
+    feed_model: str = "main_stage"
     proportional_band_pa: float = 5.0e3
     spool_time_constant_s: float = 0.003
+    critical_ratio: float = 0.3
+    hose_volume_m3: float = 2.0e-5
 
     def __post_init__(self) -> None:
         supply = _check("supply_pressure_gauge_pa", self.supply_pressure_gauge_pa, 0, 1e6, True)
@@ -127,6 +161,8 @@ class ProportionalValveParams:
             raise ValveConfigError(f"feed_model={self.feed_model!r} must be one of {FEED_MODELS}")
         _check("proportional_band_pa", self.proportional_band_pa, 0.0, 1e6, True)
         _check("spool_time_constant_s", self.spool_time_constant_s, 0.0, 1.0)
+        _check("critical_ratio", self.critical_ratio, 0.0, 0.99)
+        _check("hose_volume_m3", self.hose_volume_m3, 0.0, 1e-2, True)
 
     @property
     def supply_area_m2(self) -> float:
@@ -134,6 +170,21 @@ class ProportionalValveParams:
         if self.sonic_conductance_m3_s_pa > 0.0:
             return iso6358_effective_area_m2(self.sonic_conductance_m3_s_pa)
         return self.flow_area_m2
+
+    @property
+    def main_conductance_m3_s_pa(self) -> float:
+        """ISO 6358 C of the main stage [m^3/(s Pa)]: ``sonic_conductance_m3_s_pa`` if > 0, else
+        the conductance with the choked flow of ``flow_area_m2``."""
+        if self.sonic_conductance_m3_s_pa > 0.0:
+            return self.sonic_conductance_m3_s_pa
+        return self.flow_area_m2 / iso6358_effective_area_m2(1.0)
+
+    @property
+    def relief_conductance_m3_s_pa(self) -> float:
+        """ISO 6358 C of the relief path [m^3/(s Pa)] (as :attr:`main_conductance_m3_s_pa`)."""
+        if self.sonic_conductance_m3_s_pa > 0.0:
+            return self.sonic_conductance_m3_s_pa
+        return self.exhaust_area_m2 / iso6358_effective_area_m2(1.0)
 
     @property
     def relief_area_m2(self) -> float:
@@ -308,7 +359,9 @@ class ProportionalPressureValve:
             if abs(target - self._reference_gauge_pa) <= 1e-3:  # within 1 mPa: arrived
                 self._reference_gauge_pa = target
                 self._tracking = False
-        if p.feed_model == "line_regulator":
+        if p.feed_model in ("main_stage", "line_regulator"):
+            # main_stage: the plant integrates the main stage (ValveChannel.drive); this spool
+            # only serves the legacy port() path
             measured = self._line_pressure_pa - P_ATM_PA
             supply = min(max((self._reference_gauge_pa - measured) / p.proportional_band_pa, 0), 1)
             exhaust = min(
@@ -328,8 +381,17 @@ class ProportionalPressureValve:
         else:
             self._spool = 1.0
 
+    @property
+    def reference_gauge_pa(self) -> float:
+        """Filtered, quantised set pressure the pilot holds [Pa gauge]."""
+        return self._reference_gauge_pa
+
     def port(self) -> PortState:
-        """The valve outlet seen by the line (before the directional valve)."""
+        """Legacy: the valve outlet seen by the line (before the directional valve).
+
+        ``main_stage`` has no port (the plant integrates the main stage); it is offered as the
+        ``line_regulator`` port so the legacy port path still runs.
+        """
         p = self.params
         if p.feed_model == "regulated_source":
             outlet = P_ATM_PA + self._reference_gauge_pa
@@ -474,8 +536,28 @@ class ValveChannel:
         self.directional.step(dt_s)
 
     def port(self) -> PortState:
-        """Port offered to each chamber of this channel."""
+        """Legacy port offered to each chamber of this channel (use :meth:`drive`)."""
         return self.directional.port(self.proportional.port())
+
+    def drive(self) -> ValveDrive:
+        """What the plant integrates over the next step (module doc): the pilot set pressure
+        (quantised and filtered setpoint, absolute), the directional valve's actual state (after
+        its switching delay), the supply, the ISO 6358 conductances, band and hose volume."""
+        pp = self.params.proportional
+        dp = self.params.directional
+        return ValveDrive(
+            set_pressure_pa=P_ATM_PA + self.proportional.reference_gauge_pa,
+            charge=self.directional.charge_active,
+            supply_pressure_pa=P_ATM_PA + pp.supply_pressure_gauge_pa,
+            main_conductance_m3_s_pa=pp.main_conductance_m3_s_pa,
+            relief_conductance_m3_s_pa=pp.relief_conductance_m3_s_pa,
+            critical_ratio=pp.critical_ratio,
+            proportional_band_pa=pp.proportional_band_pa,
+            relief_offset_pa=pp.deadband_pa,
+            hose_volume_m3=pp.hose_volume_m3,
+            charge_area_m2=dp.flow_area_m2,
+            exhaust_area_m2=dp.exhaust_area_m2,
+        )
 
     def read(self) -> ValveChannelReading:
         """Setpoint, outlet pressure, spool position, directional states."""

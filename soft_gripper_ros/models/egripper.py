@@ -83,6 +83,13 @@ from soft_gripper_ros.models.pneumatics import (
     _orifice_kernel,
     flow_function,
 )
+from soft_gripper_ros.models.regulator import (
+    DRIVE_FIELDS,
+    ValveDrive,
+    drive_vector,
+    iso6358_flow_kg_s,
+    regulator_openings,
+)
 from soft_gripper_ros.models.yeoh import STRAIN_ENERGY_FORMS, YeohMaterial
 
 N_FINGERS: int = 3
@@ -108,6 +115,15 @@ CHAMBER_CHANNELS: tuple[str, ...] = tuple(
     f"p{s}" for _ in range(N_FINGERS) for s in range(1, N_SEGMENTS + 1)
 ) + ("load",)
 """Valve channel feeding each chamber (docs/CONTRACTS.md): f*_s1 -> p1, ..., cylinder -> load."""
+CHANNEL_NAMES: tuple[str, ...] = ("p1", "p2", "p3", "load")
+"""Valve channels in the order of the hose states and of :meth:`EGripperPlant.set_drives`."""
+N_CHANNELS: int = len(CHANNEL_NAMES)
+CHAMBER_CHANNEL_INDEX: NDArray[np.intp] = np.array(
+    [CHANNEL_NAMES.index(c) for c in CHAMBER_CHANNELS], dtype=np.intp
+)
+"""(10,) channel index (into :data:`CHANNEL_NAMES`) of each chamber."""
+CHANNEL_MEMBERS: NDArray[np.float64] = np.bincount(CHAMBER_CHANNEL_INDEX).astype(np.float64)
+"""(4,) number of chambers on each channel (3, 3, 3, 1)."""
 
 
 def channel_pressures_pa(chamber_pressure_pa: Sequence[float] | NDArray) -> dict[str, float]:
@@ -581,12 +597,22 @@ class EGripperPlant:
     :param params: physical parameters.
     :param mechanics: optional mechanics model implementing :class:`Mechanics`; by default
         ``contact.GraspMechanics(params.mechanics, segment_length_m=params.segment_length_m)``.
+    :param compiled: step with the compiled kernel (:mod:`egripper_kernel`, one numba call per
+        :meth:`step`) when the mechanics model is ``contact.GraspMechanics``; False = the numpy
+        :meth:`derivatives` with :func:`integrators.rk4_step` (the reference). Both integrate the
+        same model with the same substeps.
     """
 
     chamber_names: tuple[str, ...] = CHAMBER_NAMES
 
-    def __init__(self, params: EGripperParams, mechanics: Mechanics | None = None) -> None:
+    def __init__(
+        self, params: EGripperParams, mechanics: Mechanics | None = None, compiled: bool = True
+    ) -> None:
         self.params = params
+        self._kernel = None
+        self._kernel_dirty = True
+        self._drive_matrix = np.zeros((N_CHANNELS, DRIVE_FIELDS))
+        self._compiled = bool(compiled) and mechanics is None
         if mechanics is None:
             from soft_gripper_ros.models.contact import GraspMechanics
 
@@ -626,6 +652,13 @@ class EGripperPlant:
         self._phi_laminar = float(flow_function(self._laminar_ratio))
         self._krt = KAPPA_AIR * R_AIR_J_PER_KG_K * T_SOURCE_K
         self._n_mech = int(mechanics.n_states)
+        self._i_mech = slice(N_PLANT_STATES, N_PLANT_STATES + self._n_mech)
+        self._i_hose = slice(
+            N_PLANT_STATES + self._n_mech, N_PLANT_STATES + self._n_mech + N_CHANNELS
+        )
+        self._inlet_area_raw_m2 = self._inlet_area_m2.copy()
+        self._mode = "drive"
+        self._drives: tuple[ValveDrive, ...] = ()
         stiffness = self.pressure_stiffness_per_s()
         worst = int(np.argmax(stiffness))
         if params.substep_s * stiffness[worst] > MAX_PRESSURE_STIFFNESS_STEP:
@@ -665,8 +698,15 @@ class EGripperPlant:
 
     @property
     def n_states(self) -> int:
-        """Length of the state vector (N_PLANT_STATES = 100, then the mechanics states)."""
-        return N_PLANT_STATES + self._n_mech
+        """Length of the state vector: N_PLANT_STATES = 100, the mechanics states, then the
+        N_CHANNELS = 4 hose (regulator outlet) pressures."""
+        return N_PLANT_STATES + self._n_mech + N_CHANNELS
+
+    @property
+    def hose_slice(self) -> slice:
+        """Where the hose pressures [Pa abs] sit in the state vector (channel order p1, p2, p3,
+        load)."""
+        return self._i_hose
 
     def state(self) -> NDArray[np.float64]:
         """Copy of the state vector (layout in the module doc)."""
@@ -688,10 +728,12 @@ class EGripperPlant:
         self._time_s = 0.0
         x = np.zeros(self.n_states)
         x[_I_P] = P_ATM_PA
-        x[N_PLANT_STATES:] = np.asarray(self._mechanics.initial_state(), dtype=np.float64)
+        x[self._i_mech] = np.asarray(self._mechanics.initial_state(), dtype=np.float64)
+        x[self._i_hose] = P_ATM_PA
         self._x = x
         self._port_high[:] = P_ATM_PA
         self._port_area[:] = 0.0
+        self.set_drives([ValveDrive.closed()] * N_CHANNELS)
         self._outputs: PlantOutputs | None = None
         # (state array, joint torque (45,), mechanics rate) of the last outputs() evaluation
         self._mech_cache: tuple[NDArray, NDArray, NDArray] | None = None
@@ -719,6 +761,8 @@ class EGripperPlant:
                     f"ports[{i}] ({CHAMBER_NAMES[i]})={port} must have finite values >= 0"
                 )
             src_p[i], src_a[i], snk_p[i], snk_a[i] = values
+        self._mode = "ports"
+        self._kernel_dirty = True
         self._port_high[:N_CHAMBERS] = src_p
         self._port_high[N_CHAMBERS:] = snk_p
         inv_inlet2 = 1.0 / self._inlet_area_m2**2
@@ -730,6 +774,112 @@ class EGripperPlant:
             self._port_area[N_CHAMBERS:] = np.where(
                 snk_a > 0.0, 1.0 / np.sqrt(1.0 / np.maximum(snk_a, 1e-300) ** 2 + inv_inlet2), 0.0
             )
+
+    def set_drives(self, drives: Sequence[ValveDrive] | Mapping[str, ValveDrive]) -> None:
+        """Valve drives, one per channel (:data:`CHANNEL_NAMES` order, or a mapping by name;
+        missing names keep their drive), held until the next call. The regulator main stage,
+        the hose and the directional valve are then integrated with the chambers
+        (:mod:`soft_gripper_ros.models.regulator`); this replaces :meth:`set_ports`.
+
+        :raises ModelError: wrong count, unknown channel or not a :class:`ValveDrive`.
+        """
+        if isinstance(drives, Mapping):
+            unknown = sorted(set(drives) - set(CHANNEL_NAMES))
+            if unknown:
+                raise ModelError(
+                    f"drives: unknown channel {unknown[0]!r} (allowed {CHANNEL_NAMES})"
+                )
+            base = self._drives or (ValveDrive.closed(),) * N_CHANNELS
+            drives = [drives.get(ch, base[k]) for k, ch in enumerate(CHANNEL_NAMES)]
+        drives = tuple(drives)
+        if len(drives) != N_CHANNELS or not all(isinstance(d, ValveDrive) for d in drives):
+            raise ModelError(f"drives={drives!r} must be {N_CHANNELS} ValveDrive (one per channel)")
+        self._mode = "drive"
+        self._drives = drives
+        d = self._drive_arrays = {
+            "set": np.array([v.set_pressure_pa for v in drives]),
+            "charge": np.array([v.charge for v in drives]),
+            "supply": np.array([v.supply_pressure_pa for v in drives]),
+            "c_main": np.array([v.main_conductance_m3_s_pa for v in drives]),
+            "c_relief": np.array([v.relief_conductance_m3_s_pa for v in drives]),
+            "b": np.array([v.critical_ratio for v in drives]),
+            "band": np.array([v.proportional_band_pa for v in drives]),
+            "offset": np.array([v.relief_offset_pa for v in drives]),
+            "volume": np.array([v.hose_volume_m3 for v in drives]),
+        }
+        # per chamber: the valve path shared by the channel's n chambers (A / n) in series with
+        # the chamber inlet (regulator module doc); charge -> from the hose, vent -> atmosphere
+        ch = CHAMBER_CHANNEL_INDEX
+        charge = d["charge"][ch]
+        valve = (
+            np.where(
+                charge,
+                np.array([v.charge_area_m2 for v in drives])[ch],
+                np.array([v.exhaust_area_m2 for v in drives])[ch],
+            )
+            / CHANNEL_MEMBERS[ch]
+        )
+        inlet = self._inlet_area_m2
+        with np.errstate(divide="ignore"):
+            area = np.where(
+                valve > 0.0,
+                1.0 / np.sqrt(1.0 / np.maximum(valve, 1e-300) ** 2 + 1.0 / inlet**2),
+                0.0,
+            )
+        self._drive_path_area_m2 = area  # (10,)
+        self._drive_from_hose = charge  # (10,) bool
+        for k, v in enumerate(drives):
+            self._drive_matrix[k] = drive_vector(v)
+        self._kernel_dirty = True
+
+    def drives(self) -> tuple[ValveDrive, ...]:
+        """The drives held now (channel order)."""
+        return self._drives
+
+    def _pneumatic_rates(
+        self, x: NDArray[np.float64], out: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """Net mass inflow of the 10 chambers [kg/s]; writes the hose pressure rates into
+        ``out`` (drive mode: regulator module doc; ports mode: the held ports, hoses frozen)."""
+        p = x[_I_P]
+        if self._mode == "ports":
+            p_pair = self._p_pair
+            p_pair[:N_CHAMBERS] = p
+            p_pair[N_CHAMBERS:] = p
+            flow = _orifice_kernel(
+                self._port_high,
+                p_pair,
+                self._port_area,
+                laminar_ratio=self._laminar_ratio,
+                phi_laminar=self._phi_laminar,
+            )
+            out[self._i_hose] = 0.0
+            # flow[:10] = source -> chamber (+ in); flow[10:] = sink -> chamber (+ in)
+            return flow[:N_CHAMBERS] + flow[N_CHAMBERS:]
+        d = self._drive_arrays
+        hose = x[self._i_hose]
+        upstream = np.where(self._drive_from_hose, hose[CHAMBER_CHANNEL_INDEX], P_ATM_PA)
+        flow = _orifice_kernel(
+            upstream,
+            p,
+            self._drive_path_area_m2,
+            laminar_ratio=self._laminar_ratio,
+            phi_laminar=self._phi_laminar,
+        )  # + into the chamber
+        supply_open, relief_open = regulator_openings(d["set"], hose, d["band"], d["offset"])
+        main = supply_open * iso6358_flow_kg_s(
+            d["supply"], hose, d["c_main"], d["b"], self._laminar_ratio
+        )
+        relief = relief_open * iso6358_flow_kg_s(
+            hose, P_ATM_PA, d["c_relief"], d["b"], self._laminar_ratio
+        )
+        to_chambers = np.bincount(
+            CHAMBER_CHANNEL_INDEX,
+            weights=np.where(self._drive_from_hose, flow, 0.0),
+            minlength=N_CHANNELS,
+        )
+        out[self._i_hose] = self._krt * (main - relief - to_chambers) / d["volume"]
+        return flow
 
     # ---- dynamics ----------------------------------------------------------------------
 
@@ -753,6 +903,7 @@ class EGripperPlant:
         if setter is None:
             raise ModelError("mounted: this plant's mechanics model has no object to mount")
         setter(mounted)
+        self._kernel_dirty = True
         self._outputs = None
         self._mech_cache = None
 
@@ -771,20 +922,10 @@ class EGripperPlant:
         omega_seg = (omega.reshape(N_FINGERS, JOINTS_PER_FINGER) @ JOINT_TO_SEGMENT_SUM).ravel()
         volume = self._volume_fixed_m3.copy()
         volume[:n9] += self._first_moment_m3 * theta_seg
-        p_pair = self._p_pair
-        p_pair[:N_CHAMBERS] = p
-        p_pair[N_CHAMBERS:] = p
-        flow = _orifice_kernel(
-            self._port_high,
-            p_pair,
-            self._port_area,
-            laminar_ratio=self._laminar_ratio,
-            phi_laminar=self._phi_laminar,
-        )
         out = np.empty_like(x)
-        # flow[:10] = source -> chamber (+ in); flow[10:] = sink -> chamber (+ in); Eq. (19)
+        # net mass inflow per chamber (valves, hose), then 001 Eq. (19)
         dp = out[_I_P]
-        np.add(flow[:N_CHAMBERS], flow[N_CHAMBERS:], out=dp)
+        dp[:] = self._pneumatic_rates(x, out)
         dp *= self._krt
         dp[:n9] -= KAPPA_AIR * p[:n9] * (self._first_moment_m3 * omega_seg)
         dp /= volume
@@ -797,12 +938,12 @@ class EGripperPlant:
             # first RK4 stage at the state outputs() just evaluated: same numbers, reused
             torque, mech_rate = cached[1], cached[2]
         elif self._fast_mechanics is not None:
-            torque, mech_rate = self._fast_mechanics(theta, omega, x[N_PLANT_STATES:], pull)
+            torque, mech_rate = self._fast_mechanics(theta, omega, x[self._i_mech], pull)
         else:
             result = self._mechanics.evaluate(
                 theta.reshape(N_FINGERS, JOINTS_PER_FINGER),
                 omega.reshape(N_FINGERS, JOINTS_PER_FINGER),
-                x[N_PLANT_STATES:],
+                x[self._i_mech],
                 pull,
             )
             torque = np.asarray(result.joint_torque_nm, dtype=np.float64).reshape(-1)
@@ -811,7 +952,7 @@ class EGripperPlant:
         m_net -= self._damping * omega
         out[_I_THETA] = omega
         np.divide(m_net, self._inertia, out=out[_I_OMEGA])  # Eq. (17)-(18) per joint
-        out[N_PLANT_STATES:] = mech_rate
+        out[self._i_mech] = mech_rate
         return out
 
     def substep_now_s(self) -> float:
@@ -831,16 +972,49 @@ class EGripperPlant:
             return fine
         x = self._x
         theta = x[_I_THETA].reshape(N_FINGERS, JOINTS_PER_FINGER)
-        return fine if near(theta, x[N_PLANT_STATES:], p.contact_margin_m) else p.substep_s
+        return fine if near(theta, x[self._i_mech], p.contact_margin_m) else p.substep_s
+
+    @property
+    def compiled(self) -> bool:
+        """Whether :meth:`step` runs the compiled kernel."""
+        return self._compiled
+
+    def kernel_model(self):  # noqa: ANN201 (egripper_kernel.KernelModel, imported lazily)
+        """The compiled kernel's packed constants, refreshed to the current drives/ports."""
+        from soft_gripper_ros.models.egripper_kernel import KernelModel
+
+        if self._kernel is None:
+            self._kernel = KernelModel.from_plant(self)
+            self._kernel_dirty = False
+        elif self._kernel_dirty:
+            self._kernel.refresh(self)
+            self._kernel_dirty = False
+        return self._kernel
+
+    @property
+    def drive_matrix(self) -> NDArray[np.float64]:
+        """(4, 11) the held drives as ``regulator.drive_vector`` rows (the kernel's input)."""
+        return self._drive_matrix
 
     def step(self, dt_s: float) -> None:
-        """Advance by dt_s with fixed RK4 substeps (the last one shortened), ports held; the
-        substep is chosen once per call (:meth:`substep_now_s`)."""
-        x = self._x
+        """Advance by dt_s with fixed RK4 substeps (the last one shortened), drives held; the
+        substep is chosen once per call from the state (:meth:`substep_now_s`). Compiled: one
+        numba call (:func:`egripper_kernel.integrate`); else the numpy reference."""
         t = self._time_s
-        for h in substeps(dt_s, self.substep_now_s()):
-            x = rk4_step(self.derivatives, t, x, h)
-            t += h
+        if self._compiled:
+            if not (math.isfinite(dt_s) and dt_s >= 0.0):
+                raise ModelError(f"dt_s={dt_s} must be in [0, inf)")
+            from soft_gripper_ros.models.egripper_kernel import integrate
+
+            km = self.kernel_model()
+            x = self._x.copy()
+            integrate(x, float(dt_s), km.fp, self._drive_matrix, *km.args())
+            t += dt_s
+        else:
+            x = self._x
+            for h in substeps(dt_s, self.substep_now_s()):
+                x = rk4_step(self.derivatives, t, x, h)
+                t += h
         if not np.all(np.isfinite(x)):
             raise ModelError(
                 f"state became non-finite at t={t:.6f} s (substep_s={self.params.substep_s} "
@@ -862,7 +1036,7 @@ class EGripperPlant:
             r = self._mechanics.evaluate(
                 theta,
                 omega,
-                x[N_PLANT_STATES:],
+                x[self._i_mech],
                 self.pull_force_command_n(float(x[LOAD_CYLINDER_INDEX])),
             )
             self._mech_cache = (

@@ -32,7 +32,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from soft_gripper_ros.sim.lockstep import (
+from soft_gripper_ros.sim.lockstep.barrier import (
     READY_TICK,
     LockstepInbox,
     PublishCounter,
@@ -88,6 +88,8 @@ def tick_to_msg(tick: Tick, node_names: Sequence[str] = ()) -> DiagnosticStatus:
     """The ``/sim/tick`` message of a tick (with the participants' node names)."""
     values = encode_counts(dict(tick.expected_counts))
     values.append(KeyValue(key=NODES_KEY, value=",".join(sorted(node_names))))
+    if tick.final:
+        values.append(KeyValue(key=FINAL_KEY, value="1"))
     return DiagnosticStatus(
         level=DiagnosticStatus.OK,
         name="tick",
@@ -105,9 +107,22 @@ def msg_node_names(msg: DiagnosticStatus) -> set[str]:
     return set()
 
 
+FINAL_KEY = "@final"
+"""Key of the tick message's entry marking the run's final tick (value ``1``)."""
+
+STOP_KEY = "@stop"
+"""Key of an ack's entry asking the clock to end the run after this tick (value ``1``)."""
+
+
 def msg_to_tick(msg: DiagnosticStatus) -> Tick:
     """Inverse of :func:`tick_to_msg`."""
-    return Tick(int(msg.hardware_id), int(msg.message), decode_counts(msg.values))
+    final = any(kv.key == FINAL_KEY and kv.value == "1" for kv in msg.values)
+    return Tick(int(msg.hardware_id), int(msg.message), decode_counts(msg.values), final)
+
+
+def ack_requests_stop(msg: DiagnosticStatus) -> bool:
+    """Whether an ack asks the clock to end the run."""
+    return any(kv.key == STOP_KEY and kv.value == "1" for kv in msg.values)
 
 
 class CountedPublisher:
@@ -150,8 +165,11 @@ class LockstepParticipant:
         on_tick: OnTick,
         required_inputs: Sequence[str] = (),
         ready_check: Callable[[], bool] | None = None,
+        stop_check: Callable[[], bool] | None = None,
     ) -> None:
         self._node = node
+        self._stop_check = stop_check
+        self._same_tick: set[str] = set()
         self._ready_check = ready_check
         self.name = name
         self._on_tick = on_tick
@@ -166,6 +184,7 @@ class LockstepParticipant:
         self._ready_timer = node.create_timer(0.1, self._send_ready, clock=steady)
         self._wait_report_timer = node.create_timer(5.0, self._report_waiting, clock=steady)
         self._ticks_seen = 0
+        self._finished = False
         self._gid_is_participant: dict[bytes, bool] = {}
         self._gid_node: dict[bytes, str] = {}
         self._participant_nodes: set[str] = set()
@@ -185,6 +204,7 @@ class LockstepParticipant:
         qos: QoSProfile = LOCKSTEP_QOS,
         raw: bool = False,
         external: bool = False,
+        same_tick: bool = False,
     ) -> str:
         """Buffer ``topic`` in the inbox; its messages reach ``on_tick``.
 
@@ -193,6 +213,8 @@ class LockstepParticipant:
             (``MessageInfo.publisher_gid``, looked up in the graph) decides: a participant's
             message is counted, anyone else's is delivered at the next tick. Needs an executor
             that passes MessageInfo (``SingleThreadedExecutor``; see ``runner.py``).
+        :param same_tick: the producer publishes exactly one message per tick that is delivered
+            in the same tick (a ``SAME_TICK`` port): tick k waits for its (k+1)-th message.
         :returns: the resolved topic name (the key in the delivered list).
         """
         holder: dict[str, str] = {}
@@ -214,6 +236,8 @@ class LockstepParticipant:
         sub = self._node.create_subscription(msg_type, topic, cb, qos, raw=raw)
         holder["topic"] = sub.topic_name
         self._inbox.add_topic(sub.topic_name)
+        if same_tick:
+            self._same_tick.add(sub.topic_name)
         if external:
             self._inbox.add_topic(sub.topic_name + EXTERNAL_SUFFIX)
             self._external_topics[topic] = sub.topic_name
@@ -281,15 +305,30 @@ class LockstepParticipant:
             self._send_ack(READY_TICK)
 
     def _send_ack(self, index: int) -> None:
+        values = encode_counts(self._counter.snapshot())
+        if index >= 0 and self._stop_check is not None and self._stop_check():
+            values.append(KeyValue(key=STOP_KEY, value="1"))
         self._ack_pub.publish(
             DiagnosticStatus(
                 level=DiagnosticStatus.OK,
                 name=self.name,
                 message=self._node.get_name(),
                 hardware_id=str(index),
-                values=encode_counts(self._counter.snapshot()),
+                values=values,
             )
         )
+
+    def _expected(self, tick: Tick) -> dict[str, int]:
+        expected = dict(tick.expected_counts)
+        if not tick.final:
+            for topic in self._same_tick:
+                expected[topic] = tick.index + 1
+        return expected
+
+    @property
+    def finished(self) -> bool:
+        """True once the run's final tick was processed."""
+        return self._finished
 
     def _on_tick_msg(self, msg: DiagnosticStatus) -> None:
         if not self._participant_nodes:
@@ -302,16 +341,21 @@ class LockstepParticipant:
 
     def _try_run(self) -> None:
         tick = self._pending
-        if tick is None or not self._inbox.ready(tick.expected_counts):
+        if tick is None:
+            return
+        expected = self._expected(tick)
+        if not self._inbox.ready(expected):
             return
         self._pending = None
         delivered = [
             (t[: -len(EXTERNAL_SUFFIX)] if t.endswith(EXTERNAL_SUFFIX) else t, m)
-            for t, m in self._inbox.take(tick.expected_counts)
+            for t, m in self._inbox.take(expected)
         ]
         self._on_tick(tick, delivered)
         self._last_index = tick.index
         self._ticks_seen += 1
+        if tick.final:
+            self._finished = True
         self._send_ack(tick.index)
 
     def _report_waiting(self) -> None:
@@ -325,6 +369,6 @@ class LockstepParticipant:
                 )
             return
         self._node.get_logger().warn(
-            f"tick {tick.index} waiting for inputs {self._inbox.waiting_for(tick.expected_counts)}"
+            f"tick {tick.index} waiting for inputs {self._inbox.waiting_for(self._expected(tick))}"
             " (received, expected)"
         )

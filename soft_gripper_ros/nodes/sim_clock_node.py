@@ -25,12 +25,13 @@ from soft_gripper_ros.nodes.lockstep_ros import (
     ACK_TOPIC,
     SYNC_QOS,
     TICK_TOPIC,
+    ack_requests_stop,
     decode_counts,
     tick_to_msg,
 )
 from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
 from soft_gripper_ros.nodes.runner import run_node
-from soft_gripper_ros.sim.lockstep import LockstepError, TickCoordinator
+from soft_gripper_ros.sim.lockstep.barrier import LockstepError, TickCoordinator
 
 CLOCK_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
@@ -58,7 +59,7 @@ PARAMS = [
     ParamSpec(
         "max_sim_time_s",
         0.0,
-        "Stop ticking at this simulated time [s]; 0 = never.",
+        "End the run at this simulated time [s] (one final tick, then stop); 0 = never.",
         low=0.0,
         high=1e7,
     ),
@@ -68,6 +69,17 @@ PARAMS = [
         "Wall time between 'all participants ready' and tick 0 [s].",
         low=0.0,
         high=60.0,
+    ),
+    ParamSpec(
+        "exit_when_finished",
+        True,
+        "Exit (code 0) once the final tick of a run is acknowledged by every participant.",
+    ),
+    ParamSpec(
+        "summary_file",
+        "",
+        "Write a JSON summary of the run (ticks, simulated and wall time, messages published "
+        "per topic) to this path when it finishes; '' = none.",
     ),
     ParamSpec(
         "stall_warn_s",
@@ -95,6 +107,10 @@ class SimClockNode(Node):
         self._grace_s = p["startup_grace_s"]
         self._stall_warn_s = p["stall_warn_s"]
         self._paused = bool(p["start_paused"])
+        self._exit_when_finished = bool(p["exit_when_finished"])
+        self._summary_file = str(p["summary_file"])
+        self._tick0_wall: float | None = None
+        self._finish_reported = False
         self._coord = TickCoordinator(p["participants"], self._period_ns)
         self._node_names: dict[str, str] = {}
         self._max_reported = False
@@ -108,7 +124,10 @@ class SimClockNode(Node):
         self._sim_start_ns = 0
         self._last_progress_wall = time.monotonic()
         self._warned_at = 0.0
-        self.create_timer(0.001 if self._rtf > 0 else 0.05, self._on_timer, clock=steady)
+        # paced: wake a few times per tick period of wall time (due times are absolute, so the
+        # timer's granularity adds jitter, never drift); as fast as possible: acks drive it
+        pace_s = p["tick_period_s"] / self._rtf / 4.0 if self._rtf > 0 else 0.05
+        self.create_timer(min(max(pace_s, 0.0005), 0.05), self._on_timer, clock=steady)
         self.get_logger().info(
             f"waiting for participants {list(self._coord.participants)}; tick "
             f"{p['tick_period_s'] * 1e3:g} ms, real_time_factor {self._rtf:g}"
@@ -136,7 +155,12 @@ class SimClockNode(Node):
         if msg.message:
             self._node_names[msg.name] = msg.message
         try:
-            self._coord.on_ack(msg.name, int(msg.hardware_id), decode_counts(msg.values))
+            self._coord.on_ack(
+                msg.name,
+                int(msg.hardware_id),
+                decode_counts(msg.values),
+                stop=ack_requests_stop(msg),
+            )
         except LockstepError as exc:
             self.get_logger().error(str(exc))
             return
@@ -155,6 +179,9 @@ class SimClockNode(Node):
                 )
 
     def _maybe_advance(self) -> None:
+        if self._coord.finished:
+            self._on_finished()
+            return
         if self._paused or not self._coord.ready_for_next():
             return
         now = time.monotonic()
@@ -165,13 +192,12 @@ class SimClockNode(Node):
             if now - self._all_ready_wall < self._grace_s:
                 return
         next_ns = (self._coord.current_index + 1) * self._period_ns
-        if self._max_ns and next_ns > self._max_ns:
-            if not self._max_reported:
-                self._max_reported = True
-                self.get_logger().info(
-                    f"max_sim_time_s reached at tick {self._coord.current_index}: clock stopped"
-                )
-            return
+        if self._max_ns and next_ns > self._max_ns and not self._max_reported:
+            self._max_reported = True
+            self._coord.request_stop()
+            self.get_logger().info(
+                f"max_sim_time_s reached at tick {self._coord.current_index}: final tick next"
+            )
         if self._rtf > 0:
             if self._wall_start is None:
                 self._wall_start = now
@@ -180,9 +206,43 @@ class SimClockNode(Node):
             if now < due:
                 return
         tick = self._coord.next_tick()
+        if tick.index == 0:
+            self._tick0_wall = now
         self._last_progress_wall = now
         self._clock_pub.publish(ClockMsg(clock=stamp_msg(tick.stamp_ns)))
         self._tick_pub.publish(tick_to_msg(tick, self._node_names.values()))
+
+    def _on_finished(self) -> None:
+        if self._finish_reported:
+            return
+        self._finish_reported = True
+        last = self._coord.current_index - 1
+        sim_s = last * self._period_ns * 1e-9
+        wall_s = time.monotonic() - (self._tick0_wall or time.monotonic())
+        self.get_logger().info(
+            f"run finished: last tick {last} at {sim_s:.3f} s simulated, {wall_s:.3f} s wall "
+            f"from tick 0 (x{sim_s / wall_s if wall_s > 0 else 0:.2f})"
+            + ("; exiting" if self._exit_when_finished else "")
+        )
+        if self._summary_file:
+            import json
+
+            with open(self._summary_file, "w", encoding="utf-8") as f:
+                json.dump(
+                    {
+                        "last_tick": last,
+                        "sim_time_s": sim_s,
+                        "wall_s_from_tick0": wall_s,
+                        "published": self._coord.expected_counts(),
+                    },
+                    f,
+                    indent=1,
+                    sort_keys=True,
+                )
+        if self._exit_when_finished:
+            import rclpy
+
+            rclpy.try_shutdown(context=self.context)
 
 
 def main(args: list[str] | None = None) -> int:

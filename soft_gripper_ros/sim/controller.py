@@ -80,6 +80,7 @@ class ControllerParticipant:
         # latest measurements (absolute Pa for pressures)
         self.channel_pressure_pa = {ch: P_ATM_PA for ch in CHANNELS}
         self.laser_distance_m = {name: math.nan for name in LASERS}
+        self.laser_time_s: dict[str, float] = {}
         self.tension_n = 0.0
         n = len(SEGMENT_NAMES)
         self.segment_angle_rad = [0.0] * n
@@ -95,9 +96,11 @@ class ControllerParticipant:
         """A transducer reading [Pa abs]."""
         self.channel_pressure_pa[channel] = pressure_pa
 
-    def on_laser(self, name: str, distance_m: float) -> None:
-        """A laser reading [m] (inf/nan out of range)."""
+    def on_laser(self, name: str, distance_m: float, stamp_s: float | None = None) -> None:
+        """A laser reading [m] (inf/nan out of range), taken at ``stamp_s`` [s] if given."""
         self.laser_distance_m[name] = distance_m
+        if stamp_s is not None:
+            self.laser_time_s[name] = stamp_s
 
     def on_tension(self, force_n: float) -> None:
         """A tension-sensor reading [N]."""
@@ -125,6 +128,7 @@ class ControllerParticipant:
             segment_angle_rad=tuple(self.segment_angle_rad),
             segment_velocity_rad_s=tuple(self.segment_velocity_rad_s),
             segment_moment_nm=tuple(self.segment_moment_nm),
+            laser_time_s=dict(self.laser_time_s),
         )
 
     def tick(self, time_s: float) -> ControllerOutput:

@@ -10,8 +10,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from soft_gripper_ros.devices.valves import PortState
-from soft_gripper_ros.models.constants import P_ATM_PA
+from soft_gripper_ros.devices.valves import PortState, ValveDrive
+from soft_gripper_ros.models.constants import P_ATM_PA, ModelError
 from soft_gripper_ros.models.egripper import (
     CHAMBER_CHANNELS,
     CHAMBER_NAMES,
@@ -39,7 +39,7 @@ class PlantParticipant:
                 f"{len(CHAMBER_NAMES)} (one per chamber {CHAMBER_NAMES})"
             )
         self.plant = EGripperPlant(params)
-        self.chamber_channels = tuple(chamber_channels)
+        self.chamber_channels = tuple(str(c) for c in chamber_channels)
         self.channels = tuple(dict.fromkeys(chamber_channels))
         self._members = {
             ch: np.array([i for i, c in enumerate(chamber_channels) if c == ch])
@@ -51,6 +51,15 @@ class PlantParticipant:
         """New ports per channel (channels not given keep their previous port)."""
         self._ports.update(ports)
         self.plant.set_ports([self._ports.get(ch, CLOSED) for ch in self.chamber_channels])
+
+    def apply_drives(self, drives: Mapping[str, ValveDrive]) -> None:
+        """New valve drives per channel (channels not given keep theirs); see
+        ``EGripperPlant.set_drives``. Needs the standard chamber-channel map."""
+        if self.chamber_channels != CHAMBER_CHANNELS:
+            raise ModelError(
+                f"chamber_channels={self.chamber_channels} must be {CHAMBER_CHANNELS} for drives"
+            )
+        self.plant.set_drives(drives)
 
     def step(self, dt_s: float) -> None:
         """Integrate the plant by ``dt_s``."""

@@ -13,7 +13,6 @@ from typing import Any
 
 import numpy as np
 
-from soft_gripper_ros.control.types import CHANNELS
 from soft_gripper_ros.devices.noise import make_generator
 from soft_gripper_ros.devices.sensors import (
     LaserDisplacementConfig,
@@ -26,11 +25,14 @@ from soft_gripper_ros.devices.sensors import (
 )
 from soft_gripper_ros.devices.status import DeviceStatus
 from soft_gripper_ros.models.constants import P_ATM_PA
+from soft_gripper_ros.names import LASERS, TENSION_SENSOR
+from soft_gripper_ros.names import VALVE_CHANNELS as CHANNELS
 
-LASER_TARGETS = ("fingertip", "object")
-"""Laser names and what they look at: finger 0's fingertip; the sphere centre (the ``object``
-laser looks down the palm axis at the sphere's rod target, so with config/bench.yaml's mount it
-reads the centre's axial position, growing when the sphere slips away from the palm)."""
+LASER_TARGETS: tuple[str, ...] = LASERS
+"""Laser names (:data:`soft_gripper_ros.names.LASERS`) and what they look at: finger 0's
+fingertip; the sphere centre (the ``object`` laser looks down the palm axis at the sphere's rod
+target, so with config/bench.yaml's mount it reads the centre's axial position, growing when the
+sphere slips away from the palm)."""
 
 
 @dataclass
@@ -68,20 +70,24 @@ class SensorsParticipant:
 
     def __init__(self, config: Mapping[str, Any], channels: Sequence[str] = CHANNELS) -> None:
         seed = int(config.get("seed", 0))
-        p_cfg = PressureTransducerConfig.from_dict(config.get("pressure", {}))
+        p_cfg = PressureTransducerConfig.from_dict(
+            config.get("pressure", {}), path="sensors.pressure"
+        )
         self.transducers = {
             ch: PressureTransducer(p_cfg, make_generator(seed, f"pressure/{ch}")) for ch in channels
         }
         self.lasers = {
             name: LaserDisplacementSensor(
-                LaserDisplacementConfig.from_dict(config.get(f"laser_{name}", {})),
+                LaserDisplacementConfig.from_dict(
+                    config.get(f"laser_{name}", {}), path=f"sensors.laser_{name}"
+                ),
                 make_generator(seed, f"laser/{name}"),
             )
             for name in LASER_TARGETS
         }
         self.tension = TensionSensor(
-            TensionSensorConfig.from_dict(config.get("tension", {})),
-            make_generator(seed, "tension"),
+            TensionSensorConfig.from_dict(config.get(TENSION_SENSOR, {}), path="sensors.tension"),
+            make_generator(seed, TENSION_SENSOR),
         )
         self.truth = SensorTruth.at_rest()
 
@@ -105,12 +111,12 @@ class SensorsParticipant:
         self.tension.step(dt_s, self.truth.pull_force_n)
         s = self.tension.read()
         if s.new:
-            out["tension"] = s
+            out[TENSION_SENSOR] = s
         return out
 
     def statuses(self) -> dict[str, DeviceStatus]:
         """Health of every device."""
         st = {f"pressure/{ch}": d.status() for ch, d in self.transducers.items()}
         st.update({f"laser/{n}": d.status() for n, d in self.lasers.items()})
-        st["tension"] = self.tension.status()
+        st[TENSION_SENSOR] = self.tension.status()
         return st

@@ -11,7 +11,12 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from soft_gripper_ros.devices.status import DeviceStatus
-from soft_gripper_ros.devices.valves import PortState, ValveChannel, load_valve_channels
+from soft_gripper_ros.devices.valves import (
+    PortState,
+    ValveChannel,
+    ValveDrive,
+    load_valve_channels,
+)
 from soft_gripper_ros.models.constants import P_ATM_PA
 
 
@@ -49,6 +54,11 @@ class ValveBankParticipant:
         """Advance every channel on the last line pressures."""
         for ch, dev in self.channels.items():
             dev.step(dt_s, self.line_pressure_pa.get(ch, P_ATM_PA))
+
+    def drives(self) -> dict[str, ValveDrive]:
+        """Valve drive per channel (what the plant integrates: regulator main stage, hose,
+        directional valve; ``devices.valves.ValveChannel.drive``)."""
+        return {ch: dev.drive() for ch, dev in self.channels.items()}
 
     def ports(self) -> dict[str, PortState]:
         """Port per channel."""

@@ -50,6 +50,9 @@ class Tick:
     index: int
     stamp_ns: int
     expected_counts: Mapping[str, int] = field(default_factory=dict)
+    final: bool = False
+    """The run's last tick: participants take the messages through tick k-1 (the recorder writes
+    them) but do not step or publish. The clock sends it after a participant asked to stop."""
 
 
 class TickCoordinator:
@@ -71,6 +74,8 @@ class TickCoordinator:
         self._counts: dict[str, dict[str, int]] = {p: {} for p in participants}
         self._acked: dict[str, int] = {p: READY_TICK - 1 for p in participants}
         self._current = READY_TICK  # the tick the participants are working on
+        self._stop_requested_at: int | None = None
+        self._final = False
 
     @property
     def participants(self) -> tuple[str, ...]:
@@ -87,7 +92,13 @@ class TickCoordinator:
         """Simulated time between ticks [ns]."""
         return self._period_ns
 
-    def on_ack(self, participant: str, tick_index: int, counts: Mapping[str, int]) -> None:
+    def on_ack(
+        self,
+        participant: str,
+        tick_index: int,
+        counts: Mapping[str, int],
+        stop: bool = False,
+    ) -> None:
         """Record an acknowledgement.
 
         Acks from unknown participants or for stale ticks are ignored (a participant repeats its
@@ -96,6 +107,8 @@ class TickCoordinator:
         :param participant: the sender's name.
         :param tick_index: the tick it finished (``READY_TICK`` for 'ready').
         :param counts: its cumulative published-message count per counted topic.
+        :param stop: the participant asks to end the run after this tick (the next tick is then
+            the final one, see :attr:`Tick.final`).
         """
         if participant not in self._counts:
             return
@@ -114,6 +127,23 @@ class TickCoordinator:
                 )
         self._counts[participant] = dict(counts)
         self._acked[participant] = tick_index
+        if stop and tick_index >= 0 and self._stop_requested_at is None:
+            self._stop_requested_at = tick_index
+
+    def request_stop(self) -> None:
+        """End the run after the current tick (the next tick is the final one)."""
+        if self._stop_requested_at is None:
+            self._stop_requested_at = max(self._current, READY_TICK + 1)
+
+    @property
+    def stop_requested_at(self) -> int | None:
+        """The tick after which a participant asked to stop (None: nobody asked)."""
+        return self._stop_requested_at
+
+    @property
+    def finished(self) -> bool:
+        """True once the final tick was sent and every participant acknowledged it."""
+        return self._final and self.ready_for_next()
 
     def missing(self) -> list[str]:
         """Participants that have not acknowledged the current tick yet."""
@@ -140,8 +170,15 @@ class TickCoordinator:
         missing = self.missing()
         if missing:
             raise LockstepError(f"tick {self._current} not acknowledged by {missing}")
+        if self._final:
+            raise LockstepError(f"tick {self._current} was the final tick of the run")
         self._current += 1
-        return Tick(self._current, self._current * self._period_ns, self.expected_counts())
+        self._final = (
+            self._stop_requested_at is not None and self._current > self._stop_requested_at
+        )
+        return Tick(
+            self._current, self._current * self._period_ns, self.expected_counts(), self._final
+        )
 
 
 class LockstepInbox:

@@ -1,0 +1,213 @@
+"""``soft-gripper benchmark [--json FILE] [--tiny] [--only KEY ...]``: how fast the bench is.
+
+Measures in one invocation, prints a table with the target of each figure and the machine
+(CPU, cores, load, versions), and with ``--json`` writes one object with every key. Figures, not
+pass/fail tests: the machines are shared and noisy (docs/PERFORMANCE.md says how to read them).
+``--tiny`` runs every measurement with tiny sizes (a smoke test of the command itself).
+
+Keys: ``plant_rtf_9ch``, ``plant_angle_error_rad``, ``plant_speedup_vs_lsoda``,
+``plant_rtf_90ch`` (the plant alone, :mod:`soft_gripper_ros.perf.plant`); ``bench_rtf`` (in
+process, no ROS); ``loop_rtf_one_process`` (every node a ROS node in one process, lockstep, as
+fast as possible); ``loop_rtf_multiprocess`` (every node its own process, with the recorder);
+``wallclock_rtf`` and ``wallclock_cpu_cores`` (every node its own process at real_time_factor
+1.0); ``demo_wall_s`` (the README's demo); ``recorder_offline_msgs_per_s``;
+``recorder_lost_messages`` (published minus recorded, every recorded topic, multi-process run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import sys
+import time
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+TARGETS: dict[str, tuple[str, float, str]] = {
+    "plant_rtf_9ch": (">=", 200.0, "x real time"),
+    "plant_angle_error_rad": ("<=", 1e-3, "rad"),
+    "plant_speedup_vs_lsoda": (">=", 100.0, "x"),
+    "plant_rtf_90ch": (">=", 20.0, "x real time"),
+    "bench_rtf": (">=", 50.0, "x real time"),
+    "loop_rtf_one_process": (">=", 10.0, "x real time"),
+    "loop_rtf_multiprocess": (">=", 3.0, "x real time"),
+    "wallclock_rtf": ("~", 1.0, "+-0.02"),
+    "wallclock_cpu_cores": ("<=", 1.0, "cores"),
+    "demo_wall_s": ("<=", 30.0, "s"),
+    "recorder_offline_msgs_per_s": (">=", 100_000.0, "msg/s"),
+    "recorder_lost_messages": ("<=", 0.0, "messages"),
+}
+"""Target per key (issue 6): (comparison, value, unit)."""
+
+
+def machine() -> dict[str, Any]:
+    """CPU, cores, load and versions of this run."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="ascii", errors="replace") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    versions = {}
+    for dist in ("numpy", "scipy", "numba", "ros-rclpy", "ros-rmw-fastrtps-cpp", "mcap"):
+        try:
+            versions[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            versions[dist] = None
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "load_average_1_5_15": list(os.getloadavg()),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "versions": versions,
+        "rmw": os.environ.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp"),
+    }
+
+
+def verdict(key: str, value: Any) -> str:
+    """'meets', 'misses' or '-' for a key's value."""
+    if key not in TARGETS or not isinstance(value, (int, float)) or math.isnan(value):
+        return "-"
+    op, target, _ = TARGETS[key]
+    if op == ">=":
+        ok = value >= target
+    elif op == "<=":
+        ok = value <= target
+    else:
+        ok = abs(value - target) <= 0.02
+    return "meets" if ok else "misses"
+
+
+def measure(tiny: bool, only: set[str] | None) -> dict[str, Any]:
+    """Every figure (or those in ``only``); a failing measurement is reported, not raised."""
+    from soft_gripper_ros.perf import loop
+
+    out: dict[str, Any] = {}
+    errors: dict[str, str] = {}
+
+    def want(*keys: str) -> bool:
+        return only is None or bool(only.intersection(keys))
+
+    def run(name: str, fn, *args, **kwargs) -> dict | None:
+        t0 = time.monotonic()
+        print(f"  measuring {name} ...", flush=True, file=sys.stderr)
+        try:
+            res = fn(*args, **kwargs)
+        except Exception as exc:  # noqa: BLE001 - one failed figure must not hide the others
+            errors[name] = f"{type(exc).__name__}: {exc}"
+            print(f"  {name} failed: {errors[name][:500]}", file=sys.stderr)
+            return None
+        print(f"  {name}: {time.monotonic() - t0:.1f} s", file=sys.stderr, flush=True)
+        return res
+
+    if want("plant_rtf_9ch", "plant_angle_error_rad", "plant_speedup_vs_lsoda", "plant_rtf_90ch"):
+        try:
+            from soft_gripper_ros.perf.plant import measure_plant
+        except ImportError as exc:
+            errors["plant"] = f"ImportError: {exc}"
+        else:
+            res = run("plant", measure_plant, tiny=tiny)
+            if res:
+                out.update(res)
+    sim = 2.0 if tiny else 30.0
+    if want("bench_rtf"):
+        res = run("bench_rtf", loop.bench_rtf, max_sim_time_s=2.0 if tiny else 600.0)
+        if res:
+            out.update(res)
+    if want("loop_rtf_one_process"):
+        res = run("loop_rtf_one_process", loop.loop_run, True, loop.DEMO_SEQUENCES, sim, 0.0)
+        if res:
+            out["loop_rtf_one_process"] = res["rtf"]
+            out["loop_one_process_detail"] = {k: res[k] for k in ("sim_time_s", "wall_s", "lost")}
+    if want("loop_rtf_multiprocess", "recorder_lost_messages"):
+        res = run("loop_rtf_multiprocess", loop.loop_run, False, loop.DEMO_SEQUENCES, sim, 0.0)
+        if res:
+            out["loop_rtf_multiprocess"] = res["rtf"]
+            out["recorder_lost_messages"] = res["lost"]
+            out["loop_multiprocess_detail"] = {
+                k: res[k] for k in ("sim_time_s", "wall_s", "cpu_cores", "published")
+            }
+    if want("wallclock_rtf", "wallclock_cpu_cores"):
+        res = run(
+            "wallclock",
+            loop.loop_run,
+            False,
+            loop.DEMO_SEQUENCES,
+            2.0 if tiny else 60.0,
+            1.0,
+        )
+        if res:
+            out["wallclock_rtf"] = res["rtf"]
+            out["wallclock_cpu_cores"] = res["cpu_cores"]
+    if want("demo_wall_s") and not tiny:
+        res = run("demo_wall_s", loop.demo_wall_s)
+        if res:
+            out.update(res)
+    if want("recorder_offline_msgs_per_s"):
+        res = run("recorder_offline", loop.recorder_offline, 5_000 if tiny else 200_000)
+        if res:
+            out.update(res)
+    if errors:
+        out["errors"] = errors
+    return out
+
+
+def format_table(figures: dict[str, Any]) -> str:
+    """The figures beside their targets."""
+    lines = [f"{'key':30s} {'value':>14s}  {'target':>16s}  verdict"]
+    for key, (op, target, unit) in TARGETS.items():
+        value = figures.get(key)
+        text = "-" if value is None else f"{value:14.4g}"
+        lines.append(f"{key:30s} {text:>14s}  {op} {target:g} {unit:>8s}  {verdict(key, value)}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``soft-gripper benchmark``."""
+    ap = argparse.ArgumentParser(
+        prog="soft-gripper benchmark",
+        description="Measure the bench's speed figures (plant, in-process bench, ROS loop in one "
+        "and in many processes, wall-clock pace, demo, recorder) against the targets.",
+    )
+    ap.add_argument("--json", type=Path, default=None, help="write every figure to this file")
+    ap.add_argument("--tiny", action="store_true", help="tiny sizes (smoke test)")
+    ap.add_argument(
+        "--only",
+        action="append",
+        choices=sorted(TARGETS),
+        default=None,
+        help="measure only this key (repeatable)",
+    )
+    a = ap.parse_args(argv)
+    info = machine()
+    print(
+        f"machine: {info['cpu']}, {info['cores']} cores, load {info['load_average_1_5_15']}, "
+        f"Python {info['python']}, {info['rmw']}",
+        flush=True,
+    )
+    t0 = time.monotonic()
+    figures = measure(a.tiny, set(a.only) if a.only else None)
+    figures["machine"] = info
+    figures["machine"]["load_average_after"] = list(os.getloadavg())
+    figures["benchmark_wall_s"] = time.monotonic() - t0
+    figures["tiny"] = bool(a.tiny)
+    print(format_table(figures))
+    for key, err in figures.get("errors", {}).items():
+        print(f"{key}: FAILED {err[:300]}")
+    if a.json:
+        a.json.parent.mkdir(parents=True, exist_ok=True)
+        a.json.write_text(json.dumps(figures, indent=1, sort_keys=True, default=str))
+        print(f"figures written to {a.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,848 @@
+"""Compiled (numba) right-hand side and RK4 loop of the E-Gripper plant.
+
+The same model as :meth:`soft_gripper_ros.models.egripper.EGripperPlant.derivatives` (the plain
+numpy reference, "what a scientist would write") and
+:meth:`soft_gripper_ros.models.contact.GraspMechanics.torques_and_rates`, written as scalar loops
+and compiled with ``numba.njit(cache=True)``: 001_48d883bd2c40a80c.txt Eq. (10)-(12) (wall
+quadrature of the Yeoh stress), Eq. (17)-(19) (joint dynamics, chamber pressure), Eq. (21)-(22)
+(orifice flow), Eq. (23)-(25) (contact torques J^T F), and the regulator main stage, hose and
+directional valve of :mod:`soft_gripper_ros.models.regulator`. ``test_plant_kernel.py`` checks
+the compiled right-hand side equals the numpy one to 1e-12 (relative to each block's scale) on
+free and contact states.
+
+Differences in form only (not in the model): sums run in loop order (round-off ~1e-16), and the
+contact torques use suffix sums over the links (tau_j = sum_{link(i) >= j} (q_i - o_j) x F_i
+computed in O(P + J) instead of the masked (P, 15) product).
+
+Integration: :func:`integrate` advances one ``plant.step(dt)`` in one compiled call: it chooses
+the substep from the state (contact margin, as ``EGripperPlant.substep_now_s``), splits ``dt``
+exactly as :func:`soft_gripper_ros.models.integrators.substeps` and runs classical RK4 with the
+drives held. No Python runs per substep; the same inputs give bit-identical outputs (no parallel
+reductions, no fastmath). :func:`integrate_batch` does the same for N independent grippers
+(cost linear in N).
+
+Parameter layout: :class:`KernelModel` packs the plant's constants into a handful of arrays (a
+float vector ``fp`` of scalars by the ``F_*`` indices below, and the per-joint / per-point
+arrays), built once from an :class:`~soft_gripper_ros.models.egripper.EGripperPlant`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from soft_gripper_ros.models.constants import KAPPA_AIR, KAPPA_CRITICAL_PRESSURE_RATIO, P_ATM_PA
+from soft_gripper_ros.models.pneumatics import _EXP_A, _EXP_B, _MASS_FLOW_COEFF
+from soft_gripper_ros.models.regulator import ISO6358_SCALE
+
+# ---- indices into the scalar vector fp
+F_KRT = 0
+F_LAM_RATIO = 1
+F_PHI_LAM = 2
+F_PISTON = 3
+F_C10 = 4
+F_C20 = 5
+F_C30 = 6
+F_PAPER = 7
+F_LAM_FLOOR = 8
+F_MOUNTED = 9
+F_R = 10  # sphere radius
+F_SEAT = 11
+F_EZ_RE = 12
+F_EZ_IM = 13
+F_AX0_RE = 14
+F_AX0_IM = 15
+F_K = 16  # contact stiffness
+F_CHC = 17
+F_CAP = 18
+F_PALM_K = 19
+F_PALM_C = 20
+F_MU_S = 21
+F_MU_K = 22
+F_VS = 23
+F_STICK = 24
+F_BA = 25
+F_FD = 26
+F_RELAX = 27
+F_RIG_RELEASE = 28
+F_RIG_DAMP = 29
+F_RELEASE_SLIP = 30
+F_RESEAT_V = 31
+F_SEAT_TOL = 32
+F_RIG_TAU = 33
+F_LATCH_TAU = 34
+F_WEIGHT = 35
+F_MASS = 36
+F_H_FREE = 37
+F_H_CONTACT = 38
+F_MARGIN = 39
+F_MODE_PORTS = 40
+F_TAB_LO = 41  # resistance-moment table: first joint angle [rad]
+F_TAB_W = 42  # piece width [rad]
+F_TAB_N = 43  # number of pieces
+N_FP = 44
+
+TABLE_DEGREE: int = 14
+"""Chebyshev degree of each piece of the resistance-moment table."""
+TABLE_PIECE_RAD: float = 0.05
+"""Width of a piece [rad of joint angle]."""
+TABLE_HIGH_RAD: float = 1.6
+"""Upper end of the table [rad of joint angle] (92 deg per joint, 460 deg per segment)."""
+TABLE_MIN_STRETCH: float = 0.5
+"""The table starts where the most compressed fibre reaches this stretch (beyond: quadrature)."""
+
+# drive matrix columns (models.regulator.drive_vector order)
+D_SET, D_CHARGE, D_SUPPLY, D_CMAIN, D_CREL, D_B, D_BAND, D_OFFSET, D_VOL, D_ACH, D_AEX = range(11)
+
+N_CH = 10
+N_J = 45
+N_F = 3
+J_F = 15
+N_HOSE = 4
+I_THETA = 10
+I_OMEGA = 55
+I_MECH = 100
+
+_CRIT = KAPPA_CRITICAL_PRESSURE_RATIO
+_KAPPA = KAPPA_AIR
+_PATM = P_ATM_PA
+_COEFF = _MASS_FLOW_COEFF
+_EA = _EXP_A
+_EB = _EXP_B
+_ISO = ISO6358_SCALE
+
+
+@njit(cache=True)
+def _orifice(p_a: float, p_b: float, area: float, lam: float, phi_lam: float) -> float:
+    """001 Eq. (21)-(22) with the corrections of models/pneumatics.py, signed a -> b [kg/s]."""
+    p_up = max(max(p_a, p_b), 1.0e-9)
+    sigma = min(p_a, p_b) / p_up
+    if sigma > lam:
+        phi = (phi_lam / (1.0 - lam)) * (1.0 - sigma)
+    else:
+        log_s = math.log(min(max(sigma, _CRIT), lam))
+        phi = math.sqrt(max(math.exp(_EA * log_s) - math.exp(_EB * log_s), 0.0))
+    d = p_a - p_b
+    sgn = 1.0 if d > 0.0 else (-1.0 if d < 0.0 else 0.0)
+    return sgn * (area * _COEFF) * p_up * phi
+
+
+@njit(cache=True)
+def _iso6358(p_a: float, p_b: float, c: float, b: float, lam: float) -> float:
+    """ISO 6358 flow with the laminar continuation of models/regulator.py, signed a -> b."""
+    hi = max(max(p_a, p_b), 1.0e-9)
+    sigma = min(p_a, p_b) / hi
+    if sigma > lam:
+        x_l = min(max((lam - b) / (1.0 - b), 0.0), 1.0)
+        f = math.sqrt(1.0 - x_l * x_l) * (1.0 - sigma) / (1.0 - lam)
+    else:
+        x = min(max((sigma - b) / (1.0 - b), 0.0), 1.0)
+        f = math.sqrt(1.0 - x * x)
+    d = p_a - p_b
+    sgn = 1.0 if d > 0.0 else (-1.0 if d < 0.0 else 0.0)
+    return sgn * c * _ISO * hi * f
+
+
+@njit(cache=True)
+def rhs(
+    x: NDArray[np.float64],
+    out: NDArray[np.float64],
+    fp: NDArray[np.float64],
+    drive: NDArray[np.float64],
+    ports: NDArray[np.float64],
+    chamber: NDArray[np.float64],
+    joint: NDArray[np.float64],
+    joint_chamber: NDArray[np.int64],
+    quad_yl: NDArray[np.float64],
+    quad_wy: NDArray[np.float64],
+    link_len: NDArray[np.float64],
+    pt_link: NDArray[np.int64],
+    pt_local: NDArray[np.float64],
+    work: NDArray[np.float64],
+    tab: NDArray[np.float64],
+    joint_type: NDArray[np.int64],
+) -> None:
+    """dx/dt into ``out`` (layout of models/egripper.py; hoses at x[100 + n_mech:]).
+
+    :param drive: (4, 11) valve drives (``regulator.drive_vector`` rows, channel order).
+    :param ports: (10, 4) legacy ports [src_p, src_area, snk_p, snk_area] (series areas
+        already formed), used when ``fp[F_MODE_PORTS]`` is 1.
+    :param chamber: (10, 7) per chamber: fixed volume, dV/dtheta, path area (drive mode),
+        from-hose flag, channel index, effective inlet area, chambers on its channel
+        (:func:`apply_drive` fills the path columns from ``drive``).
+    :param joint: (45, 3) per joint: inertia, damping, dV/dtheta of its chamber.
+    :param work: scratch array (>= 4000).
+    """
+    n_pt = pt_link.shape[0]
+    n_mech = 3 + N_F * n_pt
+    i_hose = I_MECH + n_mech
+    krt = fp[F_KRT]
+    lam = fp[F_LAM_RATIO]
+    phi_lam = fp[F_PHI_LAM]
+    # ---- segment angles and rates (001 Eq. (14))
+    theta_seg = work[0:9]
+    omega_seg = work[9:18]
+    for c in range(9):
+        theta_seg[c] = 0.0
+        omega_seg[c] = 0.0
+    for f in range(N_F):
+        for j in range(J_F):
+            seg = 2 - j // 5
+            theta_seg[3 * f + seg] += x[I_THETA + f * J_F + j]
+            omega_seg[3 * f + seg] += x[I_OMEGA + f * J_F + j]
+    # ---- pneumatics: net mass inflow per chamber, hoses
+    flow = work[18:28]
+    to_hose = work[28:32]
+    for k in range(N_HOSE):
+        to_hose[k] = 0.0
+    if fp[F_MODE_PORTS] > 0.5:
+        for c in range(N_CH):
+            pc = x[c]
+            flow[c] = _orifice(ports[c, 0], pc, ports[c, 1], lam, phi_lam) + _orifice(
+                ports[c, 2], pc, ports[c, 3], lam, phi_lam
+            )
+        for k in range(N_HOSE):
+            out[i_hose + k] = 0.0
+    else:
+        for c in range(N_CH):
+            k = int(chamber[c, 4])
+            if chamber[c, 3] > 0.5:
+                q = _orifice(x[i_hose + k], x[c], chamber[c, 2], lam, phi_lam)
+                to_hose[k] += q
+            else:
+                q = _orifice(_PATM, x[c], chamber[c, 2], lam, phi_lam)
+            flow[c] = q
+        for k in range(N_HOSE):
+            ph = x[i_hose + k]
+            err = drive[k, D_SET] - ph
+            band = drive[k, D_BAND]
+            u_s = min(max(err / band, 0.0), 1.0)
+            u_r = min(max((-err - drive[k, D_OFFSET]) / band, 0.0), 1.0)
+            main = u_s * _iso6358(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)
+            relief = u_r * _iso6358(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)
+            out[i_hose + k] = krt * (main - relief - to_hose[k]) / drive[k, D_VOL]
+    # 001 Eq. (19)
+    for c in range(N_CH):
+        vol = chamber[c, 0]
+        dp = krt * flow[c]
+        if c < 9:
+            vol += chamber[c, 1] * theta_seg[c]
+            dp -= _KAPPA * x[c] * (chamber[c, 1] * omega_seg[c])
+        out[c] = dp / vol
+    # ---- joint torques: M_p - M_theta (Eq. (9), (10)-(12) at 5 theta_i)
+    torque = work[32:77]
+    c10 = fp[F_C10]
+    c20 = fp[F_C20]
+    c30 = fp[F_C30]
+    paper = fp[F_PAPER] > 0.5
+    floor = fp[F_LAM_FLOOR]
+    n_q = quad_yl.shape[1]
+    lo = fp[F_TAB_LO]
+    width = fp[F_TAB_W]
+    n_tab = int(fp[F_TAB_N])
+    deg = tab.shape[2] - 1
+    for i in range(N_J):
+        th = x[I_THETA + i]
+        piece = int(math.floor((th - lo) / width))
+        if 0 <= piece < n_tab:
+            # Chebyshev (Clenshaw) piece of M_theta(theta), accurate to ~1e-14 (module doc)
+            u = 2.0 * (th - (lo + piece * width)) / width - 1.0
+            jt = joint_type[i]
+            b1 = 0.0
+            b2 = 0.0
+            for k in range(deg, 0, -1):
+                b0 = tab[jt, piece, k] + 2.0 * u * b1 - b2
+                b2 = b1
+                b1 = b0
+            m = tab[jt, piece, 0] + u * b1 - b2
+            torque[i] = (x[joint_chamber[i]] - _PATM) * joint[i, 2] - m
+            continue
+        m = 0.0
+        for q in range(n_q):
+            s = max(1.0 + quad_yl[i, q] * th, floor)
+            lam2 = s * s
+            inv2 = 1.0 / lam2
+            xx = lam2 + inv2 - 2.0
+            if paper:
+                sig = (
+                    2.0 * (lam2 - 1.0) * (c10 + 3.0 * c30 * xx * xx) + 4.0 * c20 * (1.0 - inv2) * xx
+                )
+                stress = sig / s
+            else:
+                w1 = c10 + xx * (2.0 * c20 + 3.0 * c30 * xx)
+                stress = 2.0 * (s - inv2 / s) * w1
+            m += stress * quad_wy[i, q]
+        torque[i] = (x[joint_chamber[i]] - _PATM) * joint[i, 2] - m
+    pull = max(x[9] - _PATM, 0.0) * fp[F_PISTON]
+    _mechanics(x, out, fp, link_len, pt_link, pt_local, pull, torque, work, n_pt)
+    for i in range(N_J):
+        om = x[I_OMEGA + i]
+        out[I_THETA + i] = om
+        out[I_OMEGA + i] = (torque[i] - joint[i, 1] * om) / joint[i, 0]
+
+
+@njit(cache=True)
+def _mechanics(
+    x: NDArray[np.float64],
+    out: NDArray[np.float64],
+    fp: NDArray[np.float64],
+    link_len: NDArray[np.float64],
+    pt_link: NDArray[np.int64],
+    pt_local: NDArray[np.float64],
+    pull: float,
+    torque: NDArray[np.float64],
+    work: NDArray[np.float64],
+    n_pt: int,
+) -> None:
+    """contact.GraspMechanics._core: adds the contact torques to ``torque`` (45,) and writes the
+    mechanics state derivative into ``out[100:100 + n_mech]``."""
+    m0 = I_MECH
+    slip = x[m0]
+    slip_v = x[m0 + 1]
+    latch = x[m0 + 2]
+    b0 = m0 + 3
+    ez_re = fp[F_EZ_RE]
+    ez_im = fp[F_EZ_IM]
+    cz = fp[F_SEAT] + slip
+    cen_re = fp[F_AX0_RE] + cz * ez_re
+    cen_im = fp[F_AX0_IM] + cz * ez_im
+    radius = fp[F_R]
+    r2 = radius * radius
+    mounted = fp[F_MOUNTED] > 0.5
+    # scratch: unit (15), chain (16), per point q (P) as re/im
+    base = 100
+    u_re = work[base : base + 15]
+    u_im = work[base + 15 : base + 30]
+    ch_re = work[base + 30 : base + 46]
+    ch_im = work[base + 46 : base + 62]
+    q_re = work[base + 62 : base + 62 + n_pt]
+    q_im = work[base + 62 + n_pt : base + 62 + 2 * n_pt]
+    du_re = work[base + 62 + 2 * n_pt : base + 77 + 2 * n_pt]
+    du_im = work[base + 77 + 2 * n_pt : base + 92 + 2 * n_pt]
+    dc_re = work[base + 92 + 2 * n_pt : base + 108 + 2 * n_pt]
+    dc_im = work[base + 108 + 2 * n_pt : base + 124 + 2 * n_pt]
+    fl_re = work[base + 124 + 2 * n_pt : base + 139 + 2 * n_pt]  # per-link force sums
+    fl_im = work[base + 139 + 2 * n_pt : base + 154 + 2 * n_pt]
+    ml = work[base + 154 + 2 * n_pt : base + 169 + 2 * n_pt]  # per-link sum Im(conj(q) F)
+    finger_axial = 0.0
+    inv_relax = 1.0 / fp[F_RELAX]
+    inv_stick = 1.0 / fp[F_STICK]
+    mu_s = fp[F_MU_S]
+    mu_k = fp[F_MU_K]
+    for f in range(N_F):
+        # positions (001 Eq. (15)-(16)) as complex numbers X + iY
+        ang = 0.0
+        ch_re[0] = 0.0
+        ch_im[0] = 0.0
+        for j in range(J_F):
+            ang += x[I_THETA + f * J_F + j]
+            u_re[j] = math.cos(ang)
+            u_im[j] = math.sin(ang)
+            ch_re[j + 1] = ch_re[j] + link_len[j] * u_re[j]
+            ch_im[j + 1] = ch_im[j] + link_len[j] * u_im[j]
+        any_touch = False
+        for i in range(n_pt):
+            lk = pt_link[i]
+            a = pt_local[i]
+            bb = pt_local[n_pt + i]
+            q_re[i] = ch_re[lk] + (u_re[lk] * a - u_im[lk] * bb)
+            q_im[i] = ch_im[lk] + (u_re[lk] * bb + u_im[lk] * a)
+            dx = q_re[i] - cen_re
+            dy = q_im[i] - cen_im
+            if dx * dx + dy * dy < r2:
+                any_touch = True
+        brow = b0 + f * n_pt
+        if not (mounted and any_touch):
+            for i in range(n_pt):
+                out[brow + i] = x[brow + i] * -inv_relax
+            continue
+        rate = 0.0
+        dc_re[0] = 0.0
+        dc_im[0] = 0.0
+        for j in range(J_F):
+            rate += x[I_OMEGA + f * J_F + j]
+            du_re[j] = -rate * u_im[j]
+            du_im[j] = rate * u_re[j]
+            dc_re[j + 1] = dc_re[j] + link_len[j] * du_re[j]
+            dc_im[j + 1] = dc_im[j] + link_len[j] * du_im[j]
+            fl_re[j] = 0.0
+            fl_im[j] = 0.0
+            ml[j] = 0.0
+        fsum_re = 0.0
+        fsum_im = 0.0
+        for i in range(n_pt):
+            lk = pt_link[i]
+            a = pt_local[i]
+            bb = pt_local[n_pt + i]
+            ox = q_re[i] - cen_re
+            oy = q_im[i] - cen_im
+            dist = math.sqrt(ox * ox + oy * oy)
+            pen = radius - dist
+            z = x[brow + i]
+            if not pen > 0.0:
+                out[brow + i] = -z * inv_relax
+                continue
+            vq_re = dc_re[lk] + (du_re[lk] * a - du_im[lk] * bb)
+            vq_im = dc_im[lk] + (du_re[lk] * bb + du_im[lk] * a)
+            dd = max(dist, 1e-9)
+            n_re = ox / dd
+            n_im = oy / dd
+            # rel = (slip_v ez - v_q) conj(n)
+            w_re = slip_v * ez_re - vq_re
+            w_im = slip_v * ez_im - vq_im
+            pen_rate = w_re * n_re + w_im * n_im
+            v_rel = w_im * n_re - w_re * n_im
+            spring = fp[F_K] * pen
+            damping = min(fp[F_CHC] * spring, fp[F_CAP])
+            normal = max(spring + damping * pen_rate, 0.0)
+            # bristle (Dupont et al. 2002), contact.GraspMechanics._bristle_rate
+            ratio = v_rel / fp[F_VS]
+            z_ss = fp[F_STICK] * (mu_k + (mu_s - mu_k) * math.exp(-ratio * ratio))
+            z_ba = fp[F_BA] * mu_k * fp[F_STICK]
+            mag = abs(z)
+            ph = min(max((mag - 0.5 * (z_ss + z_ba)) / (z_ss - z_ba), -0.5), 0.5)
+            alpha = 0.5 + 0.5 * math.sin(math.pi * ph)
+            if not z * v_rel > 0.0:
+                alpha = 0.0
+            zdot = v_rel * (1.0 - alpha * z / z_ss)
+            sgn = 1.0 if z > 0.0 else (-1.0 if z < 0.0 else 0.0)
+            zdot -= max(mag - z_ss, 0.0) * sgn / fp[F_RELAX]
+            out[brow + i] = zdot
+            elastic = min(max(z * inv_stick, -mu_s), mu_s)
+            friction = normal * elastic + min(fp[F_FD] * normal, fp[F_CAP]) * zdot
+            # force = n (normal + i friction)
+            f_re = n_re * normal - n_im * friction
+            f_im = n_re * friction + n_im * normal
+            fl_re[lk] += f_re
+            fl_im[lk] += f_im
+            ml[lk] += q_re[i] * f_im - q_im[i] * f_re
+            fsum_re += f_re
+            fsum_im += f_im
+        # tau_j = sum_{link >= j} Im(conj(q) F) - Im(conj(o_j) sum_{link >= j} F)
+        acc_m = 0.0
+        acc_re = 0.0
+        acc_im = 0.0
+        for j in range(J_F - 1, -1, -1):
+            acc_m += ml[j]
+            acc_re += fl_re[j]
+            acc_im += fl_im[j]
+            torque[f * J_F + j] += acc_m - (ch_re[j] * acc_im - ch_im[j] * acc_re)
+        finger_axial -= fsum_re * ez_re + fsum_im * ez_im
+    # sphere + rig (contact.GraspMechanics._core, _phase)
+    if pull < fp[F_RIG_RELEASE]:
+        phase = 0 if (latch < 0.5 and slip < fp[F_SEAT_TOL]) else 3
+    elif latch >= 0.5:
+        phase = 2
+    else:
+        phase = 1
+    line_force = max(pull, 0.0)
+    if phase == 1:
+        palm = 0.0
+        if slip < 0.0:
+            palm = max(-fp[F_PALM_K] * slip - fp[F_PALM_C] * slip_v, 0.0)
+        line_force -= fp[F_RIG_DAMP] * slip_v
+        accel = (fp[F_WEIGHT] + line_force + finger_axial + palm) / fp[F_MASS]
+    else:
+        if phase == 2:
+            v_cmd = 0.0
+        else:
+            v_cmd = -fp[F_RESEAT_V] * min(max(slip / fp[F_SEAT_TOL], -1.0), 1.0)
+        accel = (v_cmd - slip_v) / fp[F_RIG_TAU]
+    if slip > fp[F_RELEASE_SLIP]:
+        latch_dot = (1.0 - latch) / fp[F_LATCH_TAU]
+    elif pull < fp[F_RIG_RELEASE] and slip < fp[F_SEAT_TOL]:
+        latch_dot = -latch / fp[F_LATCH_TAU]
+    else:
+        latch_dot = 0.0
+    out[m0] = slip_v
+    out[m0 + 1] = accel
+    out[m0 + 2] = latch_dot
+
+
+@njit(cache=True)
+def near_contact(
+    x: NDArray[np.float64],
+    fp: NDArray[np.float64],
+    link_len: NDArray[np.float64],
+    pt_link: NDArray[np.int64],
+    pt_local: NDArray[np.float64],
+) -> bool:
+    """contact.GraspMechanics.near_contact: a contact point within the margin of the sphere."""
+    if fp[F_MOUNTED] < 0.5:
+        return False
+    n_pt = pt_link.shape[0]
+    cz = fp[F_SEAT] + x[I_MECH]
+    cen_re = fp[F_AX0_RE] + cz * fp[F_EZ_RE]
+    cen_im = fp[F_AX0_IM] + cz * fp[F_EZ_IM]
+    limit = fp[F_R] + fp[F_MARGIN]
+    limit2 = limit * limit
+    u_re = np.empty(J_F)
+    u_im = np.empty(J_F)
+    c_re = np.zeros(J_F + 1)
+    c_im = np.zeros(J_F + 1)
+    for f in range(N_F):
+        ang = 0.0
+        for j in range(J_F):
+            ang += x[I_THETA + f * J_F + j]
+            u_re[j] = math.cos(ang)
+            u_im[j] = math.sin(ang)
+            c_re[j + 1] = c_re[j] + link_len[j] * u_re[j]
+            c_im[j + 1] = c_im[j] + link_len[j] * u_im[j]
+        for i in range(n_pt):
+            lk = pt_link[i]
+            a = pt_local[i]
+            bb = pt_local[n_pt + i]
+            qx = c_re[lk] + (u_re[lk] * a - u_im[lk] * bb) - cen_re
+            qy = c_im[lk] + (u_re[lk] * bb + u_im[lk] * a) - cen_im
+            if qx * qx + qy * qy < limit2:
+                return True
+    return False
+
+
+@njit(cache=True)
+def apply_drive(drive: NDArray[np.float64], chamber: NDArray[np.float64]) -> None:
+    """Per-chamber path of the drives (EGripperPlant.set_drives): the directional valve's area
+    shared by the channel's chambers in series with the chamber inlet, from the hose (charge)
+    or to atmosphere (vent). Writes ``chamber[:, 2]`` (area) and ``chamber[:, 3]`` (from hose)."""
+    for c in range(N_CH):
+        k = int(chamber[c, 4])
+        charge = drive[k, D_CHARGE] > 0.5
+        valve = (drive[k, D_ACH] if charge else drive[k, D_AEX]) / chamber[c, 6]
+        inlet = chamber[c, 5]
+        if valve > 0.0:
+            chamber[c, 2] = 1.0 / math.sqrt(1.0 / max(valve, 1e-300) ** 2 + 1.0 / inlet**2)
+        else:
+            chamber[c, 2] = 0.0
+        chamber[c, 3] = 1.0 if charge else 0.0
+
+
+@njit(cache=True)
+def _n_substeps(dt: float, h: float) -> tuple[int, float]:
+    """integrators.substeps as (number of full steps, last step) without a list."""
+    tol = 1.0e-9
+    n_full = int(math.floor(dt / h + tol))
+    rest = dt - n_full * h
+    return n_full, rest
+
+
+@njit(cache=True)
+def integrate(
+    x: NDArray[np.float64],
+    dt: float,
+    fp: NDArray[np.float64],
+    drive: NDArray[np.float64],
+    ports: NDArray[np.float64],
+    chamber: NDArray[np.float64],
+    joint: NDArray[np.float64],
+    joint_chamber: NDArray[np.int64],
+    quad_yl: NDArray[np.float64],
+    quad_wy: NDArray[np.float64],
+    link_len: NDArray[np.float64],
+    pt_link: NDArray[np.int64],
+    pt_local: NDArray[np.float64],
+    work: NDArray[np.float64],
+    tab: NDArray[np.float64],
+    joint_type: NDArray[np.int64],
+) -> int:
+    """Advance ``x`` in place by ``dt`` with fixed RK4 substeps (last one shortened, as
+    ``integrators.substeps``), substep chosen from the state at the start. Returns the number
+    of RK4 steps taken."""
+    n = x.shape[0]
+    if fp[F_MODE_PORTS] < 0.5:
+        apply_drive(drive, chamber)
+    h = fp[F_H_FREE]
+    if fp[F_H_CONTACT] < h and near_contact(x, fp, link_len, pt_link, pt_local):
+        h = fp[F_H_CONTACT]
+    n_full, rest = _n_substeps(dt, h)
+    tol = 1.0e-9
+    steps = n_full
+    last = h
+    if rest > tol * h:
+        steps = n_full + 1
+        last = rest
+    elif n_full > 0:
+        last = h + rest
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    y = np.empty(n)
+    for s in range(steps):
+        hs = last if s == steps - 1 else h
+        rhs(x, k1, fp, drive, ports, chamber, joint, joint_chamber, quad_yl, quad_wy,
+            link_len, pt_link, pt_local, work, tab, joint_type)  # fmt: skip
+        half = 0.5 * hs
+        for i in range(n):
+            y[i] = x[i] + half * k1[i]
+        rhs(y, k2, fp, drive, ports, chamber, joint, joint_chamber, quad_yl, quad_wy,
+            link_len, pt_link, pt_local, work, tab, joint_type)  # fmt: skip
+        for i in range(n):
+            y[i] = x[i] + half * k2[i]
+        rhs(y, k3, fp, drive, ports, chamber, joint, joint_chamber, quad_yl, quad_wy,
+            link_len, pt_link, pt_local, work, tab, joint_type)  # fmt: skip
+        for i in range(n):
+            y[i] = x[i] + hs * k3[i]
+        rhs(y, k4, fp, drive, ports, chamber, joint, joint_chamber, quad_yl, quad_wy,
+            link_len, pt_link, pt_local, work, tab, joint_type)  # fmt: skip
+        sixth = hs / 6.0
+        for i in range(n):
+            x[i] = x[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+    return steps
+
+
+@njit(cache=True)
+def integrate_schedule(
+    x: NDArray[np.float64],
+    dt: float,
+    fp: NDArray[np.float64],
+    drives: NDArray[np.float64],
+    mounted: NDArray[np.float64],
+    ports: NDArray[np.float64],
+    chamber: NDArray[np.float64],
+    joint: NDArray[np.float64],
+    joint_chamber: NDArray[np.int64],
+    quad_yl: NDArray[np.float64],
+    quad_wy: NDArray[np.float64],
+    link_len: NDArray[np.float64],
+    pt_link: NDArray[np.int64],
+    pt_local: NDArray[np.float64],
+    work: NDArray[np.float64],
+    tab: NDArray[np.float64],
+    joint_type: NDArray[np.int64],
+    theta_out: NDArray[np.float64],
+) -> int:
+    """Open loop: tick k uses ``drives[k]`` (4, 11) and ``mounted[k]``, steps ``dt`` and stores
+    the joint angles in ``theta_out[k]`` (45,). The benchmark's replay (perf/plant.py)."""
+    total = 0
+    for k in range(drives.shape[0]):
+        fp[F_MOUNTED] = mounted[k]
+        total += integrate(x, dt, fp, drives[k], ports, chamber, joint, joint_chamber, quad_yl,
+                           quad_wy, link_len, pt_link, pt_local, work, tab,
+                           joint_type)  # fmt: skip
+        for i in range(N_J):
+            theta_out[k, i] = x[I_THETA + i]
+    return total
+
+
+@njit(cache=True)
+def integrate_batch(
+    xs: NDArray[np.float64],
+    dt: float,
+    fp: NDArray[np.float64],
+    drives: NDArray[np.float64],
+    ports: NDArray[np.float64],
+    chamber: NDArray[np.float64],
+    joint: NDArray[np.float64],
+    joint_chamber: NDArray[np.int64],
+    quad_yl: NDArray[np.float64],
+    quad_wy: NDArray[np.float64],
+    link_len: NDArray[np.float64],
+    pt_link: NDArray[np.int64],
+    pt_local: NDArray[np.float64],
+    work: NDArray[np.float64],
+    tab: NDArray[np.float64],
+    joint_type: NDArray[np.int64],
+) -> int:
+    """:func:`integrate` for N grippers: ``xs`` (N, n) states, ``drives`` (N, 4, 11). Each
+    gripper chooses its own substep. Returns the total number of RK4 steps."""
+    total = 0
+    for g in range(xs.shape[0]):
+        total += integrate(xs[g], dt, fp, drives[g], ports, chamber, joint, joint_chamber,
+                           quad_yl, quad_wy, link_len, pt_link, pt_local, work, tab, joint_type)  # fmt: skip
+    return total
+
+
+@dataclass
+class KernelModel:
+    """The plant's constants in the kernel's layout (see the module doc).
+
+    Build with :meth:`from_plant`; ``chamber`` and ``ports`` are refreshed by the plant when its
+    drives or ports change (:meth:`EGripperPlant.set_drives`).
+    """
+
+    fp: NDArray[np.float64]
+    chamber: NDArray[np.float64]
+    joint: NDArray[np.float64]
+    joint_chamber: NDArray[np.int64]
+    quad_yl: NDArray[np.float64]
+    quad_wy: NDArray[np.float64]
+    link_len: NDArray[np.float64]
+    pt_link: NDArray[np.int64]
+    pt_local: NDArray[np.float64]
+    ports: NDArray[np.float64]
+    work: NDArray[np.float64]
+    tab: NDArray[np.float64]
+    joint_type: NDArray[np.int64]
+
+    @classmethod
+    def from_plant(cls, plant) -> KernelModel:  # noqa: ANN001 (EGripperPlant, import cycle)
+        """Pack an :class:`~soft_gripper_ros.models.egripper.EGripperPlant` (with the default
+        ``contact.GraspMechanics``)."""
+        from soft_gripper_ros.models.egripper import CHAMBER_CHANNEL_INDEX, JOINT_CHAMBER
+
+        mech = plant._mechanics
+        mp = mech.params
+        params = plant.params
+        quad = plant._quadrature
+        fp = np.zeros(N_FP)
+        fp[F_KRT] = plant._krt
+        fp[F_LAM_RATIO] = plant._laminar_ratio
+        fp[F_PHI_LAM] = plant._phi_laminar
+        fp[F_PISTON] = plant._piston_area_m2
+        fp[F_C10] = quad.material.c10_pa
+        fp[F_C20] = quad.material.c20_pa
+        fp[F_C30] = quad.material.c30_pa
+        fp[F_PAPER] = 1.0 if quad._paper else 0.0
+        fp[F_LAM_FLOOR] = quad._lam_floor
+        fp[F_MOUNTED] = 1.0 if mech.object_mounted else 0.0
+        fp[F_R] = mp.sphere_radius_m
+        fp[F_SEAT] = mech.seat_height_m
+        fp[F_EZ_RE] = mech._ez.real
+        fp[F_EZ_IM] = mech._ez.imag
+        fp[F_AX0_RE] = mech._axis0.real
+        fp[F_AX0_IM] = mech._axis0.imag
+        fp[F_K] = mp.contact_stiffness_n_m
+        fp[F_CHC] = mp.contact_damping_s_m
+        fp[F_CAP] = mp.damping_cap_n_s_m
+        fp[F_PALM_K] = mp.palm_stiffness_n_m
+        fp[F_PALM_C] = mp.palm_damping_n_s_m
+        fp[F_MU_S] = mp.mu_static
+        fp[F_MU_K] = mp.mu_kinetic
+        fp[F_VS] = mp.stribeck_velocity_m_s
+        fp[F_STICK] = mp.stick_displacement_m
+        fp[F_BA] = mp.breakaway_ratio
+        fp[F_FD] = mp.friction_damping_s_m
+        fp[F_RELAX] = mp.bristle_relax_time_s
+        fp[F_RIG_RELEASE] = mp.rig_release_force_n
+        fp[F_RIG_DAMP] = mp.rig_damping_n_s_m
+        fp[F_RELEASE_SLIP] = mp.release_slip_m
+        fp[F_RESEAT_V] = mp.reseat_speed_m_s
+        fp[F_SEAT_TOL] = mp.seat_tolerance_m
+        fp[F_RIG_TAU] = mp.rig_time_constant_s
+        fp[F_LATCH_TAU] = mp.latch_time_constant_s
+        fp[F_WEIGHT] = mech._weight_n
+        fp[F_MASS] = mech.sphere_mass_kg
+        fp[F_H_FREE] = params.substep_s
+        fine = params.contact_substep_s
+        fp[F_H_CONTACT] = params.substep_s if fine is None else fine
+        fp[F_MARGIN] = params.contact_margin_m
+        from soft_gripper_ros.models.egripper import CHANNEL_MEMBERS
+
+        chamber = np.zeros((N_CH, 7))
+        chamber[:, 0] = plant._volume_fixed_m3
+        chamber[:, 1] = plant._dvdtheta_m3
+        chamber[:, 4] = CHAMBER_CHANNEL_INDEX
+        chamber[:, 5] = plant._inlet_area_m2
+        chamber[:, 6] = CHANNEL_MEMBERS[CHAMBER_CHANNEL_INDEX]
+        joint = np.stack([plant._inertia, plant._damping, plant._joint_first_moment_m3], axis=1)
+        local = mech._local_pt
+        model = cls(
+            fp=fp,
+            chamber=chamber,
+            joint=np.ascontiguousarray(joint),
+            joint_chamber=np.asarray(JOINT_CHAMBER, dtype=np.int64),
+            quad_yl=np.ascontiguousarray(quad._y_over_l),
+            quad_wy=np.ascontiguousarray(quad._wy),
+            link_len=np.ascontiguousarray(mech._len, dtype=np.float64),
+            pt_link=np.asarray(mech._pt_link, dtype=np.int64),
+            pt_local=np.concatenate([local.real, local.imag]),
+            ports=np.zeros((N_CH, 4)),
+            work=np.zeros(4096),
+            tab=np.zeros((1, 1, 1)),
+            joint_type=np.zeros(N_J, dtype=np.int64),
+        )
+        model._build_table(plant)
+        model.refresh(plant)
+        return model
+
+    def _build_table(self, plant) -> None:  # noqa: ANN001
+        """Piecewise Chebyshev table of the resistance moment M_theta(theta) per segment type,
+        from the plant's own wall quadrature (001 Eq. (10)-(12)); degree TABLE_DEGREE on pieces
+        of TABLE_PIECE_RAD from where the most compressed fibre has TABLE_MIN_STRETCH to
+        TABLE_HIGH_RAD. M_theta is analytic there (its nearest singularity, lambda = 0, lies
+        at twice the distance of the table's start from 0), so the pieces converge
+        geometrically: |table - quadrature| <= ~1e-15 of the moment's scale (tested)."""
+        from soft_gripper_ros.models.egripper import JOINT_CHAMBER, N_SEGMENTS
+
+        quad = plant._quadrature
+        types = (JOINT_CHAMBER % N_SEGMENTS).astype(np.int64)  # segment column of each joint
+        first = [int(np.argmax(types == s)) for s in range(N_SEGMENTS)]
+        yl_max = float(quad._y_over_l.max())
+        lo = -(1.0 - TABLE_MIN_STRETCH) / yl_max
+        width = TABLE_PIECE_RAD
+        n_pieces = int(math.ceil((TABLE_HIGH_RAD - lo) / width))
+        deg = TABLE_DEGREE
+        nodes = np.cos(np.pi * (np.arange(deg + 1) + 0.5) / (deg + 1))  # Chebyshev points
+        tab = np.zeros((N_SEGMENTS, n_pieces, deg + 1))
+        k = np.arange(deg + 1)
+        basis = np.cos(np.outer(k, np.pi * (np.arange(deg + 1) + 0.5) / (deg + 1)))
+        for s in range(N_SEGMENTS):
+            i = first[s]
+            for piece in range(n_pieces):
+                a = lo + piece * width
+                theta = a + 0.5 * width * (nodes + 1.0)
+                m = _quadrature_moment(quad._y_over_l[i], quad._wy[i], theta, quad)
+                coef = (2.0 / (deg + 1)) * basis @ m
+                coef[0] *= 0.5
+                tab[s, piece] = coef
+        self.tab = tab
+        self.joint_type = types
+        self.fp[F_TAB_LO] = lo
+        self.fp[F_TAB_W] = width
+        self.fp[F_TAB_N] = n_pieces
+
+    def refresh(self, plant) -> None:  # noqa: ANN001
+        """Copy the plant's current valve state (drives or ports) and rig set-up."""
+        self.fp[F_MOUNTED] = 1.0 if plant._mechanics.object_mounted else 0.0
+        if plant._mode == "ports":
+            self.fp[F_MODE_PORTS] = 1.0
+            self.ports[:, 0] = plant._port_high[:N_CH]
+            self.ports[:, 1] = plant._port_area[:N_CH]
+            self.ports[:, 2] = plant._port_high[N_CH:]
+            self.ports[:, 3] = plant._port_area[N_CH:]
+        else:
+            self.fp[F_MODE_PORTS] = 0.0
+            self.chamber[:, 2] = plant._drive_path_area_m2
+            self.chamber[:, 3] = plant._drive_from_hose
+
+    def args(self) -> tuple:
+        """Arguments after ``(x, dt|out, fp, drive)`` of the kernels."""
+        return (
+            self.ports,
+            self.chamber,
+            self.joint,
+            self.joint_chamber,
+            self.quad_yl,
+            self.quad_wy,
+            self.link_len,
+            self.pt_link,
+            self.pt_local,
+            self.work,
+            self.tab,
+            self.joint_type,
+        )
+
+
+def _quadrature_moment(yl, wy, theta, quad) -> NDArray[np.float64]:  # noqa: ANN001
+    """M_theta at several angles of one joint with its quadrature row (numpy, long double free)."""
+    from soft_gripper_ros.models.yeoh import nominal_stress_from_coefficients
+
+    m = quad.material
+    lam = np.maximum(1.0 + yl[None, :] * theta[:, None], quad._lam_floor)
+    stress = nominal_stress_from_coefficients(lam, m.c10_pa, m.c20_pa, m.c30_pa, quad._paper)
+    return stress @ wy
+
+
+__all__ = [
+    "KernelModel",
+    "apply_drive",
+    "integrate",
+    "integrate_batch",
+    "integrate_schedule",
+    "near_contact",
+    "rhs",
+]

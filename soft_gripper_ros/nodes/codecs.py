@@ -1,0 +1,241 @@
+"""Port values <-> standard ROS messages: one codec per :class:`PortKind`.
+
+The only place where participant values meet rclpy message classes; the generic host
+(:mod:`soft_gripper_ros.nodes.host`) encodes every output and decodes every input with these.
+Each ``decode(encode(v))`` equals ``v.wire()`` (tested), which is what the in-process graph
+hands over, so both run the same numbers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Pose, PoseArray, PoseStamped, WrenchStamped
+from sensor_msgs.msg import FluidPressure, Image, JointState, Range
+from std_msgs.msg import Bool, Float64, Float64MultiArray, MultiArrayDimension, String
+
+from soft_gripper_ros.sim.participants.ports import (
+    Diagnostics,
+    ForceSample,
+    ImageFrame,
+    Joints,
+    LabelledArray,
+    Points,
+    PortKind,
+    PressureSample,
+    RangeSample,
+    StatusEntry,
+)
+
+
+def stamp_msg(stamp_ns: int) -> Time:
+    """builtin_interfaces/Time of a stamp [ns]."""
+    return Time(sec=int(stamp_ns) // 1_000_000_000, nanosec=int(stamp_ns) % 1_000_000_000)
+
+
+def stamp_ns(t: Time) -> int:
+    """Inverse of :func:`stamp_msg`."""
+    return int(t.sec) * 1_000_000_000 + int(t.nanosec)
+
+
+def _header(msg: Any, stamp: int, frame: str) -> Any:
+    msg.header.stamp = stamp_msg(stamp)
+    msg.header.frame_id = frame
+    return msg
+
+
+def _pose(xyz: tuple[float, float, float]) -> Pose:
+    p = Pose()
+    p.position.x, p.position.y, p.position.z = (float(v) for v in xyz)
+    p.orientation.w = 1.0
+    return p
+
+
+def _xyz(p: Pose) -> tuple[float, float, float]:
+    return (p.position.x, p.position.y, p.position.z)
+
+
+def _enc_array(v: Any) -> Float64MultiArray:
+    if not isinstance(v, LabelledArray):
+        v = v.to_array()  # a structured value (PortSpec.value_type)
+    m = Float64MultiArray()
+    m.layout.dim = [
+        MultiArrayDimension(label=",".join(v.names), size=len(v.names), stride=len(v.names))
+    ]
+    m.data = [float(x) for x in v.values]
+    return m
+
+
+def _dec_array(m: Float64MultiArray) -> LabelledArray:
+    names = tuple(m.layout.dim[0].label.split(",")) if m.layout.dim and len(m.data) else ()
+    return LabelledArray(names, tuple(float(x) for x in m.data))
+
+
+def _enc_joints(v: Joints) -> JointState:
+    m = JointState(
+        name=list(v.names),
+        position=list(v.position),
+        velocity=list(v.velocity),
+        effort=list(v.effort),
+    )
+    return _header(m, v.stamp_ns, v.frame_id)
+
+
+def _dec_joints(m: JointState) -> Joints:
+    return Joints(
+        stamp_ns(m.header.stamp),
+        m.header.frame_id,
+        tuple(m.name),
+        tuple(float(x) for x in m.position),
+        tuple(float(x) for x in m.velocity),
+        tuple(float(x) for x in m.effort),
+    )
+
+
+def _enc_pressure(v: PressureSample) -> FluidPressure:
+    m = FluidPressure(fluid_pressure=float(v.pressure_pa), variance=float(v.variance_pa2))
+    return _header(m, v.stamp_ns, v.frame_id)
+
+
+def _dec_pressure(m: FluidPressure) -> PressureSample:
+    return PressureSample(
+        stamp_ns(m.header.stamp), m.header.frame_id, float(m.fluid_pressure), float(m.variance)
+    )
+
+
+def _enc_range(v: RangeSample) -> Range:
+    m = Range(
+        radiation_type=int(v.radiation_type),
+        field_of_view=float(v.field_of_view_rad),
+        min_range=float(v.min_range_m),
+        max_range=float(v.max_range_m),
+        range=float(v.range_m),
+    )
+    return _header(m, v.stamp_ns, v.frame_id)
+
+
+def _dec_range(m: Range) -> RangeSample:
+    return RangeSample(
+        stamp_ns(m.header.stamp),
+        m.header.frame_id,
+        float(m.range),
+        float(m.min_range),
+        float(m.max_range),
+        float(m.field_of_view),
+        int(m.radiation_type),
+    )
+
+
+def _enc_force(v: ForceSample) -> WrenchStamped:
+    m = WrenchStamped()
+    m.wrench.force.z = float(v.force_z_n)
+    return _header(m, v.stamp_ns, v.frame_id)
+
+
+def _dec_force(m: WrenchStamped) -> ForceSample:
+    return ForceSample(stamp_ns(m.header.stamp), m.header.frame_id, float(m.wrench.force.z))
+
+
+def _enc_points(v: Points) -> PoseArray:
+    return _header(PoseArray(poses=[_pose(p) for p in v.xyz_m]), v.stamp_ns, v.frame_id)
+
+
+def _dec_points(m: PoseArray) -> Points:
+    return Points(stamp_ns(m.header.stamp), m.header.frame_id, tuple(_xyz(p) for p in m.poses))
+
+
+def _enc_point(v: Points) -> PoseStamped:
+    return _header(PoseStamped(pose=_pose(v.xyz_m[0])), v.stamp_ns, v.frame_id)
+
+
+def _dec_point(m: PoseStamped) -> Points:
+    return Points(stamp_ns(m.header.stamp), m.header.frame_id, (_xyz(m.pose),))
+
+
+def _enc_status(v: StatusEntry) -> DiagnosticStatus:
+    return DiagnosticStatus(
+        level=bytes([int(v.level)]),
+        name=v.name,
+        message=v.message,
+        hardware_id=v.hardware_id,
+        values=[KeyValue(key=k, value=val) for k, val in v.values],
+    )
+
+
+def _level(raw: Any) -> int:
+    return raw[0] if isinstance(raw, (bytes, bytearray)) else int(raw)
+
+
+def _dec_status(m: DiagnosticStatus) -> StatusEntry:
+    return StatusEntry(
+        _level(m.level),
+        m.name,
+        m.message,
+        m.hardware_id,
+        tuple((kv.key, kv.value) for kv in m.values),
+    )
+
+
+def _enc_diag(v: Diagnostics) -> DiagnosticArray:
+    m = DiagnosticArray(status=[_enc_status(s) for s in v.status])
+    m.header.stamp = stamp_msg(v.stamp_ns)
+    return m
+
+
+def _dec_diag(m: DiagnosticArray) -> Diagnostics:
+    return Diagnostics(stamp_ns(m.header.stamp), tuple(_dec_status(s) for s in m.status))
+
+
+def _enc_image(v: ImageFrame) -> Image:
+    m = Image(
+        height=int(v.height),
+        width=int(v.width),
+        encoding=v.encoding,
+        is_bigendian=0,
+        step=int(v.step),
+        data=bytes(v.data),
+    )
+    return _header(m, v.stamp_ns, v.frame_id)
+
+
+def _dec_image(m: Image) -> ImageFrame:
+    return ImageFrame(
+        stamp_ns(m.header.stamp),
+        m.header.frame_id,
+        int(m.height),
+        int(m.width),
+        m.encoding,
+        int(m.step),
+        bytes(m.data),
+    )
+
+
+@dataclass(frozen=True)
+class Codec:
+    """A port kind's message class with its encoder and decoder."""
+
+    msg_type: Any
+    encode: Callable[[Any], Any]
+    decode: Callable[[Any], Any]
+
+
+CODECS: dict[PortKind, Codec] = {
+    PortKind.SCALAR: Codec(Float64, lambda v: Float64(data=float(v)), lambda m: float(m.data)),
+    PortKind.FLAG: Codec(Bool, lambda v: Bool(data=bool(v)), lambda m: bool(m.data)),
+    PortKind.TEXT: Codec(String, lambda v: String(data=str(v)), lambda m: str(m.data)),
+    PortKind.ARRAY: Codec(Float64MultiArray, _enc_array, _dec_array),
+    PortKind.JOINTS: Codec(JointState, _enc_joints, _dec_joints),
+    PortKind.PRESSURE: Codec(FluidPressure, _enc_pressure, _dec_pressure),
+    PortKind.RANGE: Codec(Range, _enc_range, _dec_range),
+    PortKind.FORCE: Codec(WrenchStamped, _enc_force, _dec_force),
+    PortKind.POINTS: Codec(PoseArray, _enc_points, _dec_points),
+    PortKind.POINT: Codec(PoseStamped, _enc_point, _dec_point),
+    PortKind.DIAGNOSTICS: Codec(DiagnosticArray, _enc_diag, _dec_diag),
+    PortKind.STATUS: Codec(DiagnosticStatus, _enc_status, _dec_status),
+    PortKind.IMAGE: Codec(Image, _enc_image, _dec_image),
+}
+"""Codec of every port kind."""

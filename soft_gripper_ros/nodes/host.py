@@ -1,0 +1,137 @@
+"""The generic node that hosts any participant: ports in, ports out, lockstep.
+
+:class:`ParticipantNode` reads nothing but the participant's declarations
+(:meth:`~soft_gripper_ros.sim.participants.base.Participant.inputs`, ``outputs``,
+``services``): it subscribes every input (counted; ``external`` inputs also take users'
+messages, delivered at the next tick), publishes every output through counted publishers,
+creates the services, and at every tick decodes the delivered messages, steps the participant
+and publishes what it returned. Every executable of the bench (``valve_bank``,
+``egripper_plant``, ``bench_sensors``, ``grasp_controller``) is this node around one participant;
+``bench_all`` puts several of them in one process on one executor (ROS 2 composition).
+
+QoS: outputs RELIABLE + TRANSIENT_LOCAL, depth 1000 (the strongest offer: every subscriber
+matches, a late reader still gets tick 0); counted inputs the same; external inputs RELIABLE +
+VOLATILE so a plain ``ros2 topic pub`` (volatile) matches.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from rclpy.node import Node
+
+from soft_gripper_ros.nodes.codecs import CODECS
+from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS, LOCKSTEP_QOS, LockstepParticipant
+from soft_gripper_ros.sim.lockstep.barrier import Tick
+from soft_gripper_ros.sim.participants.base import Participant, TickInfo
+from soft_gripper_ros.sim.participants.ports import TickInputs, Timing
+
+
+class ParticipantNode(Node):
+    """A ROS node around one participant.
+
+    :param participant: the participant (its ports decide every subscription and publisher).
+    :param node_name: ROS node name (default the participant's ``default_name``).
+    :param participant_name: name in the sim_clock's ``participants`` list (default node name).
+    :param kwargs: passed to :class:`rclpy.node.Node` (e.g. ``context``).
+    """
+
+    def __init__(
+        self,
+        participant: Participant | Callable[[Node], Participant],
+        node_name: str | None = None,
+        participant_name: str | None = None,
+        **kwargs: Any,
+    ) -> None:
+        if not isinstance(participant, Participant):
+            # a factory: it declares and reads the node's parameters, then builds the participant
+            super().__init__(node_name or "participant", **kwargs)
+            participant = participant(self)
+        else:
+            super().__init__(node_name or participant.default_name, **kwargs)
+        self.participant = participant
+        pname = participant_name or self.get_name()
+        if self.has_parameter("participant_name"):
+            pname = participant_name or str(self.get_parameter("participant_name").value)
+        self._prev_ns = 0
+        required = [s.topic for s in participant.inputs() if s.required]
+        self.lock = LockstepParticipant(
+            self,
+            pname,
+            self._on_tick,
+            required_inputs=required,
+            stop_check=lambda: participant.wants_stop,
+        )
+        self._decode: dict[str, Callable[[Any], Any]] = {}
+        self._specs = {s.topic: s for s in participant.inputs()}
+        for spec in participant.inputs():
+            codec = CODECS[spec.kind]
+            topic = self.lock.subscribe(
+                codec.msg_type,
+                spec.topic,
+                COMMAND_QOS if spec.external else LOCKSTEP_QOS,
+                external=spec.external,
+                same_tick=spec.timing is Timing.SAME_TICK,
+            )
+            decode = codec.decode
+            if spec.value_type is not None:
+                decode = lambda m, d=codec.decode, t=spec.value_type: t.from_array(d(m))  # noqa: E731
+            self._decode[topic] = decode
+        self._port_pubs = {}
+        self._encode: dict[str, Callable[[Any], Any]] = {}
+        for spec in participant.outputs():
+            if spec.topic in self._port_pubs:
+                continue
+            codec = CODECS[spec.kind]
+            self._port_pubs[spec.topic] = self.lock.publisher(codec.msg_type, spec.topic)
+            self._encode[spec.topic] = codec.encode
+        for svc in participant.services():
+            self._make_service(svc.name, svc.kind)
+
+    @property
+    def needs_message_info(self) -> bool:
+        """True when an input takes external messages (the executor must pass MessageInfo)."""
+        return any(s.external for s in self.participant.inputs())
+
+    def _make_service(self, name: str, kind: str) -> None:
+        from std_srvs.srv import SetBool, Trigger
+
+        srv_type = SetBool if kind == "set_bool" else Trigger
+
+        def handler(request: Any, response: Any) -> Any:
+            reply = self.participant.call_service(name, getattr(request, "data", None))
+            for topic, value in reply.inject:
+                spec = self._specs[topic]
+                self.lock.inject_external(topic, CODECS[spec.kind].encode(value))
+            response.success = bool(reply.success)
+            response.message = reply.message
+            log = self.get_logger().info if reply.success else self.get_logger().warning
+            log(f"{name}: {reply.message}")
+            return response
+
+        self.create_service(srv_type, name, handler)
+
+    def _on_tick(self, tick: Tick, delivered: list[tuple[str, Any]]) -> None:
+        if tick.final:
+            return  # the run ended at the previous tick: nothing steps any more
+        dt = tick.stamp_ns - self._prev_ns if tick.index > 0 else 0
+        self._prev_ns = tick.stamp_ns
+        values = [(t, self._decode[t](m)) for t, m in delivered]
+        outs = self.participant.step(TickInfo(tick.index, tick.stamp_ns, dt), TickInputs(values))
+        for pub in outs:
+            self._port_pubs[pub.topic].publish(self._encode[pub.topic](pub.value))
+        self._drain_log()
+
+    def _drain_log(self) -> None:
+        log = getattr(self.participant, "log", None)
+        rejections = getattr(self.participant, "rejections", None)
+        logger = self.get_logger()
+        if log:
+            for level, line in log:
+                (logger.warning if level == "warn" else logger.info)(line)
+            log.clear()
+        if rejections:
+            for index, topic, reason in rejections:
+                logger.warning(f"tick {index} {topic}: {reason}")
+            rejections.clear()

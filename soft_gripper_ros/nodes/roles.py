@@ -1,0 +1,137 @@
+"""The bench executables: one generic node per participant role, parameters per role.
+
+``valve_bank``, ``<gripper>_plant`` (``egripper_plant``), ``bench_sensors``,
+``grasp_controller`` are each a :class:`~soft_gripper_ros.nodes.host.ParticipantNode` around the
+participant :func:`~soft_gripper_ros.sim.participants.grippers.build_participant` makes for the
+role from the node's ``bench_config``; ``bench_all`` hosts several roles in one process.
+Parameters (read-only, validated at start-up: name, value and range in the error):
+
+* every role: ``participant_name``, ``bench_config``;
+* ``bench_sensors``: ``seed``;
+* ``grasp_controller``: ``sequences_file``, ``cancel_action``, ``autostart``,
+  ``status_period_s``, ``stop_when_done``.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+from rclpy.node import Node
+
+from soft_gripper_ros.nodes.host import ParticipantNode
+from soft_gripper_ros.nodes.params import (
+    BENCH_CONFIG_PARAM,
+    ParamSpec,
+    declare_and_read,
+    participant_param,
+)
+from soft_gripper_ros.nodes.runner import run_node
+from soft_gripper_ros.sim.participants.grippers import BuildOptions, build_participant
+
+NODE_NAMES: dict[str, str] = {
+    "valve_bank": "valve_bank",
+    "plant": "egripper_plant",
+    "sensors": "bench_sensors",
+    "controller": "grasp_controller",
+}
+"""ROS node name (and executable) of each role of the default gripper."""
+
+CONTROLLER_PARAMS = [
+    ParamSpec(
+        "sequences_file", "", "Sequence definitions (file in config/ or a path); '' = the bench's."
+    ),
+    ParamSpec(
+        "cancel_action",
+        "hold",
+        "What `cancel` does: hold the setpoints or vent all.",
+        choices=("hold", "vent"),
+    ),
+    ParamSpec(
+        "autostart", [], "Sequences to run one after the other from tick 0.", kind="string_array"
+    ),
+    ParamSpec(
+        "status_period_s",
+        0.5,
+        "Status heartbeat period in simulated time [s].",
+        low=0.001,
+        high=3600.0,
+    ),
+    ParamSpec(
+        "stop_when_done",
+        False,
+        "Ask sim_clock to end the run (one final tick, then stop) when autostart is done.",
+    ),
+]
+
+SENSOR_PARAMS = [
+    ParamSpec("seed", 1, "Seed of every sensor's noise generator.", low=0, high=2**62),
+]
+
+
+def role_factory(role: str, node_name: str):
+    """A factory for :class:`ParticipantNode`: declares the role's parameters, builds it."""
+
+    def factory(node: Node) -> Any:
+        from soft_gripper_ros.sim.config import load_bench_config
+
+        specs = [participant_param(node_name), BENCH_CONFIG_PARAM]
+        if role == "sensors":
+            specs += SENSOR_PARAMS
+        if role == "controller":
+            specs += CONTROLLER_PARAMS
+        p = declare_and_read(node, specs)
+        bench = load_bench_config(p["bench_config"])
+        options = BuildOptions(
+            seed=p.get("seed"),
+            autostart=tuple(p.get("autostart", ())),
+            stop_when_done=bool(p.get("stop_when_done", False)),
+            sequences_file=p.get("sequences_file") or None,
+            cancel_action=p.get("cancel_action"),
+            status_period_s=p.get("status_period_s"),
+        )
+        return build_participant(role, bench, options)
+
+    return factory
+
+
+def make_node(role: str, node_name: str | None = None, **kwargs: Any) -> ParticipantNode:
+    """The node of ``role`` (parameters from the command line / params file)."""
+    name = node_name or NODE_NAMES[role]
+    return ParticipantNode(role_factory(role, name), name, **kwargs)
+
+
+def _main(role: str, args: Sequence[str] | None) -> int:
+    # external inputs (valve commands, /grasp/command) need MessageInfo: SingleThreadedExecutor
+    executor = "single" if role in ("valve_bank", "controller") else None
+
+    def factory() -> ParticipantNode:
+        return make_node(role)
+
+    factory.__name__ = NODE_NAMES[role]
+    return run_node(factory, args, executor=executor)
+
+
+def valve_bank_main(args: list[str] | None = None) -> int:
+    """Console script ``valve_bank``."""
+    return _main("valve_bank", args)
+
+
+def plant_main(args: list[str] | None = None) -> int:
+    """Console script ``egripper_plant``."""
+    return _main("plant", args)
+
+
+def sensors_main(args: list[str] | None = None) -> int:
+    """Console script ``bench_sensors``."""
+    return _main("sensors", args)
+
+
+def controller_main(args: list[str] | None = None) -> int:
+    """Console script ``grasp_controller``."""
+    return _main("controller", args)
+
+
+if __name__ == "__main__":
+    sys.exit(controller_main())

@@ -1,0 +1,1 @@
+"""Speed measurements of the bench core (``soft-gripper benchmark`` calls these)."""

@@ -1,0 +1,166 @@
+"""Speed of the bench as a whole: in process, one ROS process, one process per node, wall clock.
+
+Each function runs the bench once and returns its figures; ``soft-gripper benchmark`` prints
+them. Simulated-time rates come from the run itself (``sim_clock``'s ``summary_file``: ticks and
+wall time from tick 0 to the final tick), so process start-up is not counted in a rate, only in
+``demo_wall_s``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+DEMO_SEQUENCES = ["response_time_test", "sphere_grasp_load_test"]
+
+
+def bench_rtf(sequences: list[str] | None = None, max_sim_time_s: float = 600.0) -> dict:
+    """In-process bench (no ROS graph) on the demo sequences: simulated s per wall s."""
+    from soft_gripper_ros.sim.inprocess import Bench
+
+    bench = Bench(autostart=sequences or DEMO_SEQUENCES)
+    t0 = time.perf_counter()
+    res = bench.run(max_sim_time_s=max_sim_time_s)
+    wall = time.perf_counter() - t0
+    return {
+        "bench_rtf": res.sim_time_s / wall,
+        "bench_sim_time_s": res.sim_time_s,
+        "bench_wall_s": wall,
+    }
+
+
+def _proc_cpu_s(pid: int) -> float:
+    """utime + stime of a live process and its waited-for children [s] (Linux /proc)."""
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    ticks = os.sysconf("SC_CLK_TCK")
+    return sum(int(fields[i]) for i in (11, 12, 13, 14)) / ticks
+
+
+def loop_run(
+    one_process: bool,
+    sequences: list[str] | None,
+    max_sim_time_s: float,
+    real_time_factor: float = 0.0,
+    record: bool = True,
+    timeout_s: float = 900.0,
+) -> dict[str, Any]:
+    """Run the ROS bench (lockstep) and measure it.
+
+    :returns: ``rtf`` (simulated s per wall s from tick 0 to the final tick), ``sim_time_s``,
+        ``wall_s``, ``cpu_cores`` (CPU seconds of every bench process over that window / wall),
+        ``published`` and ``recorded`` message counts per recorded topic, ``lost`` (published
+        minus recorded over the recorded topics).
+    """
+    from soft_gripper_ros.demo import bench_processes, clock_process
+    from soft_gripper_ros.sim.launcher import Launcher
+
+    with tempfile.TemporaryDirectory(prefix="sg_bench_") as tmp:
+        out = Path(tmp)
+        summary = out / "clock_summary.json"
+        specs = bench_processes(
+            out,
+            sequences or [],
+            real_time_factor,
+            1,
+            record=record,
+            max_sim_time_s=max_sim_time_s,
+            overrides={"sim_clock": {"summary_file": str(summary)}},
+            one_process=one_process,
+        )
+        clock = clock_process(specs)
+        cpu0: dict[int, float] = {}
+        ready_wall: float | None = None
+        with Launcher(out / "logs") as launcher:
+            for spec in specs:
+                launcher.start(spec)
+            deadline = time.monotonic() + timeout_s
+            log = out / "logs" / f"{clock}.log"
+            while True:
+                exited = launcher.poll_failures()
+                if clock in exited:
+                    break
+                bad = {n: c for n, c in exited.items() if n != clock}
+                if bad or time.monotonic() > deadline:
+                    name = next(iter(bad), clock)
+                    raise RuntimeError(
+                        f"bench run failed ({bad or 'timeout'}):\n{launcher.log_tail(name)}"
+                    )
+                if (
+                    ready_wall is None
+                    and log.exists()
+                    and b"all participants ready" in (log.read_bytes())
+                ):
+                    ready_wall = time.monotonic()
+                    cpu0 = {p.pid: _proc_cpu_s(p.pid) for p in launcher.procs.values()}
+                # CPU of every process just before the clock's exit (sampled while alive)
+                cpu_last = {p.pid: _proc_cpu_s(p.pid) for p in launcher.procs.values()}
+                time.sleep(0.05)
+            end_wall = time.monotonic()
+            launcher.stop_all()
+        data = json.loads(summary.read_text())
+        cpu = sum(cpu_last.get(pid, 0.0) - c for pid, c in cpu0.items())
+        window = end_wall - (ready_wall or end_wall)
+        result: dict[str, Any] = {
+            "rtf": data["sim_time_s"] / data["wall_s_from_tick0"],
+            "sim_time_s": data["sim_time_s"],
+            "wall_s": data["wall_s_from_tick0"],
+            "cpu_cores": cpu / window if window > 0 else float("nan"),
+        }
+        if record:
+            from soft_gripper_ros.bag.reader import BagReader
+
+            recorded: dict[str, int] = {}
+            with BagReader(out / "bag") as reader:
+                for m in reader.messages():
+                    recorded[m.topic] = recorded.get(m.topic, 0) + 1
+            published = {t: n for t, n in data["published"].items() if not t.startswith("/_")}
+            result["published"] = published
+            result["recorded"] = recorded
+            result["lost"] = sum(max(0, n - recorded.get(t, 0)) for t, n in published.items())
+        return result
+
+
+def demo_wall_s(timeout_s: float = 900.0, extra: list[str] | None = None) -> dict:
+    """Wall time of the README's demo (both sequences, every node its own process)."""
+    with tempfile.TemporaryDirectory(prefix="sg_demo_") as tmp:
+        exe = Path(sys.executable).with_name("soft-gripper")
+        cmd = [str(exe) if exe.exists() else "soft-gripper", "demo", "--out", tmp, *(extra or [])]
+        t0 = time.monotonic()
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s)
+        wall = time.monotonic() - t0
+        if proc.returncode != 0:
+            raise RuntimeError(f"demo failed ({proc.returncode}):\n{proc.stdout[-3000:]}")
+        return {"demo_wall_s": wall}
+
+
+def recorder_offline(count: int = 100_000) -> dict:
+    """The recorder core writing already-serialized CDR (zstd chunks, as the demo)."""
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import FluidPressure
+
+    from soft_gripper_ros.bag.recorder import RecorderCore
+
+    msg = FluidPressure(fluid_pressure=151325.0, variance=4.0)
+    msg.header.frame_id = "p1_line"
+    payload = serialize_message(msg)
+    topics = [f"/sensors/pressure/p{k}" for k in range(1, 4)]
+    with tempfile.TemporaryDirectory(prefix="sg_rec_") as tmp:
+        core = RecorderCore.create(Path(tmp) / "bag", compression="zstd")
+        for t in topics:
+            core.add_topic(t, "sensor_msgs/msg/FluidPressure", [])
+        t0 = time.perf_counter()
+        for k in range(count):
+            core.record(topics[k % 3], payload, 1_000_000 * k)
+        core.finish()
+        wall = time.perf_counter() - t0
+    return {"recorder_offline_msgs_per_s": count / wall}

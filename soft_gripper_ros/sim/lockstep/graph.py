@@ -1,0 +1,162 @@
+"""Every participant of a bench in one process, with the lockstep's exact timing (no ROS).
+
+The graph is wired from the participants' port declarations only: an input receives what any
+participant published on its topic. At tick k each participant, in the order of the same-tick
+edges, receives
+
+* the ``NEXT_TICK`` values published at tick k-1,
+* the ``SAME_TICK`` values its producers published at tick k (they ran before it),
+* external values (a user's command, a service call) injected since tick k-1,
+
+steps, and publishes. This is the order the ROS lockstep (:mod:`soft_gripper_ros.nodes.lockstep_ros`)
+guarantees across processes, so a graph run and a multi-process run give the same values;
+calibration, sweeps and the fast tests use it.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from soft_gripper_ros.sim.participants.base import Participant, ServiceReply, TickInfo
+from soft_gripper_ros.sim.participants.ports import PortSpec, Published, TickInputs, Timing, wire
+
+
+class GraphError(ValueError):
+    """The participants' ports do not form a valid bench (cycle, missing producer, clash)."""
+
+
+def _order(participants: Sequence[Participant], names: Sequence[str]) -> list[int]:
+    """Indices of ``participants`` sorted so every same-tick producer runs before its consumers.
+
+    :raises GraphError: on a cycle of same-tick edges or a same-tick input without a producer.
+    """
+    producer: dict[str, list[int]] = defaultdict(list)
+    for i, p in enumerate(participants):
+        for spec in p.outputs():
+            producer[spec.topic].append(i)
+    deps: dict[int, set[int]] = {i: set() for i in range(len(participants))}
+    for i, p in enumerate(participants):
+        for spec in p.inputs():
+            if spec.timing is not Timing.SAME_TICK:
+                continue
+            makers = [j for j in producer.get(spec.topic, []) if j != i]
+            if not makers:
+                raise GraphError(
+                    f"{names[i]}: same-tick input {spec.topic} has no producer in the graph "
+                    f"(participants: {list(names)})"
+                )
+            for j in makers:
+                out = next(s for s in participants[j].outputs() if s.topic == spec.topic)
+                if out.timing is not Timing.SAME_TICK:
+                    raise GraphError(
+                        f"{names[i]} reads {spec.topic} in the same tick but {names[j]} publishes "
+                        "it for the next tick"
+                    )
+            deps[i].update(makers)
+    order: list[int] = []
+    state: dict[int, int] = {}
+
+    def visit(i: int, path: list[int]) -> None:
+        if state.get(i) == 2:
+            return
+        if state.get(i) == 1:
+            cycle = " -> ".join(names[j] for j in [*path, i])
+            raise GraphError(f"same-tick edges form a cycle: {cycle}")
+        state[i] = 1
+        for j in sorted(deps[i]):
+            visit(j, [*path, i])
+        state[i] = 2
+        order.append(i)
+
+    for i in range(len(participants)):
+        visit(i, [])
+    return order
+
+
+class Graph:
+    """A bench of participants stepped in lockstep, in process.
+
+    :param participants: the participants (names from ``names`` or their ``default_name``).
+    :param tick_period_ns: simulated time per tick [ns] > 0.
+    :param names: participant names (unique); default the ``default_name`` of each.
+    """
+
+    def __init__(
+        self,
+        participants: Sequence[Participant],
+        tick_period_ns: int,
+        names: Sequence[str] | None = None,
+    ) -> None:
+        if int(tick_period_ns) <= 0:
+            raise GraphError(f"tick_period_ns={tick_period_ns} must be > 0")
+        self.participants = list(participants)
+        self.names = list(names or [p.default_name for p in self.participants])
+        if len(set(self.names)) != len(self.names):
+            raise GraphError(f"participant names {self.names} are not unique")
+        self.tick_period_ns = int(tick_period_ns)
+        self._order = _order(self.participants, self.names)
+        self._inputs: list[set[str]] = [{s.topic for s in p.inputs()} for p in self.participants]
+        self._same_tick: list[set[str]] = [
+            {s.topic for s in p.inputs() if s.timing is Timing.SAME_TICK} for p in self.participants
+        ]
+        self.tick_index = -1
+        self._previous: list[Published] = []  # next-tick values of the last tick, in order
+        self._external: dict[str, list[Any]] = defaultdict(list)
+        self.observers: list[Callable[[TickInfo, str, list[Published]], None]] = []
+        """Called after each participant's step with (tick, name, its outputs)."""
+
+    def by_name(self, name: str) -> Participant:
+        """The participant called ``name``."""
+        return self.participants[self.names.index(name)]
+
+    def output_specs(self) -> dict[str, PortSpec]:
+        """Every output port of the graph by topic."""
+        out: dict[str, PortSpec] = {}
+        for p in self.participants:
+            for spec in p.outputs():
+                out.setdefault(spec.topic, spec)
+        return out
+
+    def inject(self, topic: str, value: Any) -> None:
+        """A value from outside the bench (a user's message): delivered at the next tick to every
+        participant that reads ``topic``, after the participants' own values of that topic."""
+        if not any(topic in ins for ins in self._inputs):
+            raise GraphError(f"no participant reads {topic}")
+        self._external[topic].append(wire(value))
+
+    def call_service(self, participant: str, service: str, request: Any) -> ServiceReply:
+        """Call a participant's service between ticks (its injections reach the next tick)."""
+        reply = self.by_name(participant).call_service(service, request)
+        for topic, value in reply.inject:
+            self.inject(topic, value)
+        return reply
+
+    def step(self) -> dict[str, list[Published]]:
+        """One tick of every participant. :returns: outputs per participant name."""
+        k = self.tick_index + 1
+        tick = TickInfo(k, k * self.tick_period_ns, self.tick_period_ns if k > 0 else 0)
+        external, self._external = self._external, defaultdict(list)
+        now: list[Published] = []  # same-tick values of this tick, in publication order
+        produced: dict[str, list[Published]] = {}
+        for i in self._order:
+            part, wanted, same = self.participants[i], self._inputs[i], self._same_tick[i]
+            values: list[tuple[str, Any]] = []
+            for topic in sorted(wanted):
+                src = now if topic in same else self._previous
+                values.extend((topic, pub.value) for pub in src if pub.topic == topic)
+                values.extend((topic, v) for v in external.get(topic, ()))
+            outs = [Published(o.topic, wire(o.value)) for o in part.step(tick, TickInputs(values))]
+            produced[self.names[i]] = outs
+            now.extend(outs)
+            for obs in self.observers:
+                obs(tick, self.names[i], outs)
+        self._previous = now
+        self.tick_index = k
+        return produced
+
+    @property
+    def wants_stop(self) -> bool:
+        """True when a participant asks to end the run."""
+        return any(p.wants_stop for p in self.participants)

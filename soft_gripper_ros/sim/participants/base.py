@@ -1,0 +1,99 @@
+"""The participant contract: a pure class that declares its ports and steps from its inputs.
+
+Pure (no rclpy). One declaration drives both the in-process graph
+(:class:`soft_gripper_ros.sim.lockstep.graph.Graph`) and the generic ROS node
+(:class:`soft_gripper_ros.nodes.host.ParticipantNode`): ports in, ports out, lockstep. A new
+gripper is a plant participant, its config and its sequences; no routing code.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from soft_gripper_ros.sim.participants.ports import PortSpec, Published, ServiceSpec, TickInputs
+
+
+@dataclass(frozen=True)
+class TickInfo:
+    """The tick a participant steps through: from ``stamp_ns - dt_ns`` to ``stamp_ns``.
+
+    :param index: tick number k >= 0 (tick 0 only publishes the initial state: dt = 0).
+    :param stamp_ns: simulated time t_k [ns].
+    :param dt_ns: t_k - t_{k-1} [ns] (0 at tick 0).
+    """
+
+    index: int
+    stamp_ns: int
+    dt_ns: int
+
+    @property
+    def time_s(self) -> float:
+        """t_k [s]."""
+        return self.stamp_ns * 1e-9
+
+    @property
+    def dt_s(self) -> float:
+        """Step length [s]."""
+        return self.dt_ns * 1e-9
+
+
+@dataclass(frozen=True)
+class ServiceReply:
+    """The answer to a service call, and what it queues for the next tick.
+
+    :param success: accepted (True) or rejected (False).
+    :param message: why, for the caller.
+    :param inject: ``(topic, value)`` delivered at the next tick as an external input of the
+        participant (exactly like a user's message on that topic).
+    """
+
+    success: bool
+    message: str
+    inject: tuple[tuple[str, Any], ...] = ()
+
+
+class Participant(ABC):
+    """A bench participant (valve bank, plant, sensors, controller, ...).
+
+    Subclasses set :attr:`default_name` and implement :meth:`inputs`, :meth:`outputs` and
+    :meth:`step`. :meth:`step` must be deterministic in its inputs (seeded noise only) and must
+    publish every ``SAME_TICK`` output exactly once per tick and every periodic output when
+    :meth:`PortSpec.due`.
+    """
+
+    default_name: str = "participant"
+
+    @abstractmethod
+    def inputs(self) -> Sequence[PortSpec]:
+        """The ports this participant reads."""
+
+    @abstractmethod
+    def outputs(self) -> Sequence[PortSpec]:
+        """The ports this participant writes."""
+
+    def services(self) -> Sequence[ServiceSpec]:
+        """Services it offers (default none)."""
+        return ()
+
+    @abstractmethod
+    def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
+        """Apply the delivered inputs, advance from t_{k-1} to t_k, return the outputs."""
+
+    def call_service(self, name: str, request: Any) -> ServiceReply:
+        """Answer a service call (``request``: the SetBool bool, or None for Trigger)."""
+        return ServiceReply(False, f"service {name!r} is not offered by {self.default_name}")
+
+    @property
+    def wants_stop(self) -> bool:
+        """True once the participant asks the clock to end the run (e.g. autostart done)."""
+        return False
+
+    def input_spec(self, topic: str) -> PortSpec | None:
+        """The input port on ``topic`` (None if not an input)."""
+        for spec in self.inputs():
+            if spec.topic == topic:
+                return spec
+        return None

@@ -1,0 +1,220 @@
+"""The E-Gripper plant as a participant (001_48d883bd2c40a80c.txt): valve drive in, physics out.
+
+Inputs: ``/_bench/valve_drive`` (same tick, from the valve bank) and ``/rig/object_mounted``
+(Bool, the loading rig mounts / removes the sphere; the controller's sequence ``rig`` step).
+Outputs, stamped with the tick's simulated time, frame ``palm``:
+
+* ``/egripper/joint_states`` (JointState): the 9 segments ``f<finger>_s<segment>``, position =
+  bending angle [rad], velocity [rad/s], effort = moment the segment exerts on the object [N m].
+* ``/egripper/chamber_pressure`` (Float64MultiArray, Pa abs, labelled), ``/egripper/contact``
+  (normal force per segment [N], in contact 0/1, grip capacity [N], slip [m]),
+  ``/egripper/fingertips`` (PoseArray), ``/egripper/object_pose`` (PoseStamped: sphere centre),
+  ``/egripper/load_line`` (WrenchStamped: force.z = pull in the tension line [N]),
+  ``/egripper/markers`` (PoseArray: the 15 joint markers per finger, finger-major).
+* ``/_bench/plant_truth`` (same tick, internal): what the bench instruments measure (line
+  pressure per channel, finger 0's fingertip, the sphere centre, the line force), encoded and
+  decoded here only (:class:`PlantTruth`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from soft_gripper_ros.models.egripper import CHAMBER_NAMES, EGripperParams, PlantOutputs
+from soft_gripper_ros.sim.participants.base import Participant, TickInfo
+from soft_gripper_ros.sim.participants.ports import (
+    ForceSample,
+    Joints,
+    LabelledArray,
+    Points,
+    PortKind,
+    PortSpec,
+    Published,
+    TickInputs,
+    Timing,
+)
+from soft_gripper_ros.sim.participants.valve_bank import DRIVE_TOPIC, DriveSchedule
+from soft_gripper_ros.sim.plant import PlantParticipant
+
+SEGMENT_NAMES = CHAMBER_NAMES[:9]
+RIG_TOPIC = "/rig/object_mounted"
+TRUTH_TOPIC = "/_bench/plant_truth"
+CONTACT_LABELS = (
+    tuple(f"normal_force_n.{n}" for n in SEGMENT_NAMES)
+    + tuple(f"in_contact.{n}" for n in SEGMENT_NAMES)
+    + ("grip_capacity_n", "object_slip_m")
+)
+
+
+@dataclass(frozen=True)
+class PlantTruth:
+    """What the instruments see, one value per tick (the ``/_bench/plant_truth`` payload).
+
+    :param line_pressure_pa: absolute line pressure per channel [Pa].
+    :param fingertip_m: finger 0's fingertip in the palm frame [m], (3,).
+    :param object_m: the sphere centre in the palm frame [m], (3,) (nan when none is mounted).
+    :param pull_force_n: force in the tension line [N].
+    """
+
+    line_pressure_pa: dict[str, float]
+    fingertip_m: tuple[float, float, float]
+    object_m: tuple[float, float, float]
+    pull_force_n: float
+
+    def wire(self) -> PlantTruth:
+        return self
+
+    def to_array(self) -> LabelledArray:
+        names = [f"line_pressure_pa.{ch}" for ch in self.line_pressure_pa]
+        values = list(self.line_pressure_pa.values())
+        names += ["fingertip_m.x", "fingertip_m.y", "fingertip_m.z"]
+        values += list(self.fingertip_m)
+        names += ["object_m.x", "object_m.y", "object_m.z", "pull_force_n"]
+        values += [*self.object_m, self.pull_force_n]
+        return LabelledArray(tuple(names), tuple(float(v) for v in values))
+
+    @staticmethod
+    def from_array(array: LabelledArray) -> PlantTruth:
+        d = array.as_dict()
+        line = {n.split(".", 1)[1]: v for n, v in d.items() if n.startswith("line_pressure_pa.")}
+        return PlantTruth(
+            line,
+            (d["fingertip_m.x"], d["fingertip_m.y"], d["fingertip_m.z"]),
+            (d["object_m.x"], d["object_m.y"], d["object_m.z"]),
+            d["pull_force_n"],
+        )
+
+
+class EGripperPlantParticipant(Participant):
+    """The E-Gripper plant on the bench.
+
+    :param params: physical parameters (model + calibration).
+    :param chamber_channels: valve channel of each chamber (10, chamber order).
+    :param state_every_ticks: period of ``chamber_pressure`` and ``contact`` [ticks].
+    :param markers_every_ticks: period of ``markers`` [ticks].
+    :param frame_id: frame of positions and wrenches.
+    """
+
+    default_name = "egripper_plant"
+
+    def __init__(
+        self,
+        params: EGripperParams,
+        chamber_channels: Sequence[str],
+        state_every_ticks: int = 1,
+        markers_every_ticks: int = 5,
+        frame_id: str = "palm",
+    ) -> None:
+        self.core = PlantParticipant(params, chamber_channels)
+        self.frame_id = frame_id
+        self._state_every = int(state_every_ticks)
+        self._markers_every = int(markers_every_ticks)
+        self.last_outputs: PlantOutputs | None = None
+
+    def inputs(self) -> list[PortSpec]:
+        return [
+            PortSpec(
+                DRIVE_TOPIC,
+                PortKind.ARRAY,
+                description="valve state per channel",
+                timing=Timing.SAME_TICK,
+                required=True,
+                value_type=DriveSchedule,
+            ),
+            PortSpec(
+                RIG_TOPIC,
+                PortKind.FLAG,
+                description="loading rig: true mounts the sphere, false removes it",
+                every_ticks=0,
+            ),
+        ]
+
+    def outputs(self) -> list[PortSpec]:
+        s, m = self._state_every, self._markers_every
+        return [
+            PortSpec("/egripper/joint_states", PortKind.JOINTS, "rad, rad/s, N m", "segments"),
+            PortSpec("/egripper/chamber_pressure", PortKind.ARRAY, "Pa abs", every_ticks=s),
+            PortSpec("/egripper/contact", PortKind.ARRAY, "N, 0/1, N, m", every_ticks=s),
+            PortSpec("/egripper/fingertips", PortKind.POINTS, "m"),
+            PortSpec("/egripper/object_pose", PortKind.POINT, "m", "sphere centre"),
+            PortSpec("/egripper/load_line", PortKind.FORCE, "N", "pull in the tension line"),
+            PortSpec("/egripper/markers", PortKind.POINTS, "m", "joint markers", every_ticks=m),
+            PortSpec(
+                TRUTH_TOPIC,
+                PortKind.ARRAY,
+                description="instrument truth",
+                timing=Timing.SAME_TICK,
+                value_type=PlantTruth,
+            ),
+        ]
+
+    def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
+        schedule = []
+        for topic, value in inputs.values:
+            if topic == RIG_TOPIC:
+                self.core.plant.set_object_mounted(bool(value))
+            else:
+                schedule = value.segments
+        for duration_s, drives in schedule:
+            self.core.apply_drives(drives)
+            if tick.index > 0 and duration_s > 0.0:
+                self.core.step(duration_s)
+        out = self.core.outputs()
+        self.last_outputs = out
+        stamp, frame, k = tick.stamp_ns, self.frame_id, tick.index
+        line = self.core.line_pressure_pa(out)
+        truth = PlantTruth(
+            line,
+            tuple(float(v) for v in out.fingertip_position_m[0]),
+            tuple(float(v) for v in out.object_position_m),
+            float(out.pull_force_n),
+        )
+        pubs = [
+            Published(
+                "/egripper/joint_states",
+                Joints(
+                    stamp,
+                    frame,
+                    SEGMENT_NAMES,
+                    tuple(out.segment_angle_rad.reshape(-1).tolist()),
+                    tuple(out.segment_velocity_rad_s.reshape(-1).tolist()),
+                    tuple(out.segment_moment_nm.reshape(-1).tolist()),
+                ),
+            ),
+            Published(TRUTH_TOPIC, truth),
+            Published("/egripper/fingertips", Points.of(stamp, frame, out.fingertip_position_m)),
+            Published("/egripper/object_pose", Points.of(stamp, frame, out.object_position_m)),
+            Published("/egripper/load_line", ForceSample(stamp, frame, float(out.pull_force_n))),
+        ]
+        if k % self._state_every == 0:
+            pubs.append(
+                Published(
+                    "/egripper/chamber_pressure",
+                    LabelledArray(CHAMBER_NAMES, tuple(out.chamber_pressure_pa.tolist())),
+                )
+            )
+            pubs.append(
+                Published(
+                    "/egripper/contact",
+                    LabelledArray(
+                        CONTACT_LABELS,
+                        (
+                            *out.normal_force_n.reshape(-1).tolist(),
+                            *out.in_contact.reshape(-1).astype(float).tolist(),
+                            float(out.grip_capacity_n),
+                            float(out.object_slip_m),
+                        ),
+                    ),
+                )
+            )
+        if k % self._markers_every == 0:
+            pubs.append(
+                Published(
+                    "/egripper/markers",
+                    Points.of(stamp, frame, np.asarray(out.marker_position_m).reshape(-1, 3)),
+                )
+            )
+        return pubs

@@ -1,0 +1,265 @@
+"""The grasp controller as a participant: measurements in, valve commands, status, results out.
+
+Inputs: ``/sensors/pressure/<ch>``, ``/sensors/laser/<name>``, ``/sensors/tension``,
+``/egripper/joint_states`` (the previous tick's samples: one control period, a sampled-data
+controller) and ``/grasp/command`` (String: a sequence name or ``cancel``; users publish it).
+Outputs (when they change): ``/valves/<ch>/set_pressure`` (Float64, Pa gauge),
+``/valves/<ch>/directional`` (Bool), ``/rig/object_mounted`` (Bool), ``/grasp/status``
+(DiagnosticStatus on every change and every ``status_period_s``), ``/grasp/result`` (String: one
+strict JSON result row; a failed measurement's nan ``value`` is ``null``).
+
+Services, the plain interface of real soft-gripper drivers: ``/gripper/set_closed``
+(std_srvs/SetBool: true runs the sequence ``close``, false ``open``) and ``/grasp/cancel``
+(std_srvs/Trigger). A call queues the command exactly as a ``/grasp/command`` message from a user
+(applied at the next tick, answered on ``/grasp/status``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from soft_gripper_ros.control.outcomes import Outcome, Phase, ResultRow, Status
+from soft_gripper_ros.control.sequencer import CANCEL_COMMAND
+from soft_gripper_ros.control.types import CHANNELS, LASERS, SEGMENT_NAMES
+from soft_gripper_ros.sim.controller import ControllerOutput, ControllerParticipant
+from soft_gripper_ros.sim.participants.base import Participant, ServiceReply, TickInfo
+from soft_gripper_ros.sim.participants.bench_sensors import (
+    TENSION_TOPIC,
+    laser_topic,
+    pressure_topic,
+)
+from soft_gripper_ros.sim.participants.egripper_plant import RIG_TOPIC
+from soft_gripper_ros.sim.participants.ports import (
+    Joints,
+    PortKind,
+    PortSpec,
+    Published,
+    ServiceSpec,
+    StatusEntry,
+    TickInputs,
+)
+from soft_gripper_ros.sim.participants.valve_bank import directional_topic, setpoint_topic
+
+COMMAND_TOPIC = "/grasp/command"
+STATUS_TOPIC = "/grasp/status"
+RESULT_TOPIC = "/grasp/result"
+JOINT_STATES_TOPIC = "/egripper/joint_states"
+SET_CLOSED_SERVICE = "/gripper/set_closed"
+CANCEL_SERVICE = "/grasp/cancel"
+CLOSE_SEQUENCE = "close"
+OPEN_SEQUENCE = "open"
+
+
+def status_entry(status: Status, time_s: float, autostart_done: bool) -> StatusEntry:
+    """The ``/grasp/status`` message of a status."""
+    if status.phase in (Phase.FAILED,) or status.outcome in (Outcome.ERROR, Outcome.TIMEOUT):
+        level = 2
+    elif status.outcome in (Outcome.REJECTED, Outcome.CANCELED, Outcome.PREEMPTED):
+        level = 1
+    else:
+        level = 0
+    values = (
+        ("sequence", status.sequence),
+        ("phase", status.phase.value),
+        ("outcome", status.outcome.value),
+        ("step_index", str(status.step_index)),
+        ("step_count", str(status.step_count)),
+        ("step_name", status.step_name),
+        ("progress", f"{status.progress:.4f}"),
+        ("elapsed_s", f"{status.elapsed_s:.4f}"),
+        ("time_s", f"{time_s:.4f}"),
+        ("autostart_done", "true" if autostart_done else "false"),
+    )
+    return StatusEntry(level, "grasp_controller", status.message, "soft_gripper_ros", values)
+
+
+def _finite_or_none(value: Any) -> Any:
+    """``value`` with every non-finite float (nan, inf) replaced by None, recursively."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    return value
+
+
+def result_to_json(row: ResultRow) -> str:
+    """One result row as strict JSON (the ``/grasp/result`` payload; nan/inf -> null)."""
+    return json.dumps(
+        _finite_or_none(
+            {
+                "sequence": row.sequence,
+                "quantity": row.quantity,
+                "condition": dict(row.condition),
+                "value": row.value,
+                "unit": row.unit,
+                "time_s": row.time_s,
+                "note": row.note,
+            }
+        ),
+        allow_nan=False,
+    )
+
+
+class GraspController(Participant):
+    """Runs grasp sequences (config/sequences.yaml) on the bench.
+
+    :param sequences: loaded sequences by name.
+    :param cancel_action: ``hold`` or ``vent``.
+    :param autostart: sequences run one after the other from tick 0.
+    :param status_period_s: status heartbeat period [s].
+    :param stop_when_done: ask the clock to end the run when the autostart list is done.
+    :param channels: valve channels.
+    """
+
+    default_name = "grasp_controller"
+
+    def __init__(
+        self,
+        sequences: Mapping[str, object],
+        cancel_action: str = "hold",
+        autostart: Sequence[str] = (),
+        status_period_s: float = 0.5,
+        stop_when_done: bool = False,
+        channels: Sequence[str] = CHANNELS,
+    ) -> None:
+        self.core = ControllerParticipant(sequences, cancel_action, autostart, status_period_s)
+        self.channels = tuple(channels)
+        self.stop_when_done = bool(stop_when_done) and bool(autostart)
+        self.last_output: ControllerOutput | None = None
+        self.log: list[tuple[str, str]] = []
+        """(level, line) for the host to log; the host drains it."""
+        self._handlers: dict[str, Any] = {}
+        for ch in self.channels:
+            self._handlers[pressure_topic(ch)] = lambda m, ch=ch: self.core.on_pressure(
+                ch, m.pressure_pa
+            )
+        for name in LASERS:
+            self._handlers[laser_topic(name)] = lambda m, n=name: self.core.on_laser(
+                n, m.range_m, m.stamp_ns * 1e-9
+            )
+        self._handlers[TENSION_TOPIC] = lambda m: self.core.on_tension(m.force_z_n)
+        self._handlers[JOINT_STATES_TOPIC] = self._on_joint_state
+        self._handlers[COMMAND_TOPIC] = self._on_command
+
+    # -- ports ------------------------------------------------------------------------------
+    def inputs(self) -> list[PortSpec]:
+        out = [PortSpec(pressure_topic(ch), PortKind.PRESSURE, "Pa abs") for ch in self.channels]
+        out += [PortSpec(laser_topic(n), PortKind.RANGE, "m") for n in LASERS]
+        out.append(PortSpec(TENSION_TOPIC, PortKind.FORCE, "N", required=True))
+        out.append(PortSpec(JOINT_STATES_TOPIC, PortKind.JOINTS, "rad", required=True))
+        out.append(
+            PortSpec(
+                COMMAND_TOPIC,
+                PortKind.TEXT,
+                description="a sequence name or 'cancel'",
+                every_ticks=0,
+                external=True,
+            )
+        )
+        return out
+
+    def outputs(self) -> list[PortSpec]:
+        out = []
+        for ch in self.channels:
+            out.append(PortSpec(setpoint_topic(ch), PortKind.SCALAR, "Pa gauge", every_ticks=0))
+            out.append(PortSpec(directional_topic(ch), PortKind.FLAG, every_ticks=0))
+        out.append(PortSpec(RIG_TOPIC, PortKind.FLAG, every_ticks=0))
+        out.append(PortSpec(STATUS_TOPIC, PortKind.STATUS, every_ticks=0))
+        out.append(PortSpec(RESULT_TOPIC, PortKind.TEXT, "JSON", every_ticks=0))
+        return out
+
+    def services(self) -> list[ServiceSpec]:
+        return [
+            ServiceSpec(SET_CLOSED_SERVICE, "set_bool", "true runs 'close', false runs 'open'"),
+            ServiceSpec(CANCEL_SERVICE, "trigger", "the 'cancel' command"),
+        ]
+
+    # -- inputs -----------------------------------------------------------------------------
+    def _on_joint_state(self, msg: Joints) -> None:
+        index = {n: i for i, n in enumerate(msg.names)}
+        order = [index[n] for n in SEGMENT_NAMES if n in index]
+        if len(order) != len(SEGMENT_NAMES):
+            self.log.append(("warn", f"joint_states names {list(msg.names)} lack {SEGMENT_NAMES}"))
+            return
+        n = len(order)
+        self.core.on_joint_state(
+            [msg.position[i] for i in order],
+            [msg.velocity[i] for i in order] if msg.velocity else [0.0] * n,
+            [msg.effort[i] for i in order] if msg.effort else [0.0] * n,
+        )
+
+    def _on_command(self, text: str) -> None:
+        self.log.append(("info", f"command {text!r}"))
+        self.core.on_command(text)
+
+    def call_service(self, name: str, request: Any) -> ServiceReply:
+        if name == SET_CLOSED_SERVICE:
+            seq = CLOSE_SEQUENCE if request else OPEN_SEQUENCE
+            call = f"{SET_CLOSED_SERVICE} {'true' if request else 'false'}"
+            known = self.core.sequencer.sequence_names
+            if seq not in known:
+                return ServiceReply(
+                    False,
+                    f"{call}: sequence {seq!r} is not loaded (loaded: "
+                    f"[{', '.join(known) or 'none'}]); nothing queued",
+                )
+            return ServiceReply(
+                True,
+                f"queued sequence {seq!r}; it runs from the next tick (progress on {STATUS_TOPIC})",
+                ((COMMAND_TOPIC, seq),),
+            )
+        if name == CANCEL_SERVICE:
+            running = self.core.sequencer.running
+            return ServiceReply(
+                True,
+                f"queued {CANCEL_COMMAND!r}; applied at the next tick (cancel_action "
+                f"{self.core.sequencer.cancel_action}; outcome on {STATUS_TOPIC}"
+                + ("" if running else ", rejected there if nothing runs then")
+                + ")",
+                ((COMMAND_TOPIC, CANCEL_COMMAND),),
+            )
+        return super().call_service(name, request)
+
+    # -- tick -------------------------------------------------------------------------------
+    def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
+        for topic, value in inputs.values:
+            self._handlers[topic](value)
+        time_s = tick.time_s
+        out = self.core.tick(time_s)
+        self.last_output = out
+        pubs: list[Published] = []
+        for ch, value in out.commands.set_pressure_gauge_pa.items():
+            pubs.append(Published(setpoint_topic(ch), float(value)))
+        for ch, charge in out.commands.directional_charge.items():
+            pubs.append(Published(directional_topic(ch), bool(charge)))
+        if out.commands.object_mounted is not None:
+            pubs.append(Published(RIG_TOPIC, bool(out.commands.object_mounted)))
+        for row in out.new_results:
+            pubs.append(Published(RESULT_TOPIC, result_to_json(row)))
+            self.log.append(
+                ("info", f"result {row.quantity} {row.condition} = {row.value:.6g} {row.unit}")
+            )
+        done = self.core.autostart_done
+        for reply in out.replies:
+            self.log.append(("warn", reply.message))
+            pubs.append(Published(STATUS_TOPIC, status_entry(reply, time_s, done)))
+        if out.status is not None:
+            pubs.append(Published(STATUS_TOPIC, status_entry(out.status, time_s, done)))
+            if out.status.phase.terminal:
+                self.log.append(
+                    (
+                        "info",
+                        f"{out.status.sequence}: {out.status.phase.value} "
+                        f"({out.status.outcome.value}) {out.status.message}",
+                    )
+                )
+        return pubs
+
+    @property
+    def wants_stop(self) -> bool:
+        return self.stop_when_done and self.core.autostart_done

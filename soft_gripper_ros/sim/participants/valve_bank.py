@@ -1,0 +1,217 @@
+"""The valve bank as a participant: setpoint and directional commands in, valve drive out.
+
+Inputs (users may publish them too): ``/valves/<ch>/set_pressure`` (Float64, Pa gauge),
+``/valves/<ch>/directional`` (Bool, true = charge). Outputs: the valve drive for the plant on
+``/_bench/valve_drive`` (same tick: the valve and the chambers it feeds are one pneumatic
+circuit, integrated together in the plant ODE) and ``/diagnostics`` (periodic, and at once after
+a rejected command).
+
+The drive of a tick is a *schedule*: consecutive segments ``(duration, drive per channel)`` that
+cover the tick. A solenoid switching inside the tick (its delay, 001 Sec. 4.2) starts a new
+segment at the switching instant, so the valve timing does not depend on the control period.
+The wire format of ``/_bench/valve_drive`` is encoded and decoded here only
+(:class:`DriveSchedule`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import fields
+from typing import Any
+
+from soft_gripper_ros.models.regulator import ValveDrive
+from soft_gripper_ros.sim.participants.base import Participant, TickInfo
+from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, diagnostics
+from soft_gripper_ros.sim.participants.ports import (
+    LabelledArray,
+    PortKind,
+    PortSpec,
+    Published,
+    TickInputs,
+    Timing,
+)
+from soft_gripper_ros.sim.valve_bank import ValveBankParticipant
+
+DRIVE_TOPIC = "/_bench/valve_drive"
+_DRIVE_FIELDS = tuple((f.name, f.type in (bool, "bool")) for f in fields(ValveDrive))
+
+Schedule = list[tuple[float, dict[str, ValveDrive]]]
+"""``[(duration_s, {channel: drive}), ...]`` covering one tick."""
+
+
+def setpoint_topic(channel: str) -> str:
+    return f"/valves/{channel}/set_pressure"
+
+
+def directional_topic(channel: str) -> str:
+    return f"/valves/{channel}/directional"
+
+
+class DriveSchedule:
+    """The drive of one tick: segments ``(duration_s, {channel: drive})`` covering it.
+
+    Crosses a process as a labelled array (``<i>.duration_s``, ``<i>.<ch>.<field>``):
+    :meth:`to_array` / :meth:`from_array` are the only encoder and decoder of that format.
+    """
+
+    __slots__ = ("segments",)
+
+    def __init__(self, segments: Schedule) -> None:
+        self.segments = segments
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, DriveSchedule) and self.segments == other.segments
+
+    def __repr__(self) -> str:
+        return f"DriveSchedule({self.segments!r})"
+
+    def wire(self) -> DriveSchedule:
+        return self  # float64 fields and bools: exact on the wire
+
+    def to_array(self) -> LabelledArray:
+        names: list[str] = []
+        values: list[float] = []
+        for i, (duration_s, drives) in enumerate(self.segments):
+            names.append(f"{i}.duration_s")
+            values.append(float(duration_s))
+            for ch, drive in drives.items():
+                for name, _ in _DRIVE_FIELDS:
+                    names.append(f"{i}.{ch}.{name}")
+                    values.append(float(getattr(drive, name)))
+        return LabelledArray(tuple(names), tuple(values))
+
+    @staticmethod
+    def from_array(array: LabelledArray) -> DriveSchedule:
+        segments: dict[int, tuple[list[float], dict[str, dict[str, float]]]] = {}
+        for name, value in zip(array.names, array.values, strict=True):
+            index, _, rest = name.partition(".")
+            seg = segments.setdefault(int(index), ([0.0], {}))
+            if rest == "duration_s":
+                seg[0][0] = value
+            else:
+                ch, _, field = rest.partition(".")
+                seg[1].setdefault(ch, {})[field] = value
+        out: Schedule = []
+        for i in sorted(segments):
+            duration, per = segments[i]
+            drives = {
+                ch: ValveDrive(**{n: (v[n] >= 0.5) if b else v[n] for n, b in _DRIVE_FIELDS})
+                for ch, v in per.items()
+            }
+            out.append((duration[0], drives))
+        return DriveSchedule(out)
+
+
+class ValveBank(Participant):
+    """Proportional + solenoid directional valve per channel.
+
+    :param valves_section: the ``valves:`` section of the model config.
+    :param channels: channel names.
+    :param diagnostics_every_ticks: period of ``/diagnostics`` in ticks.
+    """
+
+    default_name = "valve_bank"
+
+    def __init__(
+        self,
+        valves_section: Mapping[str, Any],
+        channels: Sequence[str],
+        diagnostics_every_ticks: int = 100,
+    ) -> None:
+        self.core = ValveBankParticipant(valves_section, tuple(channels))
+        self.channels = tuple(channels)
+        self._diag_every = int(diagnostics_every_ticks)
+        self._force_diag = False
+        self.rejections: list[tuple[int, str, str]] = []
+        """(tick, topic, reason) of every rejected command (the node logs them)."""
+        self._handlers = {}
+        for ch in self.channels:
+            self._handlers[setpoint_topic(ch)] = lambda v, ch=ch: self.core.write_setpoint(
+                ch, float(v)
+            )
+            self._handlers[directional_topic(ch)] = lambda v, ch=ch: self.core.write_directional(
+                ch, bool(v)
+            )
+
+    def inputs(self) -> list[PortSpec]:
+        out = []
+        for ch in self.channels:
+            out.append(
+                PortSpec(
+                    setpoint_topic(ch),
+                    PortKind.SCALAR,
+                    "Pa gauge",
+                    f"proportional valve setpoint of channel {ch}",
+                    every_ticks=0,
+                    external=True,
+                )
+            )
+            out.append(
+                PortSpec(
+                    directional_topic(ch),
+                    PortKind.FLAG,
+                    "",
+                    f"directional valve of channel {ch}: true = charge, false = vent",
+                    every_ticks=0,
+                    external=True,
+                )
+            )
+        return out
+
+    def outputs(self) -> list[PortSpec]:
+        return [
+            PortSpec(
+                DRIVE_TOPIC,
+                PortKind.ARRAY,
+                "",
+                "drive schedule of the tick for the plant (internal coupling)",
+                timing=Timing.SAME_TICK,
+                value_type=DriveSchedule,
+            ),
+            PortSpec(
+                DIAGNOSTICS_TOPIC,
+                PortKind.DIAGNOSTICS,
+                "",
+                "health of every valve channel",
+                every_ticks=0,
+            ),
+        ]
+
+    def _next_switch_s(self, horizon_s: float) -> float:
+        """Time to the next directional switch within ``horizon_s`` (else ``horizon_s``)."""
+        nxt = horizon_s
+        for dev in self.core.channels.values():
+            d = dev.directional
+            if d.charge_active != d.charge_commanded and 0.0 < d._remaining_s < nxt:  # noqa: SLF001
+                nxt = d._remaining_s  # noqa: SLF001 - the participant owns its devices
+        return nxt
+
+    def _schedule(self, dt_s: float) -> Schedule:
+        """Step the valves over the tick; one segment per directional switch inside it."""
+        if dt_s <= 0.0:
+            return [(0.0, self.core.drives())]
+        out: Schedule = []
+        t = 0.0
+        while t < dt_s - 1e-12:
+            h = self._next_switch_s(dt_s - t)
+            out.append((h, self.core.drives()))
+            self.core.step(h)
+            t += h
+        return out
+
+    def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
+        for topic, value in inputs.values:
+            err = self._handlers[topic](value)
+            if err is not None:
+                self.rejections.append((tick.index, topic, err))
+                self._force_diag = True
+        out = [Published(DRIVE_TOPIC, DriveSchedule(self._schedule(tick.dt_s)))]
+        if self._force_diag or tick.index % self._diag_every == 0:
+            self._force_diag = False
+            out.append(
+                Published(
+                    DIAGNOSTICS_TOPIC,
+                    diagnostics(tick.stamp_ns, self.default_name, self.core.statuses()),
+                )
+            )
+        return out

@@ -1,0 +1,59 @@
+"""Every port kind: ROS decode(encode(v)) equals v.wire(), through real CDR serialization."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from rclpy.serialization import deserialize_message, serialize_message
+
+from soft_gripper_ros.nodes.codecs import CODECS
+from soft_gripper_ros.sim.participants.ports import (
+    Diagnostics,
+    ForceSample,
+    ImageFrame,
+    Joints,
+    LabelledArray,
+    Points,
+    PortKind,
+    PressureSample,
+    RangeSample,
+    StatusEntry,
+    wire,
+)
+
+SAMPLES = {
+    PortKind.SCALAR: 1.0 / 3.0,
+    PortKind.FLAG: True,
+    PortKind.TEXT: "close",
+    PortKind.ARRAY: LabelledArray(("a", "b"), (1.5, -2.25)),
+    PortKind.JOINTS: Joints(
+        1_500_000_000, "palm", ("j1", "j2"), (0.1, 0.2), (1.0, 2.0), (3.0, 4.0)
+    ),
+    PortKind.PRESSURE: PressureSample(10, "p1_line", 101325.0 + 1 / 3, 4.0),
+    PortKind.RANGE: RangeSample(20, "laser", 0.123456789, 0.05, 0.35, 0.01),
+    PortKind.FORCE: ForceSample(30, "tension", 12.3456789),
+    PortKind.POINTS: Points.of(40, "palm", [[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]]),
+    PortKind.POINT: Points.of(50, "palm", [0.1, 0.2, 0.3]),
+    PortKind.DIAGNOSTICS: Diagnostics(
+        60, (StatusEntry(1, "valve_bank/p1", "rejected", "p1", (("field", "x"),)),)
+    ),
+    PortKind.STATUS: StatusEntry(2, "grasp_controller", "failed", "hw", (("phase", "failed"),)),
+    PortKind.IMAGE: ImageFrame(70, "camera", 2, 3, "mono8", 3, bytes(range(6))),
+}
+
+
+@pytest.mark.parametrize("kind", list(PortKind))
+def test_round_trip_equals_wire(kind: PortKind) -> None:
+    codec = CODECS[kind]
+    value = SAMPLES[kind]
+    data = serialize_message(codec.encode(value))
+    back = codec.decode(deserialize_message(data, codec.msg_type))
+    assert back == wire(value)
+
+
+def test_range_keeps_rep117_infinities() -> None:
+    codec = CODECS[PortKind.RANGE]
+    v = RangeSample(0, "l", math.inf, 0.05, 0.35, 0.01)
+    back = codec.decode(deserialize_message(serialize_message(codec.encode(v)), codec.msg_type))
+    assert back.range_m == math.inf
