@@ -1,9 +1,18 @@
-"""Throughput of BagWriter / BagReader for small, already-serialized CDR messages.
+"""Throughput of the bag write path for small, already-serialized CDR messages.
 
-Prints messages/s and MB/s (payload bytes, 1 MB = 1e6 B) for writing 1e5 messages with each MCAP
-chunk compression and for reading them back raw. A figure for comparison, not a test::
+For each MCAP chunk compression it writes ``--count`` messages (3 topics, 1 ms log-time steps,
+the default 1 s chunk interval) through
 
-    .venv/bin/python bench/bench_bag.py [--count 100000]
+- ``mcap``: ``mcap.writer.Writer.add_message`` alone (the library's ceiling),
+- ``BagWriter.write`` (validation, statistics, time-based chunk closing),
+- ``RecorderCore.record`` (the recorder node's path: + lock, filter, signal-safe finish),
+- ``RecorderCore.record_many`` (one lock per tick of 10 messages, what the lockstep node does),
+
+and reads the bag back with ``BagReader``. Prints messages/s per wall second and per CPU second
+(process time: less sensitive to other load on a shared machine) and the overhead of each layer
+over the raw library, best of ``--repeat`` runs. A figure for comparison, not a test::
+
+    .venv/bin/python bench/bench_bag.py [--count 100000] [--repeat 3]
 """
 
 from __future__ import annotations
@@ -12,14 +21,24 @@ import argparse
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from soft_gripper_ros.bag import BagReader, BagWriter  # noqa: E402
+from mcap.writer import CompressionType  # noqa: E402
+from mcap.writer import Writer as McapWriter  # noqa: E402
+
+from soft_gripper_ros.bag import BagReader, BagWriter, RecorderCore  # noqa: E402
+
+TOPICS = [f"/bench/p{k}/pressure" for k in range(1, 4)]
+TYPE_NAME = "sensor_msgs/msg/FluidPressure"
+STEP_NS = 1_000_000
+TICK_MESSAGES = 10
+TARGET_MSG_PER_S = 100_000
 
 
-def sample_payload() -> tuple[str, bytes]:
+def sample_payload() -> bytes:
     """A serialized sensor_msgs/FluidPressure (rclpy if available, else equivalent CDR bytes)."""
     try:
         from rclpy.serialization import serialize_message
@@ -27,43 +46,139 @@ def sample_payload() -> tuple[str, bytes]:
 
         msg = FluidPressure(fluid_pressure=151325.0, variance=4.0)
         msg.header.frame_id = "p1"
-        return "sensor_msgs/msg/FluidPressure", serialize_message(msg)
+        return serialize_message(msg)
     except ImportError:
-        return "sensor_msgs/msg/FluidPressure", bytes(40)
+        return bytes(40)
 
 
-def bench(count: int, compression: str | None, root: Path) -> tuple[float, float, float]:
-    """Write then read ``count`` messages; return (write msg/s, write MB/s, read msg/s)."""
-    type_name, payload = sample_payload()
-    path = root / f"bench_{compression or 'none'}"
-    topics = [f"/bench/p{k}/pressure" for k in range(1, 4)]
-    start = time.perf_counter()
-    with BagWriter(path, compression=compression) as writer:
-        for topic in topics:
-            writer.add_topic(topic, type_name)
+def _timed(loop: Callable[[], None]) -> tuple[float, float]:
+    """(wall s, CPU s) of ``loop()``."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    loop()
+    return time.perf_counter() - wall, time.process_time() - cpu
+
+
+def run_mcap(
+    path: Path, count: int, payload: bytes, compression: str | None
+) -> tuple[float, float]:
+    kinds = {None: CompressionType.NONE, "zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4}
+    with open(path / "raw.mcap", "wb") as stream:
+        writer = McapWriter(stream, compression=kinds[compression])
+        writer.start(profile="ros2")
+        schema = writer.register_schema(TYPE_NAME, "ros2msg", b"")
+        channels = [writer.register_channel(t, "cdr", schema) for t in TOPICS]
+        add = writer.add_message
+
+        def loop() -> None:
+            for k in range(count):
+                add(channels[k % 3], STEP_NS * k, payload, STEP_NS * k)
+
+        result = _timed(loop)
+        writer.finish()
+    return result
+
+
+def run_writer(
+    path: Path, count: int, payload: bytes, compression: str | None
+) -> tuple[float, float]:
+    with BagWriter(path / "writer", compression=compression) as writer:
+        for topic in TOPICS:
+            writer.add_topic(topic, TYPE_NAME)
         write = writer.write
+
+        def loop() -> None:
+            for k in range(count):
+                write(TOPICS[k % 3], payload, STEP_NS * k)
+
+        return _timed(loop)
+
+
+def run_core(
+    path: Path, count: int, payload: bytes, compression: str | None
+) -> tuple[float, float]:
+    core = RecorderCore.create(path / "core", compression=compression)
+    for topic in TOPICS:
+        core.add_topic(topic, TYPE_NAME)
+    record = core.record
+
+    def loop() -> None:
         for k in range(count):
-            write(topics[k % 3], payload, 1_000_000 * k)
-    write_s = time.perf_counter() - start
-    start = time.perf_counter()
-    read = sum(1 for _ in BagReader(path).messages())
-    read_s = time.perf_counter() - start
-    assert read == count
-    return count / write_s, count * len(payload) / write_s / 1e6, count / read_s
+            record(TOPICS[k % 3], payload, STEP_NS * k)
+
+    result = _timed(loop)
+    core.finish()
+    return result
+
+
+def run_core_many(
+    path: Path, count: int, payload: bytes, compression: str | None
+) -> tuple[float, float]:
+    core = RecorderCore.create(path / "many", compression=compression)
+    for topic in TOPICS:
+        core.add_topic(topic, TYPE_NAME)
+    record_many = core.record_many
+    ticks = [
+        [(TOPICS[(k + j) % 3], payload) for j in range(TICK_MESSAGES)]
+        for k in range(0, count, TICK_MESSAGES)
+    ]
+
+    def loop() -> None:
+        for index, batch in enumerate(ticks):
+            record_many(batch, STEP_NS * index)
+
+    result = _timed(loop)
+    core.finish()
+    return result
+
+
+PATHS = {
+    "mcap": run_mcap,
+    "BagWriter.write": run_writer,
+    "RecorderCore.record": run_core,
+    "RecorderCore.record_many": run_core_many,
+}
 
 
 def main() -> None:
-    """Run the benchmark for None, zstd and lz4 and print a table."""
+    """Run every path for None, zstd and lz4 and print a table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=100_000, help="messages per run")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per figure (best is shown)")
     args = parser.parse_args()
-    _, payload = sample_payload()
-    print(f"{args.count} messages of {len(payload)} B (3 topics)")
-    print(f"{'compression':>11} {'write msg/s':>12} {'write MB/s':>11} {'read msg/s':>11}")
+    payload = sample_payload()
+    print(f"{args.count} messages of {len(payload)} B (3 topics), best of {args.repeat}")
+    print(
+        f"{'compression':>11} {'path':>25} {'msg/s wall':>11} {'msg/s CPU':>10} "
+        f"{'CPU us/msg':>10} {'vs mcap':>8}"
+    )
     with tempfile.TemporaryDirectory() as tmp:
         for compression in (None, "zstd", "lz4"):
-            rate, mbps, read_rate = bench(args.count, compression, Path(tmp))
-            print(f"{compression or 'none':>11} {rate:12.0f} {mbps:11.1f} {read_rate:11.0f}")
+            base_cpu = None
+            for name, run in PATHS.items():
+                best_wall, best_cpu = float("inf"), float("inf")
+                for rep in range(args.repeat):
+                    root = Path(tmp) / f"{compression}_{name}_{rep}"
+                    root.mkdir()
+                    wall, cpu = run(root, args.count, payload, compression)
+                    best_wall, best_cpu = min(best_wall, wall), min(best_cpu, cpu)
+                base_cpu = base_cpu or best_cpu
+                print(
+                    f"{compression or 'none':>11} {name:>25} {args.count / best_wall:11.0f} "
+                    f"{args.count / best_cpu:10.0f} {best_cpu / args.count * 1e6:10.2f} "
+                    f"{best_cpu / base_cpu - 1:+8.0%}"
+                )
+            start = time.perf_counter()
+            read = sum(
+                1
+                for _ in BagReader(
+                    Path(tmp) / f"{compression}_RecorderCore.record_0" / "core"
+                ).messages()
+            )
+            read_s = time.perf_counter() - start
+            if read != args.count:
+                raise SystemExit(f"read back {read} of {args.count} messages")
+            print(f"{compression or 'none':>11} {'BagReader.messages':>25} {read / read_s:11.0f}")
+    print(f"target: >= {TARGET_MSG_PER_S} msg/s through RecorderCore.record")
 
 
 if __name__ == "__main__":

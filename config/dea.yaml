@@ -42,7 +42,9 @@ finger:
     # solid length 16 mm < the 40 mm of the largest compression): a plausible spring.
     # SENSITIVE: the 1-layer predictions depend on it (see the DEA report of issue 9).
     axial_rate_n_m: 28.0
-    # CALIBRATED (config/dea_calibration.yaml). Nominal start only.
+    # CALIBRATED (config/dea_calibration.yaml); nominal value only. B = the spring's equivalent
+    # flexural rigidity at its wound length: the rotational stiffness of the coils under the
+    # electrode is B / 35 mm and stays constant as the section lengthens (helical spring, Wahl).
     bending_stiffness_n_m2: 3.0e-4
     shear_modulus_pa: 81.7e+9        # music wire (Shigley, Table 10-5); for the coil count/mass
     density_kg_m3: 7850.0            # steel

@@ -10,7 +10,7 @@ fit:
   paper: 000_8ebb97c6a9db4847.txt
   command: soft-gripper calibrate --gripper dea
   date: '2026-12-15'
-  wall_s: 11.0
+  wall_s: 11.5
   bending_stiffness:
     fitted:
     - finger.spring.bending_stiffness_n_m2

@@ -146,18 +146,19 @@ valves:
       # at 6 / 150 l/min). Nominal; the calibration scales it for p1-p3.
       sonic_conductance_m3_s_pa: 1.0e-9
       critical_ratio: 0.3                # ISO 6358 b, typical of a poppet main stage
-      proportional_band_pa: 5.0e+3       # main stage fully open at 5 kPa below set
+      proportional_band_pa: 2.0e+3       # main stage fully open at 2 kPa below set
       spool_time_constant_s: 3.0e-3      # legacy port path only (line_regulator)
       # Regulator outlet + hose (6 mm OD / 4 mm ID, ~2 m) + manifold up to the directional
-      # valve. With C, band and supply it sets the regulator loop's eigenvalue (~300 1/s).
+      # valve. With C, band and supply it sets the regulator loop's eigenvalue (~700 1/s).
       hose_volume_m3: 5.0e-5
     directional:
       # 001 Sec. 4.2: "the open response time of the directional valve can be ignored because it
       # is much shorter than that of the finger": a fast 3/2 solenoid (2-5 ms class), not fitted.
       switching_delay_s: 3.0e-3
-      # a 3/2 solenoid of ~3.5 mm orifice (shared by the three chambers of a channel)
-      flow_area_m2: 9.0e-6
-      exhaust_area_m2: 9.0e-6
+      # a 3/2 solenoid of ~5 mm orifice (shared by the three chambers of a channel): wide, so
+      # the chambers follow the hose and the main stage carries the response time
+      flow_area_m2: 2.0e-5
+      exhaust_area_m2: 2.0e-5
   p1: {}
   p2: {}
   p3: {}

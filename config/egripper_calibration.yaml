@@ -5,29 +5,42 @@
 # Do not edit by hand: rerun the command.
 segments:
   s1:
-    damping_nm_s_rad: 0.00020500008
+    damping_nm_s_rad: 0.00123
   s2:
-    damping_nm_s_rad: 0.00120000047
+    damping_nm_s_rad: 0.0072
   s3:
-    damping_nm_s_rad: 0.0033500013
+    damping_nm_s_rad: 0.0201
+valves:
+  p1:
+    proportional:
+      sonic_conductance_m3_s_pa: 1.01353869e-09
+  p2:
+    proportional:
+      sonic_conductance_m3_s_pa: 1.01353869e-09
+  p3:
+    proportional:
+      sonic_conductance_m3_s_pa: 1.01353869e-09
 mechanics:
-  mu_static: 0.666779801
-  mu_kinetic: 0.500084851
+  mu_static: 0.708115283
+  mu_kinetic: 0.531086462
 fit:
   paper: 001_48d883bd2c40a80c.txt
   command: soft-gripper calibrate
-  date: '2026-12-12'
+  date: '2026-12-15'
   bench: soft_gripper_ros.sim.bench.Bench (valves -> plant -> sensors -> controller)
-  runs: 34
-  wall_s: 224.5
+  runs: 15
+  wall_s: 87.3
   response_time:
     fitted:
-    - segments.s1/s2/s3.inlet_area_m2 = inlet_area_scale x config/egripper.yaml
-    - segments.s1/s2/s3.damping_nm_s_rad = damping_scale x config/egripper.yaml
+    - valves.p1/p2/p3.proportional.sonic_conductance_m3_s_pa = conductance_scale x config/egripper.yaml
+      valves.default
+    held:
+    - 'segments.s1/s2/s3.damping_nm_s_rad = damping_scale x config/egripper.yaml (damping ratio 0.3,
+      not fitted: calibration.egripper.DAMPING_RATIO)'
     target: 001 Sec. 4.2, Table 2, E-Gripper row
     sequence: 'response_time_test (mechanics.object_mounted: false, 001 Fig. 11)'
-    inlet_area_scale: 1.078765
-    damping_scale: 0.05
+    conductance_scale: 1.013539
+    damping_scale: 0.3
     pressures_kpa:
     - 30.0
     - 60.0
@@ -41,25 +54,23 @@ fit:
     - 0.277
     - 0.321
     model_s:
-    - 0.0698
-    - 0.14253
-    - 0.20204
-    - 0.25995
-    - 0.29507
+    - 0.07419
+    - 0.15094
+    - 0.20041
+    - 0.24388
+    - 0.27199
     relative_residuals:
-    - 0.0575
-    - 0.0329
-    - 0.0523
-    - -0.0615
-    - -0.0808
+    - 0.124
+    - 0.0938
+    - 0.0438
+    - -0.1196
+    - -0.1527
     tolerance: 0.1
-    optimizer: scipy.optimize.least_squares (trf, log-scaled factors, bounds inlet [0.05, 20.0], damping
-      [0.05, 2.0] (= damping ratio), forward-difference Jacobian, step 0.05 in log; residual t_model/t_paper
-      - 1)
-    at_bound:
-    - damping_scale
-    nfev: 9
-    status: '`xtol` termination condition is satisfied.'
+    optimizer: scipy.optimize.least_squares (trf, log-scaled conductance factor, bounds [0.05, 20.0],
+      forward-difference Jacobian, step 0.05 in log; residual t_model/t_paper - 1)
+    at_bound: []
+    nfev: 3
+    status: '`ftol` termination condition is satisfied.'
   gripping_force:
     fitted:
     - mechanics.mu_static
@@ -68,15 +79,15 @@ fit:
     sequence: load_test_150
     pressure_kpa: 150.0
     paper_n: 35.0
-    model_n: 35.12
-    residual_n: 0.12
+    model_n: 35.28
+    residual_n: 0.28
     tolerance: 0.1
-    mu_static: 0.66678
+    mu_static: 0.70812
     mu_bounds:
     - 0.2
     - 1.0
     optimizer: scipy.optimize.brentq on F(mu_static) - 35 N, then the better of root -/+ xtol
-    evaluations: 7
-    status: brentq root 0.6643; F = 34.87 / 35.12 N at mu -/+ 0.0025; the closer one is kept
+    evaluations: 9
+    status: brentq root 0.7056; F = 34.64 / 35.28 N at mu -/+ 0.0025; the closer one is kept
   not_fitted: first-contact pressure, force at the other pressures (linearity) and the response-time
     shape are predictions of config/egripper.yaml

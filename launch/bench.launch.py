@@ -9,7 +9,8 @@ Arguments: ``autostart`` (comma-separated sequence names run from tick 0, defaul
 possible), ``seed`` (sensor noise), ``record`` (true: the recorder is a lockstep participant and
 writes ``<output>/bag``), ``output`` (run directory, default ``bench_<time>``),
 ``max_sim_time_s`` (0 = none), ``stop_when_done`` (the clock ends the run after the autostart
-sequences, as the demo does).
+sequences, as the demo does), ``nodes`` (``all``; ``hardware``: sim_clock and the bench nodes
+only, ``control``: grasp_controller and recorder only -- the two halves on two machines).
 
 Same executables and parameter files as the Python launcher (``soft_gripper_ros/demo.py``
 ``bench_processes``): ``config/nodes.yaml`` with this run's values written to
@@ -27,7 +28,13 @@ import os
 from datetime import datetime
 
 import yaml
-from launch.actions import DeclareLaunchArgument, LogInfo, OpaqueFunction, SetEnvironmentVariable
+from launch.actions import (
+    DeclareLaunchArgument,
+    LogInfo,
+    OpaqueFunction,
+    SetEnvironmentVariable,
+    Shutdown,
+)
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
@@ -37,6 +44,7 @@ PACKAGE = "soft_gripper_ros"
 NODES_FILE = "nodes.yaml"
 BENCH_FILE = "bench.yaml"
 HARDWARE_EXECUTABLES = ("valve_bank", "egripper_plant", "bench_sensors")
+NODE_SETS = ("all", "hardware", "control")
 
 ARGUMENTS = {
     "autostart": ("", "comma-separated sequences run from tick 0 (config/sequences.yaml)"),
@@ -46,6 +54,7 @@ ARGUMENTS = {
     "output": ("", "run directory (default bench_<time>)"),
     "max_sim_time_s": ("0.0", "stop ticking at this simulated time [s]; 0 = never"),
     "stop_when_done": ("false", "end the run when the autostart sequences are done"),
+    "nodes": ("all", "all | hardware (sim_clock + bench nodes) | control (controller + recorder)"),
 }
 
 
@@ -103,6 +112,10 @@ def _launch_setup(context, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003 (la
         tick_period_s = float(yaml.safe_load(f)["tick_period_s"])
     with open(os.path.join(config, NODES_FILE), encoding="utf-8") as f:
         params = yaml.safe_load(f)
+    nodes = arg("nodes")
+    if nodes not in NODE_SETS:
+        raise ValueError(f"nodes:={nodes!r} must be one of {list(NODE_SETS)}")
+    hardware, control = nodes in ("all", "hardware"), nodes in ("all", "control")
     output = os.path.abspath(arg("output") or datetime.now().strftime("bench_%Y%m%d_%H%M%S"))
     record = _flag(arg("record"))
     run = _run_parameters(
@@ -127,24 +140,36 @@ def _launch_setup(context, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003 (la
     actions: list = [SetEnvironmentVariable(k, v) for k, v in ros.ros_variables().items()]
     actions.append(LogInfo(msg=f"{ros.description}; parameters {params_path}"))
 
+    stop_when_done = _flag(arg("stop_when_done"))
+
     def node(executable: str) -> Node:
+        # the clock exits once the run is finished (stop_when_done): end the launch with it,
+        # so every node gets SIGINT and the recorder closes the bag, as the demo does
+        on_exit = (
+            [Shutdown(reason="sim_clock finished the run")]
+            if executable == "sim_clock" and stop_when_done
+            else None
+        )
         return Node(
             package=PACKAGE,
             executable=executable,
             parameters=[params_path],
             output="screen",
             emulate_tty=True,
+            on_exit=on_exit,
         )
 
-    actions += [
-        node("sim_clock"),
-        node("valve_bank"),
-        node("egripper_plant"),
-        node("bench_sensors"),
-        node("grasp_controller"),
-    ]
-    if record:
-        actions.append(node("recorder"))
+    if hardware:
+        actions += [
+            node("sim_clock"),
+            node("valve_bank"),
+            node("egripper_plant"),
+            node("bench_sensors"),
+        ]
+    if control:
+        actions.append(node("grasp_controller"))
+        if record:
+            actions.append(node("recorder"))
     return actions
 
 

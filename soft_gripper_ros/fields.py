@@ -31,6 +31,7 @@ from typing import Any, ClassVar, Self, TypeVar
 import numpy as np
 
 __all__ = [
+    "NO_VALUE",
     "REQUIRED",
     "ConfigError",
     "Field",
@@ -62,6 +63,9 @@ REQUIRED: Any = _Required()
 """Default of a field that has none: the key must be given."""
 
 _MISSING: Any = object()
+NO_VALUE: Any = _MISSING
+"""Pass as ``value`` to :func:`format_error` / :meth:`ConfigError.at` to print no ``=value``
+(a missing key, or a problem of a whole section)."""
 _T = TypeVar("_T")
 _META_KEY = "soft_gripper_ros.field"
 _MAX_VALUE_CHARS = 120
@@ -201,7 +205,7 @@ class Field:
     :param item: item type of a list (``float``, ``int``, ``str``, ``bool``); None = from the
         default's first item, else ``float``.
     :param length: exact list length (None = any).
-    :param min_length: shortest list.
+    :param min_length: shortest list (for a string: 1 = not empty or blank).
     :param unique: list items must be distinct.
     :param optional: None is accepted (and kept).
     :param inf_is_none: ``inf`` means None (ROS double parameters cannot be None).
@@ -284,19 +288,26 @@ class Field:
         if self.choices is not None and self.value_type() is not list:
             return _choices_text(self.choices)
         lo, hi = self.bounds(values)
-        if lo is None and hi is None:
+        lo_name = self.low if isinstance(self.low, str) and lo is None else None
+        hi_name = self.high if isinstance(self.high, str) and hi is None else None
+        if lo is None and hi is None and lo_name is None and hi_name is None:
             return ""
-        left = "(" if self.low_open or lo is None else "["
-        right = ")" if self.high_open or hi is None else "]"
-        lo_text = "-inf" if lo is None else _num(lo)
-        hi_text = "inf" if hi is None else _num(hi)
+        left = "(" if self.low_open or (lo is None and lo_name is None) else "["
+        right = ")" if self.high_open or (hi is None and hi_name is None) else "]"
+        lo_text = lo_name or ("-inf" if lo is None else _num(lo))
+        hi_text = hi_name or ("inf" if hi is None else _num(hi))
         return f"{left}{lo_text}, {hi_text}{right}"
 
     def describe(self) -> str:
-        """One line for a ROS parameter descriptor: description, unit, range, choices."""
+        """One line for a ROS parameter descriptor: description, unit, range, choices.
+
+        ``"sample rate [Hz]. Range (0, 1e+06]."``
+        """
         text = self.description.strip()
         if self.unit:
             text = f"{text} [{self.unit}]" if text else f"[{self.unit}]"
+        if text and not text.endswith("."):
+            text += "."
         if self.choices:
             text += f" One of: {', '.join(str(c) for c in self.choices)}."
         else:
@@ -345,9 +356,8 @@ class Field:
         if value is None and self.optional:
             return None
         kind = self.value_type()
-        if kind is float and self.inf_is_none and _is_real(value) and float(value) == math.inf:
-            if self.optional:
-                return None
+        if self.inf_is_none and self.optional and _is_real(value) and float(value) == math.inf:
+            return None  # ROS double parameters cannot be None: inf stands for it
         if kind is float:
             return self._check_real(value, where, file, values, error)
         if kind is int:
@@ -365,6 +375,8 @@ class Field:
             if not isinstance(value, str):
                 extra = f" one of {_choices_text(self.choices)}" if self.choices else ""
                 raise self.error(file, where, value, f"must be a string{extra}", error)
+            if len(value.strip()) < self.min_length:
+                raise self.error(file, where, value, "must be a non-empty string", error)
             return self._check_choices(value, where, file, error)
         if kind is list:
             return self._check_list(value, where, file, error)

@@ -23,7 +23,8 @@ from soft_gripper_ros.calibration.egripper import (
     values_from_file,
 )
 from soft_gripper_ros.control.sequences import load_sequences
-from soft_gripper_ros.models.egripper import EGripperParams
+from soft_gripper_ros.devices.valves import load_valve_channels
+from soft_gripper_ros.models.egripper import EGripperParams, deep_merge
 from soft_gripper_ros.sim.bench import Bench
 from soft_gripper_ros.sim.config import load_bench_config
 
@@ -49,16 +50,26 @@ def test_file_parses_and_its_fit_section_names_the_targets(calibration: dict) ->
     assert "least_squares" in fit["response_time"]["optimizer"]
     assert "brentq" in fit["gripping_force"]["optimizer"]
     # only the fitted key paths besides the record
-    assert set(calibration) == {"segments", "mechanics", "fit"}
-    assert set(calibration["mechanics"]) == {"mu_static", "mu_kinetic"}
+    assert set(calibration) == {"segments", "valves", "mechanics", "fit"}
+    assert set(calibration["valves"]) == {"p1", "p2", "p3"}
+    assert set(calibration["mechanics"]) <= {"mu_static", "mu_kinetic", "palm_pad_offset_m"}
+    assert {"mu_static", "mu_kinetic"} <= set(calibration["mechanics"])
+    # the damping ratio is held (not fitted) and recorded as such
+    assert "damping" in " ".join(fit["response_time"]["held"])
 
 
 def test_file_merges_into_the_model(calibration: dict) -> None:
     params = EGripperParams.from_yaml(ROOT / "config" / "egripper.yaml", calibration)
     assert params.mechanics.mu_static == pytest.approx(calibration["mechanics"]["mu_static"])
+    channels = load_valve_channels(
+        deep_merge(nominal_model()["valves"], calibration["valves"]), ("p1", "p2", "p3", "load")
+    )
+    for ch in ("p1", "p2", "p3"):
+        assert channels[ch].proportional.main_conductance_m3_s_pa == pytest.approx(
+            calibration["valves"][ch]["proportional"]["sonic_conductance_m3_s_pa"]
+        )
     for index, key in enumerate(("s1", "s2", "s3")):
         seg = params.segments[index]
-        assert seg.inlet_area_m2 == pytest.approx(calibration["segments"][key]["inlet_area_m2"])
         assert seg.damping_nm_s_rad == pytest.approx(
             calibration["segments"][key]["damping_nm_s_rad"]
         )
@@ -72,14 +83,14 @@ def test_mu_stays_in_its_physical_bound(calibration: dict) -> None:
 
 def test_one_scale_factor_per_quantity(calibration: dict) -> None:
     values = values_from_file(calibration, nominal_model())
-    assert values.inlet_area_scale == pytest.approx(
-        calibration["fit"]["response_time"]["inlet_area_scale"], rel=1e-5
+    assert values.conductance_scale == pytest.approx(
+        calibration["fit"]["response_time"]["conductance_scale"], rel=1e-5
     )
     assert values.damping_scale == pytest.approx(
         calibration["fit"]["response_time"]["damping_scale"], rel=1e-5
     )
     broken = yaml.safe_load(yaml.safe_dump(calibration))
-    broken["segments"]["s2"]["inlet_area_m2"] *= 2.0
+    broken["valves"]["p2"]["proportional"]["sonic_conductance_m3_s_pa"] *= 2.0
     with pytest.raises(CalibrationError, match="scale factors"):
         values_from_file(broken, nominal_model())
 
@@ -103,8 +114,8 @@ def test_missing_file_names_the_command(tmp_path: Path) -> None:
 def test_values_are_validated() -> None:
     with pytest.raises(CalibrationError, match=r"mu_static=1.5 must be in \[0.2, 1\]"):
         CalibratedValues(mu_static=1.5)
-    with pytest.raises(CalibrationError, match="inlet_area_scale=0"):
-        CalibratedValues(inlet_area_scale=0.0)
+    with pytest.raises(CalibrationError, match="conductance_scale=0"):
+        CalibratedValues(conductance_scale=0.0)
 
 
 def test_targets_and_sequences_exist() -> None:

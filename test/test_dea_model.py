@@ -278,3 +278,17 @@ def test_invalid_config_file_fails_with_key_path(tmp_path: Path) -> None:
 def test_voltage_out_of_range_rejected(finger: DEAFingerParams) -> None:
     with pytest.raises(ModelError, match=r"voltage_v=-1\.0 must be in \[0, 100000\]"):
         equilibrium(finger, -1.0)
+
+
+def test_voltage_sweep_fig13(finger: DEAFingerParams) -> None:
+    """000 Fig. 13: deformations from 0 to 5.4 kV; the sweep is one continuation."""
+    volts = np.linspace(0.0, 5400.0, 10)
+    states = DEAStatics(finger).sweep(volts)
+    assert len(states) == 10
+    disp = np.array([s.tip_displacement_m for s in states])
+    assert disp[0] == 0.0 and np.all(np.diff(disp) >= -1e-12)
+    assert disp[-1] == pytest.approx(equilibrium(finger, 5400.0).tip_displacement_m, rel=1e-6)
+    broken = DEAStatics(finger.variant(prestretch=3.5)).sweep(volts)
+    assert len(broken) < 10 and broken[-1].broken_down
+    with pytest.raises(ModelError, match="must be non-decreasing"):
+        DEAStatics(finger).sweep([0.0, 2000.0, 1000.0])

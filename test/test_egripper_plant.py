@@ -93,10 +93,13 @@ def test_names_channels_and_state_layout() -> None:
     assert CHAMBER_NAMES[:4] == ("f0_s1", "f0_s2", "f0_s3", "f1_s1")
     assert CHAMBER_NAMES[9] == "load_cylinder"
     assert CHAMBER_CHANNELS[:3] == ("p1", "p2", "p3") and CHAMBER_CHANNELS[9] == "load"
-    assert plant.n_states == N_PLANT_STATES + 1 == 101  # 10 p + 45 joint angles + 45 rates
+    # 10 p + 45 joint angles + 45 rates, the mechanics' 1, then the 4 hose pressures
+    assert plant.n_states == N_PLANT_STATES + 1 + 4 == 105
+    assert plant.hose_slice == slice(101, 105)
     x = plant.state()
     np.testing.assert_allclose(x[:10], P_ATM_PA)
-    np.testing.assert_allclose(x[10:], 0.0)
+    np.testing.assert_allclose(x[10:101], 0.0)
+    np.testing.assert_allclose(x[101:], P_ATM_PA)
 
 
 def test_zero_pressure_stays_at_rest() -> None:
@@ -187,7 +190,7 @@ def test_load_cylinder_pull_force_and_mechanics_state() -> None:
     area = np.pi * 0.032**2 / 4
     assert out.chamber_pressure_pa[9] == pytest.approx(P_ATM_PA + 50e3, rel=1e-6)
     assert out.pull_force_n == pytest.approx(50e3 * area, rel=1e-6)
-    assert plant.state()[-1] == pytest.approx(1.0)  # mechanics 'clock' state integrated
+    assert plant.state()[100] == pytest.approx(1.0)  # mechanics 'clock' state integrated
     assert plant.pull_force_command_n(P_ATM_PA - 1e4) == 0.0
 
 
@@ -195,7 +198,7 @@ def test_step_not_a_multiple_of_substep() -> None:
     plant = EGripperPlant(fast_params(), mechanics=FreeFinger())
     plant.step(0.0013)
     assert plant.time_s == pytest.approx(0.0013, abs=1e-15)
-    assert plant.state()[-1] == pytest.approx(0.0013, rel=1e-12)
+    assert plant.state()[100] == pytest.approx(0.0013, rel=1e-12)
 
 
 def test_line_fill_is_choked_through_inlet() -> None:

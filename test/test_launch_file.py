@@ -25,6 +25,7 @@ from soft_gripper_ros.sim.config import load_bench_config
 
 ROOT = Path(__file__).resolve().parents[1]
 LAUNCH_FILE = ROOT / "launch" / "bench.launch.py"
+NODES = "nodes.yaml"
 TREE = ast.parse(LAUNCH_FILE.read_text(encoding="utf-8"), filename=str(LAUNCH_FILE))
 
 
@@ -128,13 +129,24 @@ def test_launch_file_imports_exist() -> None:
                 assert hasattr(module, alias.name), f"{stmt.module}.{alias.name}"
 
 
-def test_launch_description_builds_where_launch_ros_is_installed(tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    ("nodes", "expected"),
+    [
+        ("all", None),
+        ("hardware", {"sim_clock", "valve_bank", "egripper_plant", "bench_sensors"}),
+        ("control", {"grasp_controller", "recorder"}),
+    ],
+)
+def test_launch_description_builds_where_launch_ros_is_installed(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, nodes: str, expected: set[str] | None
+) -> None:
     pytest.importorskip("launch_ros", reason="launch_ros is not installed (no PyPI wheel)")
     from launch.actions import DeclareLaunchArgument, OpaqueFunction
     from launch_ros.actions import Node
 
     from launch import LaunchContext, LaunchDescription
 
+    monkeypatch.setenv("SOFT_GRIPPER_CONFIG_DIR", str(config_path(NODES).parent))
     spec = importlib.util.spec_from_file_location("bench_launch", LAUNCH_FILE)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -148,7 +160,67 @@ def test_launch_description_builds_where_launch_ros_is_installed(tmp_path: Path)
         elif isinstance(entity, OpaqueFunction):
             opaque.append(entity)
     context.launch_configurations["output"] = str(tmp_path)
+    context.launch_configurations["nodes"] = nodes
     actions = [a for o in opaque for a in o.execute(context)]
-    nodes = [a for a in actions if isinstance(a, Node)]
-    assert {n.node_executable for n in nodes} == _launch_executables()
-    assert (tmp_path / "params.yaml").is_file()
+    started = {a.node_executable for a in actions if isinstance(a, Node)}
+    assert started == (expected or _launch_executables())
+    params = yaml.safe_load((tmp_path / "params.yaml").read_text())
+    assert params["/recorder"]["ros__parameters"]["output"] == str(tmp_path / "bag")
+
+
+RUN_LAUNCH = """
+import sys
+from launch import LaunchService
+from launch.actions import IncludeLaunchDescription
+from launch.launch_description_sources import PythonLaunchDescriptionSource
+
+service = LaunchService(argv=[])
+service.include_launch_description(IncludeLaunchDescription(
+    PythonLaunchDescriptionSource(sys.argv[1]),
+    launch_arguments={"autostart": "close", "real_time_factor": "0.0",
+                      "stop_when_done": "true", "output": sys.argv[2]}.items()))
+sys.exit(service.run())
+"""
+
+
+def test_launch_file_runs_a_grasp_where_launch_ros_is_installed(
+    tmp_path: Path, ros_domain: int
+) -> None:
+    """What ``ros2 launch soft_gripper_ros bench.launch.py autostart:=close ...`` does, from a
+    colcon-style install: the grasp completes, the clock ends the launch, the bag is closed."""
+    pytest.importorskip("launch_ros", reason="launch_ros is not installed (no PyPI wheel)")
+    import os
+    import subprocess
+    import sys
+
+    prefix, build = tmp_path / "install", tmp_path / "build"
+    cmd = [sys.executable, "setup.py", "-q", "build", "--build-base", str(build), "install"]
+    cmd += ["--prefix", str(prefix), "--single-version-externally-managed"]
+    cmd += ["--record", str(tmp_path / "record.txt")]
+    env = dict(os.environ, SETUPTOOLS_USE_DISTUTILS="local")
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=env, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    site = next(prefix.glob("lib/python3*/site-packages"))
+    env = dict(os.environ)
+    env["AMENT_PREFIX_PATH"] = os.pathsep.join([str(prefix), env.get("AMENT_PREFIX_PATH", "")])
+    env["PYTHONPATH"] = os.pathsep.join([str(site), env.get("PYTHONPATH", "")])
+    env.pop("SOFT_GRIPPER_CONFIG_DIR", None)
+    launch_file = prefix / "share" / "soft_gripper_ros" / "launch" / "bench.launch.py"
+    out = tmp_path / "run"
+    proc = subprocess.run(
+        [sys.executable, "-c", RUN_LAUNCH, str(launch_file), str(out)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+        cwd=tmp_path,
+    )
+    log = proc.stdout[-4000:] + proc.stderr[-4000:]
+    assert proc.returncode == 0, log
+    assert f"ROS_DOMAIN_ID={ros_domain} (yours)" in log, log
+    from soft_gripper_ros.bag.reader import BagReader
+
+    with BagReader(out / "bag") as reader:
+        statuses = list(reader.decoded_messages(["/grasp/status"]))
+    last = {kv.key: kv.value for kv in statuses[-1].message.values}
+    assert last["sequence"] == "close" and last["outcome"] == "grasped", last

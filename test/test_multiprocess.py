@@ -84,10 +84,11 @@ def test_same_seed_same_bag_message_for_message_in_every_mode(tmp_path: Path) ->
             for (ta, ma), (tb, mb) in zip(a[topic], other[topic], strict=True):
                 assert ta == tb, topic
                 assert ma == mb, (topic, ta)
-    # the run covered the whole window on every per-tick topic and ends where it should
-    assert len(a["/egripper/joint_states"]) == TICKS + 1
+    # the run ends where the controller asked (the 'close' sequence done, before TICKS): one
+    # joint state per tick up to that tick, in every run (compared above)
     last = max(t for msgs in a.values() for t, _ in msgs)
-    assert last == round(TICKS * TICK_S * 1e9)
+    assert 0 < last <= round(TICKS * TICK_S * 1e9)
+    assert len(a["/egripper/joint_states"]) == round(last / (TICK_S * 1e9)) + 1
 
 
 def test_invalid_parameter_exits_2_with_name_value_range(tmp_path: Path) -> None:

@@ -53,7 +53,11 @@ def test_defaults_are_valid_and_documented_values() -> None:
         (PressureTransducerConfig, {"bandwidth_hz": "fast"}, r"bandwidth_hz='fast'"),
         (PressureTransducerConfig, {"rate_hz": math.nan}, r"rate_hz=nan"),
         (PressureTransducerConfig, {"rate_hz": True}, r"rate_hz=True"),
-        (PressureTransducerConfig, {"rate": 1000.0}, r"rate=1000\.0 is an unknown key; allowed: bandwidth_hz, "),
+        (
+            PressureTransducerConfig,
+            {"rate": 1000.0},
+            r"rate=1000\.0 is an unknown key; allowed: bandwidth_hz, ",
+        ),
         (LaserDisplacementConfig, {"beam_direction": [0, 0, 0]}, r"beam_direction=.*norm"),
         (LaserDisplacementConfig, {"origin_m": [0, 0]}, r"origin_m=\[0, 0\] must be a list of 3"),
         (LaserDisplacementConfig, {"min_range_m": 0.2}, r"max_range_m=0\.13 .*\(0\.2, 100\]"),

@@ -197,12 +197,14 @@ def test_detect_contact_true_uses_the_defaults_and_pressure_limit_override():
 ERROR_CASES: list[tuple[Any, str]] = [
     (
         {"a": {"steps": [{"kind": "squeeze"}]}},
-        "sequence 'a' step 0: kind='squeeze' must be one of ['directional', 'hold', 'load_test', "
-        "'measure_response_time', 'ramp', 'release', 'repeat', 'rig', 'set_pressure', 'vent', 'wait']",
+        "sequences: sequences.a.steps[0].kind='squeeze' must be one of {'directional', "
+        "'hold', 'load_test', 'measure_response_time', 'ramp', 'release', 'repeat', 'rig', "
+        "'set_pressure', 'vent', 'wait'}: step kind",
     ),
     (
         {"a": {"steps": [{"kind": "set_pressure", "channels": ["p1"]}]}},
-        "sequence 'a' step 0 (set_pressure): missing field 'pressure_kpa'",
+        "sequences: sequences.a.steps[0].pressure_kpa must be given (kPa): "
+        "proportional-valve setpoint, gauge",
     ),
     (
         {
@@ -213,29 +215,33 @@ ERROR_CASES: list[tuple[Any, str]] = [
                 ]
             }
         },
-        "sequence 'a' step 1 (set_pressure): pressure_kpa=200 must be in [0, 150]",
+        "sequences: sequences.a.steps[1].pressure_kpa=200 must be in [0, 150] (kPa): "
+        "proportional-valve setpoint, gauge",
     ),
     (
         {"a": {"steps": [{"kind": "set_pressure", "channels": ["load"], "pressure_kpa": 700}]}},
-        "sequence 'a' step 0 (set_pressure): pressure_kpa=700 must be in [0, 600]",
+        "sequences: sequences.a.steps[0].pressure_kpa=700 must be in [0, 600] (kPa): "
+        "proportional-valve setpoint, gauge",
     ),
     (
         {"a": {"steps": [{"kind": "vent", "channels": ["p4"]}]}},
-        "sequence 'a' step 0 (vent): channels=['p4'] must be a non-empty list of distinct "
-        "channels from ['p1', 'p2', 'p3', 'load']",
+        "sequences: sequences.a.steps[0].channels=['p4'] must be a non-empty list of "
+        "distinct strings from {'p1', 'p2', 'p3', 'load'}: valve channels to vent",
     ),
     (
         {"a": {"steps": [{"kind": "set_pressure", "channels": ["p1"], "pressure": 20}]}},
-        "sequence 'a' step 0 (set_pressure): unknown field 'pressure' (allowed: channels, charge, "
-        "pressure_kpa)",
+        "sequences: sequences.a.steps[0].pressure=20 is an unknown key; allowed: channels, "
+        "charge, pressure_kpa",
     ),
     (
         {"a": {"steps": [{"kind": "set_pressure", "channels": ["p1"], "pressure_kpa": "high"}]}},
-        "sequence 'a' step 0 (set_pressure): pressure_kpa='high' must be a number in [0, 150]",
+        "sequences: sequences.a.steps[0].pressure_kpa='high' must be a number in [0, 150] "
+        "(kPa): proportional-valve setpoint, gauge",
     ),
     (
         {"a": {"steps": [{"kind": "set_pressure", "channels": ["p1"], "pressure_kpa": True}]}},
-        "sequence 'a' step 0 (set_pressure): pressure_kpa=True must be a number in [0, 150]",
+        "sequences: sequences.a.steps[0].pressure_kpa=True must be a number in [0, 150] "
+        "(kPa): proportional-valve setpoint, gauge",
     ),
     (
         {
@@ -251,11 +257,12 @@ ERROR_CASES: list[tuple[Any, str]] = [
                 ]
             }
         },
-        "sequence 'a' step 0 (ramp): exactly one of 'rate_kpa_s' and 'duration_s' must be given",
+        "sequences: sequences.a.steps[0] must have exactly one of rate_kpa_s and duration_s",
     ),
     (
         {"a": {"steps": [{"kind": "ramp", "channels": ["p1"], "to_kpa": 20, "rate_kpa_s": 0}]}},
-        "sequence 'a' step 0 (ramp): rate_kpa_s=0 must be in (0, 10000]",
+        "sequences: sequences.a.steps[0].rate_kpa_s=0 must be in (0, 10000] (kPa/s): ramp "
+        "rate (or duration_s)",
     ),
     (
         {
@@ -271,27 +278,29 @@ ERROR_CASES: list[tuple[Any, str]] = [
                 ]
             }
         },
-        "sequence 'a' step 0 (ramp): unknown field 'detect_contact.stall_s' (allowed: "
-        "contact_time_s, filter_time_constant_s, min_pressure_kpa, moment_threshold_nm, "
-        "stall_time_s, velocity_threshold_rad_s)",
+        "sequences: sequences.a.steps[0].detect_contact.stall_s=1 is an unknown key; "
+        "allowed: contact_time_s, filter_time_constant_s, min_pressure_kpa, "
+        "moment_threshold_nm, stall_time_s, velocity_threshold_rad_s",
     ),
     (
         {"a": {"steps": [{"kind": "wait", "condition": "time", "elapsed_s": 1, "angle_deg": 3}]}},
-        "sequence 'a' step 0 (wait): field 'angle_deg' does not apply to condition 'time' "
-        "(allowed: elapsed_s, on_timeout, timeout_s)",
+        "sequences: sequences.a.steps[0].angle_deg=3 does not apply to condition 'time'; "
+        "allowed: elapsed_s, on_timeout, timeout_s",
     ),
     (
         {"a": {"steps": [{"kind": "wait", "condition": "hunger"}]}},
-        "sequence 'a' step 0 (wait): condition='hunger' must be one of ['contact', 'stall', "
-        "'angle', 'pressure_reached', 'time', 'settled']",
+        "sequences: sequences.a.steps[0].condition='hunger' must be one of {'contact', "
+        "'stall', 'angle', 'pressure_reached', 'time', 'settled'}: what to wait for",
     ),
     (
         {"a": {"steps": [{"kind": "wait", "condition": "time", "elapsed_s": 1, "timeout_s": -1}]}},
-        "sequence 'a' step 0 (wait): timeout_s=-1 must be in (0, 3600]",
+        "sequences: sequences.a.steps[0].timeout_s=-1 must be in (0, 3600] (s): give up "
+        "after this long (none = never)",
     ),
     (
         {"a": {"steps": [{"kind": "wait", "condition": "contact", "on_timeout": "panic"}]}},
-        "sequence 'a' step 0 (wait): on_timeout='panic' must be one of ['fail', 'continue']",
+        "sequences: sequences.a.steps[0].on_timeout='panic' must be one of {'fail', "
+        "'continue'}: what a timeout does",
     ),
     (
         {
@@ -301,8 +310,9 @@ ERROR_CASES: list[tuple[Any, str]] = [
                 ]
             }
         },
-        "sequence 'a' step 0 (wait): segments=['f3_s1'] must be a non-empty list from ['f0_s1', "
-        "'f0_s2', 'f0_s3', 'f1_s1', 'f1_s2', 'f1_s3', 'f2_s1', 'f2_s2', 'f2_s3']",
+        "sequences: sequences.a.steps[0].segments=['f3_s1'] must be a non-empty list of "
+        "strings from {'f0_s1', 'f0_s2', 'f0_s3', 'f1_s1', 'f1_s2', 'f1_s3', 'f2_s1', "
+        "'f2_s2', 'f2_s3'}: segments compared",
     ),
     (
         {
@@ -319,8 +329,8 @@ ERROR_CASES: list[tuple[Any, str]] = [
                 ]
             }
         },
-        "sequence 'a' step 1.0 (set_pressure) with p=10: pressure_kpa='$q' refers to unknown "
-        "variable 'q' (known: ['p'])",
+        "sequences: sequences.a.steps[1](p=10).steps[0].pressure_kpa='$q' must name a "
+        "repeat variable in scope (known: p)",
     ),
     (
         {
@@ -337,8 +347,8 @@ ERROR_CASES: list[tuple[Any, str]] = [
                 ]
             }
         },
-        "sequence 'a' step 0.1 (measure_response_time) with pressure_kpa=200: pressure_kpa=200 "
-        "must be in [0, 150]",
+        "sequences: sequences.a.steps[0](pressure_kpa=200).steps[1].pressure_kpa=200 must "
+        "be in [0, 150] (kPa): proportional-valve setpoint, gauge",
     ),
     (
         {
@@ -358,44 +368,52 @@ ERROR_CASES: list[tuple[Any, str]] = [
                 ]
             }
         },
-        "sequence 'a' step 0.0 (repeat) with x=1: for='x in [2]' shadows the enclosing variable "
-        "'x'",
+        "sequences: sequences.a.steps[0](x=1).steps[0].for='x in [2]' must not shadow the "
+        "enclosing variable 'x'",
     ),
     (
         {"a": {"steps": [{"kind": "repeat", "for": "x in oops", "steps": []}]}},
-        "sequence 'a' step 0 (repeat): values='oops' of variable 'x' must be a non-empty list of "
-        "numbers",
+        "sequences: sequences.a.steps[0].for='x in oops' must give a non-empty list of "
+        "numbers to variable 'x'",
     ),
     (
         {"a": {"steps": [{"kind": "repeat", "for": "x in [1]", "steps": []}]}},
-        "sequence 'a' step 0 (repeat) with x=1: steps=[] must be a non-empty list of steps",
+        "sequences: sequences.a.steps[0](x=1).steps=[] must be a non-empty list of steps",
     ),
     (
         {"a": {"steps": [{"kind": "load_test", "pressures_kpa": [0, 160]}]}},
-        "sequence 'a' step 0 (load_test): pressures_kpa[1]=160 must be in [0, 150]",
+        "sequences: sequences.a.steps[0].pressures_kpa[1]=160 must be in [0, 150] (kPa): "
+        "grip pressure, gauge",
     ),
     (
         {"a": {"steps": [{"kind": "load_test", "pressures_kpa": [10], "pull_target_kpa": 0}]}},
-        "sequence 'a' step 0 (load_test): pull_target_kpa=0 must be in (0, 600]",
+        "sequences: sequences.a.steps[0].pull_target_kpa=0 must be in (0, 600] (kPa): final "
+        "pull setpoint, gauge",
     ),
     (
         {"a": {"steps": [{"kind": "load_test", "pressures_kpa": [10], "pull_channel": "p1"}]}},
-        "sequence 'a' step 0 (load_test): pull_channel='p1' must be one of ['load']",
+        "sequences: sequences.a.steps[0].pull_channel='p1' must be one of {'load'}: channel "
+        "of the loading cylinder",
     ),
     (
         {"a": {"steps": ["hold"]}},
-        "sequence 'a' step 0: step='hold' must be a mapping with a 'kind' field",
+        "sequences: sequences.a.steps[0]='hold' must be a mapping with a 'kind' key",
     ),
     (
         {"a": {"steps": [{"kind": "directional", "channels": ["p1"], "charge": "yes"}]}},
-        "sequence 'a' step 0 (directional): charge='yes' must be true or false",
+        "sequences: sequences.a.steps[0].charge='yes' must be true or false: true charges "
+        "the line, false vents it",
     ),
     (
         {"cancel": {"steps": [{"kind": "hold", "duration_s": 1}]}},
-        "sequence name='cancel' must match [A-Za-z_][A-Za-z0-9_]* and not be one of ['cancel']",
+        "sequences: sequences.cancel must be renamed: sequence names match "
+        "[A-Za-z_][A-Za-z0-9_]* and are not one of {'cancel'}",
     ),
-    ({"a": {"steps": []}}, "sequence 'a': steps=[] must be a non-empty list of steps"),
-    ({"a": {"stepz": []}}, "sequence 'a': unknown field 'stepz' (allowed: description, steps)"),
+    ({"a": {"steps": []}}, "sequences: sequences.a.steps=[] must be a non-empty list of steps"),
+    (
+        {"a": {"stepz": []}},
+        "sequences: sequences.a.stepz=[] is an unknown key; allowed: description, steps",
+    ),
 ]
 
 
@@ -407,11 +425,13 @@ def test_schema_errors_name_sequence_step_field_value_and_range(sequences, messa
 
 
 def test_document_level_errors(tmp_path):
-    with pytest.raises(SequenceError, match=r"^document keys=\['extra', 'sequences'\] must be"):
+    with pytest.raises(
+        SequenceError, match=r"^sequences: extra=1 is an unknown key; allowed: sequences$"
+    ):
         parse_sequences(
             {"sequences": {"a": {"steps": [{"kind": "hold", "duration_s": 1}]}}, "extra": 1}
         )
-    with pytest.raises(SequenceError, match=r"^sequences=\{\} must be a non-empty mapping"):
+    with pytest.raises(SequenceError, match=r"^sequences: sequences=\{\} must be a non-empty"):
         parse_sequences({"sequences": {}})
     missing = tmp_path / "nope.yaml"
     with pytest.raises(SequenceError, match=r"cannot be read"):
@@ -428,7 +448,11 @@ def test_document_level_errors(tmp_path):
     )
     with pytest.raises(SequenceError) as info:
         load_sequences(bad)
-    assert str(info.value) == "sequence 'close' step 0 (ramp): rate_kpa_s=-3 must be in (0, 10000]"
+    assert str(info.value) == (
+        f"{bad}: sequences.close.steps[0].rate_kpa_s=-3 must be in (0, 10000] (kPa/s): "
+        "ramp rate (or duration_s)"
+    )
+    assert info.value.file == str(bad) and info.value.path == "sequences.close.steps[0].rate_kpa_s"
     with pytest.raises(SequenceError, match=r"max_pressure_kpa\['p9'\]=100"):
         parse_sequences({"sequences": {}}, max_pressure_kpa={"p9": 100})
 

@@ -220,7 +220,7 @@ def test_config_parses_and_rejects_bad_values() -> None:
     section = yaml.safe_load(CONFIG.read_text())["valves"]
     channels = load_valve_channels(section)
     assert set(channels) == {"p1", "p2", "p3", "load"}
-    assert channels["p1"].proportional.feed_model == "line_regulator"
+    assert channels["p1"].proportional.feed_model == "main_stage"
     assert channels["load"].proportional.time_constant_s == pytest.approx(0.05)
     assert channels["p1"].proportional.rate_limit_pa_s == math.inf
     with pytest.raises(ValveConfigError, match=r"valves\.p1\.proportional\.deadband_pa=-1"):

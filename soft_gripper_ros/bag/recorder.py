@@ -24,18 +24,9 @@ from dataclasses import dataclass
 from typing import Any
 
 from . import BagError
-from .writer import BagWriter
+from .writer import BagWriter, LossBound, TopicStats
 
-
-@dataclass(frozen=True)
-class TopicStats:
-    """Statistics of one recorded topic (times are log times in ns, ``None`` if no message)."""
-
-    type_name: str
-    message_count: int
-    byte_count: int
-    first_log_time_ns: int | None
-    last_log_time_ns: int | None
+__all__ = ["RecorderCore", "RecorderStats", "TopicStats"]
 
 
 @dataclass(frozen=True)
@@ -71,19 +62,6 @@ class RecorderStats:
         return self.end_time_ns - self.start_time_ns
 
 
-class _TopicCounter:
-    """Mutable per-topic counters (private)."""
-
-    __slots__ = ("type_name", "count", "bytes", "first", "last")
-
-    def __init__(self, type_name: str) -> None:
-        self.type_name = type_name
-        self.count = 0
-        self.bytes = 0
-        self.first: int | None = None
-        self.last: int | None = None
-
-
 class RecorderCore:
     """Topic registry + writer front end used by the recorder node.
 
@@ -107,8 +85,9 @@ class RecorderCore:
         self._lock = threading.RLock()
         self._writing = False
         self._finish_requested = False
+        self._closing = False  # finished or finish requested: drop further messages
         self._finished = False
-        self._counters: dict[str, _TopicCounter] = {}
+        self._types: dict[str, str] = {}
         self._dropped = 0
         self._skipped = 0
         self._metadata: dict[str, Any] | None = None
@@ -149,7 +128,28 @@ class RecorderCore:
     @property
     def topics(self) -> dict[str, str]:
         """Registered topics and their types."""
-        return {name: c.type_name for name, c in self._counters.items()}
+        return dict(self._types)
+
+    def loss_bound(self) -> LossBound:
+        """What a SIGKILL of the recording process would lose (:meth:`BagWriter.loss_bound`)."""
+        return self._writer.loss_bound()
+
+    def flush_if_due(self) -> bool:
+        """Close the open chunk if it is older than the writer's ``chunk_max_age_s`` (wall).
+
+        Call from a periodic timer so a bench that stops publishing cannot keep a chunk open;
+        a no-op while a write is in progress in this thread and after finish.
+
+        :returns: True if a chunk was written.
+        """
+        with self._lock:
+            if self._closing or self._writing:
+                return False
+            self._writing = True
+            try:
+                return self._writer.flush_if_due()
+            finally:
+                self._end_critical()
 
     def wants(self, topic: str) -> bool:
         """Whether the include/exclude filter accepts ``topic`` (the node subscribes only then)."""
@@ -174,13 +174,13 @@ class RecorderCore:
         if not self.wants(name):
             return False
         with self._lock:
-            if self._finished or self._finish_requested:
+            if self._closing:
                 return False
             self._writing = True
             try:
                 added = self._writer.add_topic(name, type_name, offered_qos_profiles)
                 if added:
-                    self._counters[name] = _TopicCounter(self._writer.topic_type(name))
+                    self._types[name] = self._writer.topic_type(name)
             finally:
                 self._end_critical()
             return added
@@ -201,29 +201,66 @@ class RecorderCore:
         :returns: True if written; False if dropped (finished) or skipped (filtered topic).
         :raises BagError: unknown (unfiltered) topic or bad payload/stamp.
         """
-        with self._lock:
-            if self._finished or self._finish_requested:
+        # The hot path: one lock (acquire/release: half the cost of ``with`` here), two flag
+        # checks and the writer call, which validates and keeps the per-topic statistics.
+        lock = self._lock
+        lock.acquire()
+        try:
+            self._writing = True
+            if self._closing:
                 self._dropped += 1
                 return False
-            counter = self._counters.get(topic)
-            if counter is None:
+            if topic not in self._types:
                 if not self.wants(topic):
                     self._skipped += 1
                     return False
                 raise BagError(f"record: topic={topic!r} was not registered with add_topic")
-            self._writing = True
-            try:
-                self._writer.write(topic, serialized, log_time_ns, publish_time_ns)
-                counter.count += 1
-                counter.bytes += len(serialized)
-                stamp = int(log_time_ns)
-                if counter.first is None or stamp < counter.first:
-                    counter.first = stamp
-                if counter.last is None or stamp > counter.last:
-                    counter.last = stamp
-            finally:
-                self._end_critical()
+            self._writer.write(topic, serialized, log_time_ns, publish_time_ns)
             return True
+        finally:
+            self._writing = False
+            if self._finish_requested:  # a signal handler asked for the finish meanwhile
+                self._do_finish()
+            lock.release()
+
+    def record_many(self, messages: Iterable[tuple[str, bytes]], log_time_ns: int) -> int:
+        """Write several serialized messages with one log time (one lock for the batch).
+
+        What the lockstep recorder does with the messages of one tick. Same checks and
+        semantics as :meth:`record` per message; a finish requested by a signal handler
+        meanwhile takes effect after the message being written (the rest are dropped).
+
+        :param messages: ``(topic, CDR bytes)`` pairs, in the order to write them.
+        :param log_time_ns: receive time of all of them [ns].
+        :returns: how many were written.
+        :raises BagError: unknown (unfiltered) topic or bad payload/stamp.
+        """
+        written = 0
+        lock = self._lock
+        lock.acquire()
+        try:
+            self._writing = True
+            write = self._writer.write
+            types = self._types
+            for topic, serialized in messages:
+                if self._closing:
+                    self._dropped += 1
+                    continue
+                if topic not in types:
+                    if not self.wants(topic):
+                        self._skipped += 1
+                        continue
+                    raise BagError(f"record: topic={topic!r} was not registered with add_topic")
+                write(topic, serialized, log_time_ns)
+                written += 1
+                if self._finish_requested:
+                    self._closing = True
+            return written
+        finally:
+            self._writing = False
+            if self._finish_requested:
+                self._do_finish()
+            lock.release()
 
     def finish(self) -> bool:
         """Close the bag; safe from a signal handler and from any thread; idempotent.
@@ -236,6 +273,7 @@ class RecorderCore:
                 return True
             if self._writing:  # we interrupted add_topic/record in this very thread
                 self._finish_requested = True
+                self._closing = True
                 return False
             self._do_finish()
             return True
@@ -251,6 +289,7 @@ class RecorderCore:
         if self._finished:
             return
         self._finished = True
+        self._closing = True
         self._finish_requested = False
         self._metadata = self._writer.finish()
 
@@ -266,9 +305,6 @@ class RecorderCore:
                 out_of_order_count=writer.out_of_order_count,
                 start_time_ns=writer.start_time_ns,
                 end_time_ns=writer.end_time_ns,
-                topics={
-                    name: TopicStats(c.type_name, c.count, c.bytes, c.first, c.last)
-                    for name, c in self._counters.items()
-                },
+                topics=self._writer.topic_stats(),
                 finished=self._finished,
             )

@@ -40,8 +40,8 @@ operating system (``write`` + ``flush``; also ``fsync`` with ``fsync=True``) as 
 - a message's ``log_time_ns`` is ``chunk_interval_ns`` or more after the chunk's first message
   (default 1 s of recorded time: simulated time on the bench), or
 - ``chunk_max_age_s`` of wall time have passed since the chunk's first message (default 1 s;
-  checked on every write and by :meth:`BagWriter.flush_if_due`, which the recorder node calls
-  from a timer so a silent bench cannot keep a chunk open), or
+  checked by :meth:`BagWriter.flush_if_due`, which the recorder node calls from a 0.25 s wall
+  timer so a silent bench cannot keep a chunk open, and on every 256th message of a topic), or
 - the chunk holds ``chunk_size`` bytes of records (default 1 MiB).
 
 So a killed writer loses only the open chunk: less than ``chunk_interval_ns`` of log time, less
@@ -99,6 +99,8 @@ DEFAULT_CHUNK_INTERVAL_NS = 1_000_000_000
 DEFAULT_CHUNK_MAX_AGE_S = 1.0
 """Default chunk age bound in wall time [s]."""
 _NO_CHUNK = -1
+_AGE_CHECK_MASK = 0xFF
+"""write() reads the wall clock on every 256th message of a topic (flush_if_due always)."""
 _monotonic_ns = time.monotonic_ns
 
 
@@ -249,7 +251,10 @@ class _Topic:
         "offered_qos_profiles",
         "type_hash",
         "channel_id",
-        "message_count",
+        "count",
+        "bytes",
+        "first",
+        "last",
     )
 
     def __init__(
@@ -267,7 +272,21 @@ class _Topic:
         self.offered_qos_profiles = offered_qos_profiles
         self.type_hash = type_hash
         self.channel_id = channel_id
-        self.message_count = 0
+        self.count = 0
+        self.bytes = 0
+        self.first = 0
+        self.last = 0
+
+
+@dataclass(frozen=True)
+class TopicStats:
+    """Statistics of one recorded topic (times are log times in ns, ``None`` if no message)."""
+
+    type_name: str
+    message_count: int
+    byte_count: int
+    first_log_time_ns: int | None
+    last_log_time_ns: int | None
 
 
 def validate_topic_name(name: str) -> str:
@@ -351,7 +370,8 @@ class BagWriter:
     :param chunk_interval_ns: close the open chunk once a message's ``log_time_ns`` is this
         much [ns] after the chunk's first message (integer > 0; ``None``: no log-time bound).
     :param chunk_max_age_s: close the open chunk once this much wall time [s] has passed since
-        its first message (checked on writes and by :meth:`flush_if_due`; > 0 or ``None``).
+        its first message (checked by :meth:`flush_if_due` and on every 256th message of a
+        topic; > 0 or ``None``).
     :param fsync: ``os.fsync`` the file after each closed chunk and ``metadata.yaml`` after
         each rewrite (survives an OS crash; costs a disk sync per chunk).
     :param overwrite: replace a previous bag in ``dir_path`` instead of failing.
@@ -438,14 +458,8 @@ class BagWriter:
             raise
         self._topics: dict[str, _Topic] = {}
         self._schema_ids: dict[str, int] = {}
-        self._channel_of: dict[str, int] = {}
-        self._counts: dict[str, int] = {}
-        self._message_count = 0
-        self._start_ns = -1
-        self._end_ns = -1
         self._last_ns = -1
         self._out_of_order = 0
-        self._byte_count = 0
         self._finished = False
         self._metadata: dict[str, Any] | None = None
         self._write_metadata()
@@ -483,12 +497,12 @@ class BagWriter:
     @property
     def message_count(self) -> int:
         """Messages written so far."""
-        return self._message_count
+        return sum(t.count for t in self._topics.values())
 
     @property
     def byte_count(self) -> int:
         """Serialized payload bytes written so far."""
-        return self._byte_count
+        return sum(t.bytes for t in self._topics.values())
 
     @property
     def out_of_order_count(self) -> int:
@@ -498,12 +512,12 @@ class BagWriter:
     @property
     def start_time_ns(self) -> int | None:
         """Smallest ``log_time_ns`` written [ns], ``None`` before the first message."""
-        return None if self._message_count == 0 else self._start_ns
+        return min((t.first for t in self._topics.values() if t.count), default=None)
 
     @property
     def end_time_ns(self) -> int | None:
         """Largest ``log_time_ns`` written [ns], ``None`` before the first message."""
-        return None if self._message_count == 0 else self._end_ns
+        return max((t.last for t in self._topics.values() if t.count), default=None)
 
     def has_topic(self, name: str) -> bool:
         """Whether ``name`` was added."""
@@ -511,7 +525,20 @@ class BagWriter:
 
     def message_counts(self) -> dict[str, int]:
         """Messages written per topic, in the order the topics were added."""
-        return dict(self._counts)
+        return {name: t.count for name, t in self._topics.items()}
+
+    def topic_stats(self) -> dict[str, TopicStats]:
+        """Per-topic statistics, in the order the topics were added."""
+        return {
+            name: TopicStats(
+                t.type_name,
+                t.count,
+                t.bytes,
+                t.first if t.count else None,
+                t.last if t.count else None,
+            )
+            for name, t in self._topics.items()
+        }
 
     def topic_type(self, name: str) -> str:
         """Type (``pkg/msg/Type``) of an added topic.
@@ -599,8 +626,6 @@ class BagWriter:
         self._topics[name] = _Topic(
             name, full_type, serialization_format, profiles, type_hash, channel_id
         )
-        self._channel_of[name] = channel_id
-        self._counts[name] = 0
         self._write_metadata()
         return True
 
@@ -622,8 +647,8 @@ class BagWriter:
         :param sequence: publisher sequence number (uint32), 0 if unknown.
         :raises BagError: finished bag, unknown topic, non-bytes payload or bad stamp.
         """
-        channel_id = self._channel_of.get(topic)
-        if channel_id is None or self._finished:
+        entry = self._topics.get(topic)
+        if entry is None or self._finished:
             self._raise_write_error(topic)
         if log_time_ns.__class__ is not int or not 0 <= log_time_ns <= MAX_STAMP_NS:
             log_time_ns = _as_stamp("log_time_ns", log_time_ns)
@@ -635,27 +660,27 @@ class BagWriter:
             serialized = self._as_payload(topic, serialized)
         if sequence.__class__ is not int or not 0 <= sequence <= 0xFFFFFFFF:
             raise BagError(f"sequence={sequence!r} must be an integer in [0, 4294967295]")
-        self._mcap.add_message(channel_id, log_time_ns, serialized, publish_time_ns, sequence)
-        if self._chunk_log_deadline_ns == _NO_CHUNK:  # first message of a new chunk
+        self._mcap.add_message(entry.channel_id, log_time_ns, serialized, publish_time_ns, sequence)
+        # statistics: per topic only (the totals are sums), plus the order check
+        if entry.count == 0:
+            entry.first = entry.last = log_time_ns
+        elif log_time_ns > entry.last:
+            entry.last = log_time_ns
+        elif log_time_ns < entry.first:
+            entry.first = log_time_ns
+        entry.count += 1
+        entry.bytes += len(serialized)
+        if log_time_ns < self._last_ns:
+            self._out_of_order += 1
+        self._last_ns = log_time_ns
+        # durability: close the chunk after chunk_interval_ns of log time or chunk_max_age_s
+        if self._chunk_log_deadline_ns < 0:  # first message of a new chunk
             self._chunk_log_deadline_ns = log_time_ns + self._interval_ns
             self._chunk_wall_deadline_ns = _monotonic_ns() + self._max_age_ns
-        elif (
-            log_time_ns >= self._chunk_log_deadline_ns
-            or _monotonic_ns() >= self._chunk_wall_deadline_ns
+        elif log_time_ns >= self._chunk_log_deadline_ns or (
+            not entry.count & _AGE_CHECK_MASK and _monotonic_ns() >= self._chunk_wall_deadline_ns
         ):
             self._close_chunk()
-        self._counts[topic] += 1
-        self._byte_count += len(serialized)
-        if self._message_count == 0:
-            self._start_ns = self._end_ns = log_time_ns
-        elif log_time_ns < self._last_ns:
-            self._out_of_order += 1
-            if log_time_ns < self._start_ns:
-                self._start_ns = log_time_ns
-        elif log_time_ns > self._end_ns:
-            self._end_ns = log_time_ns
-        self._last_ns = log_time_ns
-        self._message_count += 1
 
     def _raise_write_error(self, topic: str) -> NoReturn:
         """Raise the BagError for a write that cannot happen (finished or unknown topic)."""
@@ -726,13 +751,20 @@ class BagWriter:
                 "serialization_format": t.serialization_format,
                 "offered_qos_profiles": t.offered_qos_profiles,
                 "type_description_hash": t.type_hash,
-                "message_count": self._counts[t.name],
+                "message_count": t.count,
             }
             for t in self._topics.values()
         ]
         return build_metadata(
             topics=topics,
-            files=[(self._mcap_name, self._start_ns, self._end_ns, self._message_count)],
+            files=[
+                (
+                    self._mcap_name,
+                    self.start_time_ns or 0,
+                    self.end_time_ns or 0,
+                    self.message_count,
+                )
+            ],
             ros_distro=self._ros_distro,
             custom_data=self._custom_data,
         )

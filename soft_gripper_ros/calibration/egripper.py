@@ -76,6 +76,15 @@ SCALE_BOUNDS: tuple[float, float] = (0.05, 20.0)
 FINGER_CHANNELS: tuple[str, ...] = ("p1", "p2", "p3")
 """Valve channels of the finger segments (the load channel is not fitted)."""
 
+DAMPING_RATIO: float = 0.3
+"""Damping ratio zeta of the segments (factor on the nominal C_j, which is critical damping),
+held, not fitted. Fitted together with the flow restriction on Table 2 it runs to ~0.09 (the
+lower the damping, the faster the low-pressure rise), where the fingers ring through the holds
+(hold ripple > 1 deg, against <= 0.3 deg); the response time is the flow restriction's to carry
+(001 Sec. 4.2). 0.3: the loss factor of silicone rubber (tan delta ~ 0.1-0.2 at 5-20 Hz, zeta ~
+tan delta / 2) plus the air and hinge friction of a jointed finger; the fingers then settle
+within ~2 periods, without visible ringing."""
+
 DAMPING_SCALE_BOUNDS: tuple[float, float] = (0.05, 2.0)
 """Bounds of the damping scale factor [-]. The nominal C_j is critical damping, so the factor
 is the damping ratio zeta: at least 0.05 (silicone rubber's own loss factor tan(delta) ~ 0.1 at
@@ -111,7 +120,7 @@ class CalibratedValues:
     """
 
     conductance_scale: float = 1.0
-    damping_scale: float = 1.0
+    damping_scale: float = DAMPING_RATIO
     mu_static: float = 0.8
 
     def __post_init__(self) -> None:
@@ -354,40 +363,37 @@ def fit_response(
     max_nfev: int = 40,
     tolerance: float = 1e-3,
 ) -> ResponseFit:
-    """Least squares on the Table 2 relative errors over (log inlet scale, log damping scale).
+    """Least squares on the Table 2 relative errors over log(conductance scale); the damping
+    ratio is held at ``start.damping_scale`` (:data:`DAMPING_RATIO`, not fitted: see there).
 
     :param runner: the bench runner.
-    :param start: starting values (``mu_static`` is carried through).
+    :param start: starting values (``damping_scale`` and ``mu_static`` are carried through).
     :param max_nfev: evaluation budget of ``least_squares``.
     :param tolerance: ``xtol``/``ftol`` of ``least_squares``.
     """
     targets = np.array(runner.targets.response_time_s)
-    cache: dict[tuple[float, float], np.ndarray] = {}
+    cache: dict[float, np.ndarray] = {}
 
     def residuals(z: np.ndarray) -> np.ndarray:
-        key = (round(float(z[0]), 12), round(float(z[1]), 12))
+        key = round(float(z[0]), 12)
         if key not in cache:
-            values = CalibratedValues(float(np.exp(z[0])), float(np.exp(z[1])), start.mu_static)
+            values = CalibratedValues(float(np.exp(z[0])), start.damping_scale, start.mu_static)
             times = runner.response_times_s(values)
             # a missing point counts as a 100 % error (keeps the optimizer away from it)
             cache[key] = np.where(np.isfinite(times), times / targets - 1.0, 1.0)
         return cache[key]
 
-    lower = np.log([SCALE_BOUNDS[0], DAMPING_SCALE_BOUNDS[0]])
-    upper = np.log([SCALE_BOUNDS[1], DAMPING_SCALE_BOUNDS[1]])
+    lower = np.log([SCALE_BOUNDS[0]])
+    upper = np.log([SCALE_BOUNDS[1]])
 
     def jacobian(z: np.ndarray) -> np.ndarray:
-        # forward differences with an absolute step of JACOBIAN_STEP in log scale: the bench
-        # metric is interpolated between 2 ms ticks, so a tiny relative step only sees noise
+        # forward difference with an absolute step of JACOBIAN_STEP in log scale: the bench
+        # metric is interpolated between ticks, so a tiny relative step only sees noise
         base = residuals(z)
-        columns = []
-        for i in range(z.size):
-            step = np.zeros_like(z)
-            step[i] = JACOBIAN_STEP if z[i] + JACOBIAN_STEP <= upper[i] else -JACOBIAN_STEP
-            columns.append((residuals(z + step) - base) / step[i])
-        return np.stack(columns, axis=1)
+        step = JACOBIAN_STEP if z[0] + JACOBIAN_STEP <= upper[0] else -JACOBIAN_STEP
+        return ((residuals(z + step) - base) / step)[:, None]
 
-    z0 = np.clip(np.log([start.conductance_scale, start.damping_scale]), lower + 1e-9, upper - 1e-9)
+    z0 = np.clip(np.log([start.conductance_scale]), lower + 1e-9, upper - 1e-9)
     sol = least_squares(
         residuals,
         z0,
@@ -400,10 +406,9 @@ def fit_response(
         max_nfev=max_nfev,
     )
     best = residuals(sol.x)
-    values = CalibratedValues(float(np.exp(sol.x[0])), float(np.exp(sol.x[1])), start.mu_static)
     return ResponseFit(
-        conductance_scale=values.conductance_scale,
-        damping_scale=values.damping_scale,
+        conductance_scale=float(np.exp(sol.x[0])),
+        damping_scale=start.damping_scale,
         model_s=tuple(float(t) for t in (best + 1.0) * targets),
         relative_residuals=tuple(float(r) for r in best),
         nfev=int(sol.nfev),
@@ -504,7 +509,10 @@ def calibration_document(
             "fitted": [
                 "valves.p1/p2/p3.proportional.sonic_conductance_m3_s_pa = conductance_scale x "
                 "config/egripper.yaml valves.default",
-                "segments.s1/s2/s3.damping_nm_s_rad = damping_scale x config/egripper.yaml",
+            ],
+            "held": [
+                "segments.s1/s2/s3.damping_nm_s_rad = damping_scale x config/egripper.yaml "
+                f"(damping ratio {DAMPING_RATIO}, not fitted: calibration.egripper.DAMPING_RATIO)",
             ],
             "target": "001 Sec. 4.2, Table 2, E-Gripper row",
             "sequence": f"{RESPONSE_SEQUENCE} (mechanics.object_mounted: false, 001 Fig. 11)",
@@ -516,16 +524,14 @@ def calibration_document(
             "relative_residuals": [round(r, 4) for r in response.relative_residuals],
             "tolerance": targets.response_tolerance,
             "optimizer": (
-                "scipy.optimize.least_squares (trf, log-scaled factors, bounds inlet "
-                f"{list(SCALE_BOUNDS)}, damping {list(DAMPING_SCALE_BOUNDS)} (= damping ratio), "
-                f"forward-difference Jacobian, step {JACOBIAN_STEP} in log; "
+                "scipy.optimize.least_squares (trf, log-scaled conductance factor, bounds "
+                f"{list(SCALE_BOUNDS)}, forward-difference Jacobian, step {JACOBIAN_STEP} in log; "
                 "residual t_model/t_paper - 1)"
             ),
             "at_bound": [
                 name
                 for name, value, (low, high) in (
                     ("conductance_scale", response.conductance_scale, SCALE_BOUNDS),
-                    ("damping_scale", response.damping_scale, DAMPING_SCALE_BOUNDS),
                 )
                 if value <= low * (1 + 1e-3) or value >= high * (1 - 1e-3)
             ],
@@ -684,6 +690,7 @@ def main(argv: list[str] | None = None) -> int:
             start = values_from_file(load_calibration(current_path), nominal)
         except CalibrationError:
             start = CalibratedValues()
+        start = CalibratedValues(start.conductance_scale, DAMPING_RATIO, start.mu_static)
         budget, tol, mu_bracket = (
             6,
             1e-2,

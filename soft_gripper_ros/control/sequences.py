@@ -18,9 +18,12 @@ File layout::
               - {kind: measure_response_time, channels: [p1, p2, p3], pressure_kpa: $pressure_kpa}
 
 A string ``$var`` (or ``${var}``) anywhere a field value is expected takes the value of an
-enclosing repeat variable. Step kinds and their fields are listed in :data:`STEP_FIELDS`.
-Every error is a :class:`SequenceError` naming the sequence, the step index (``2.1`` = second
-step inside the repeat at step 2), the field, the value and the allowed values or range.
+enclosing repeat variable. Step kinds and their fields (default, unit, range, description) are
+declared in :data:`STEP_SPECS` with :class:`soft_gripper_ros.fields.Field`. Every error is a
+:class:`SequenceError` in the one format of :mod:`soft_gripper_ros.fields`, with the key path
+of the offending value: ``sequences.yaml: sequences.close.steps[2](pressure_kpa=30).steps[1]
+.to_kpa=180 must be in [0, 150] (kPa): final setpoint, gauge`` is step 1 of the repeat at step
+2, in its iteration with ``pressure_kpa = 30``.
 
 Protocols: ``measure_response_time`` is the response-time test of 001_48d883bd2c40a80c.txt
 Sec. 4.2 (Table 2); ``load_test`` is the gripping-force test of Sec. 4.3.1 (Fig. 13, Fig. 14).
@@ -28,6 +31,7 @@ Sec. 4.2 (Table 2); ``load_test`` is the gripping-force test of Sec. 4.3.1 (Fig.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from collections.abc import Mapping
@@ -40,11 +44,22 @@ import yaml
 from soft_gripper_ros.control.detectors import ContactConfig, DetectorError
 from soft_gripper_ros.control.types import CHANNELS, FINGER_CHANNELS, LASERS, LOAD_CHANNEL
 from soft_gripper_ros.control.types import SEGMENT_NAMES as SEGMENT_NAMES
+from soft_gripper_ros.fields import (
+    NO_VALUE,
+    REQUIRED,
+    ConfigError,
+    Field,
+    join_path,
+    validate_section,
+)
 
 KPA = 1000.0
 """Pa per kPa."""
 
-DEFAULT_MAX_PRESSURE_KPA: dict[str, float] = {"p1": 150.0, "p2": 150.0, "p3": 150.0, "load": 600.0}
+DEFAULT_MAX_PRESSURE_KPA: dict[str, float] = {
+    **{channel: 150.0 for channel in FINGER_CHANNELS},
+    LOAD_CHANNEL: 600.0,
+}
 """Largest setpoint per channel [kPa gauge]: the fingers' rated working pressure 150 kPa
 (001_48d883bd2c40a80c.txt Sec. 4.3.1 and Conclusion 3); the loading cylinder's line is a
 plain 6 bar pneumatic line (typical proportional valve range 0-600 kPa)."""
@@ -64,76 +79,356 @@ WAIT_CONDITIONS = ("contact", "stall", "angle", "pressure_reached", "time", "set
 ON_TIMEOUT = ("fail", "continue")
 """What a timed-out wait (or reseat / missing contact) does to the sequence."""
 
-_CONTACT_KEYS = {
-    "moment_threshold_nm",
-    "velocity_threshold_rad_s",
-    "stall_time_s",
-    "min_pressure_kpa",
-    "filter_time_constant_s",
-    "contact_time_s",
+_CONTACT_DEFAULTS = ContactConfig()
+_DURATION: dict[str, Any] = {
+    "type": float,
+    "unit": "s",
+    "low": 0.0,
+    "high": MAX_DURATION_S,
+    "low_open": True,
 }
+_DURATION_OR_ZERO: dict[str, Any] = {**_DURATION, "low_open": False}
+_CHANNEL_LIST: dict[str, Any] = {
+    "type": list,
+    "item": str,
+    "choices": CHANNELS,
+    "min_length": 1,
+    "unique": True,
+}
+_PRESSURE: dict[str, Any] = {"type": float, "unit": "kPa", "low": 0.0}
+"""A gauge setpoint; its upper bound is the smallest limit of the step's channels."""
+
+
+def _field(name: str, default: Any = REQUIRED, unit: str = "", description: str = "", **kw: Any):
+    return Field(name, default, description, unit=unit, **kw)
+
+
+CONTACT_FIELDS: tuple[Field, ...] = (
+    _field(
+        "moment_threshold_nm",
+        _CONTACT_DEFAULTS.moment_threshold_nm,
+        "N m",
+        "segment moment on the object that means contact",
+        type=float,
+        low=0.0,
+        high=1e3,
+        low_open=True,
+    ),
+    _field(
+        "velocity_threshold_rad_s",
+        _CONTACT_DEFAULTS.velocity_threshold_rad_s,
+        "rad/s",
+        "filtered segment speed below which a segment counts as still",
+        type=float,
+        low=0.0,
+        high=1e3,
+        low_open=True,
+    ),
+    _field(
+        "stall_time_s",
+        _CONTACT_DEFAULTS.stall_time_s,
+        description="how long every segment must stay still",
+        **_DURATION,
+    ),
+    _field(
+        "min_pressure_kpa",
+        _CONTACT_DEFAULTS.min_pressure_pa / KPA,
+        "kPa",
+        "gauge line pressure above which a stall counts",
+        type=float,
+        low=0.0,
+        high=1e3,
+    ),
+    _field(
+        "filter_time_constant_s",
+        _CONTACT_DEFAULTS.filter_time_constant_s,
+        "s",
+        "time constant of the speed low-pass filter, 0 = raw",
+        type=float,
+        low=0.0,
+        high=10.0,
+    ),
+    _field(
+        "contact_time_s",
+        _CONTACT_DEFAULTS.contact_time_s,
+        "s",
+        "how long a moment must stay above threshold",
+        type=float,
+        low=0.0,
+        high=10.0,
+    ),
+)
+"""Contact / stall detector keys (``detect_contact:`` of a ramp, ``wait`` on contact)."""
+
+_CONTACT_KEYS = frozenset(f.name for f in CONTACT_FIELDS)
+
+_CHARGE = _field(
+    "charge",
+    None,
+    description="also switch the directional valves: true charges, false vents",
+    type=bool,
+    optional=True,
+)
+_LASER = _field("laser", "object", description="laser giving the reading", choices=LASERS)
+
+STEP_SPECS: dict[str, tuple[Field, ...]] = {
+    "set_pressure": (
+        _field("channels", description="valve channels to set", **_CHANNEL_LIST),
+        _field("pressure_kpa", description="proportional-valve setpoint, gauge", **_PRESSURE),
+        _CHARGE,
+    ),
+    "ramp": (
+        _field("channels", description="valve channels to ramp", **_CHANNEL_LIST),
+        _field("to_kpa", description="final setpoint, gauge", **_PRESSURE),
+        _field(
+            "from_kpa",
+            None,
+            description="start setpoint, gauge (none = current)",
+            optional=True,
+            **_PRESSURE,
+        ),
+        _field(
+            "rate_kpa_s",
+            None,
+            "kPa/s",
+            "ramp rate (or duration_s)",
+            type=float,
+            low=0.0,
+            high=1e4,
+            low_open=True,
+            optional=True,
+        ),
+        _field(
+            "duration_s",
+            None,
+            description="ramp duration (or rate_kpa_s)",
+            optional=True,
+            **_DURATION_OR_ZERO,
+        ),
+        _CHARGE,
+        _field(
+            "detect_contact",
+            False,
+            description=f"true, false or a mapping of {', '.join(sorted(_CONTACT_KEYS))}",
+            type=object,
+        ),
+        _field("stop_on_contact", False, description="end the ramp at the detection"),
+        _field(
+            "on_no_contact",
+            "continue",
+            description="what a ramp ending with no detection does",
+            choices=ON_TIMEOUT,
+        ),
+    ),
+    "directional": (
+        _field("channels", description="valve channels to switch", **_CHANNEL_LIST),
+        _field("charge", description="true charges the line, false vents it", type=bool),
+    ),
+    "rig": (
+        _field(
+            "object",
+            description="the test object in the workspace or taken away",
+            choices=("mounted", "unmounted"),
+        ),
+    ),
+    "vent": (_field("channels", description="valve channels to vent", **_CHANNEL_LIST),),
+    "hold": (
+        _field("duration_s", description="how long to keep every command", **_DURATION_OR_ZERO),
+    ),
+    "wait": (
+        _field("condition", description="what to wait for", choices=WAIT_CONDITIONS),
+        _field(
+            "timeout_s",
+            None,
+            description="give up after this long (none = never)",
+            optional=True,
+            **_DURATION,
+        ),
+        _field("on_timeout", "fail", description="what a timeout does", choices=ON_TIMEOUT),
+        _field(
+            "channels", list(FINGER_CHANNELS), description="valve channels watched", **_CHANNEL_LIST
+        ),
+        _field(
+            "tolerance_kpa",
+            2.0,
+            "kPa",
+            "line pressure within this of its target",
+            type=float,
+            low=0.0,
+            high=1e3,
+            low_open=True,
+        ),
+        _field(
+            "angle_deg",
+            unit="deg",
+            description="segment angle threshold",
+            type=float,
+            low=-360.0,
+            high=360.0,
+        ),
+        _field(
+            "segments",
+            list(SEGMENT_NAMES),
+            description="segments compared",
+            type=list,
+            item=str,
+            choices=SEGMENT_NAMES,
+            min_length=1,
+        ),
+        _field("mode", "all", description="all or any segment", choices=("all", "any")),
+        _field("compare", "above", description="angle above or below", choices=("above", "below")),
+        _field("elapsed_s", description="sequence elapsed time to reach", **_DURATION_OR_ZERO),
+        _LASER,
+        _field(
+            "tolerance_m",
+            0.0005,
+            "m",
+            "laser reading spread that counts as settled",
+            type=float,
+            low=0.0,
+            high=1.0,
+            low_open=True,
+        ),
+        _field("window_s", 0.1, description="window of the spread", **_DURATION),
+        *CONTACT_FIELDS,
+    ),
+    "repeat": (
+        _field("for", description="'<variable> in [v1, v2, ...]' or a variable name", type=str),
+        _field("values", None, description="values of the variable", type=object),
+        _field("steps", description="the repeated steps", type=object),
+    ),
+    "measure_response_time": (
+        _field(
+            "channels", list(FINGER_CHANNELS), description="valve channels charged", **_CHANNEL_LIST
+        ),
+        _field("pressure_kpa", description="proportional-valve setpoint, gauge", **_PRESSURE),
+        _field("settle_s", 0.15, description="setpoint settling before the charge", **_DURATION),
+        _field("hold_s", 0.6, description="charge duration", **_DURATION),
+        _field("vent_s", 0.6, description="vent duration", **_DURATION),
+        dataclasses.replace(_LASER, default="fingertip"),
+        _field(
+            "fraction",
+            0.9,
+            description="fraction of the final displacement that ends the response",
+            type=float,
+            low=0.0,
+            high=1.0,
+            low_open=True,
+        ),
+    ),
+    "load_test": (
+        _field(
+            "grip_channels",
+            list(FINGER_CHANNELS),
+            description="finger channels gripping the sphere",
+            **{**_CHANNEL_LIST, "choices": FINGER_CHANNELS},
+        ),
+        _field(
+            "pull_channel",
+            LOAD_CHANNEL,
+            description="channel of the loading cylinder",
+            choices=(LOAD_CHANNEL,),
+        ),
+        _field(
+            "pressures_kpa",
+            description="grip pressures: a list or {from_kpa, to_kpa, step_kpa}",
+            type=object,
+        ),
+        _field("settle_s", 0.3, description="grip settling before the pull", **_DURATION),
+        _field(
+            "pull_target_kpa",
+            300.0,
+            description="final pull setpoint, gauge",
+            **{**_PRESSURE, "low_open": True},
+        ),
+        _field("pull_time_constant_s", 0.3, description="first-order pull setpoint", **_DURATION),
+        _field("pull_timeout_s", 1.5, description="longest pull without slip", **_DURATION),
+        _field(
+            "slip_threshold_m",
+            0.005,
+            "m",
+            "object-laser displacement that means slip",
+            type=float,
+            low=0.0,
+            high=1.0,
+            low_open=True,
+        ),
+        _LASER,
+        _field(
+            "reseat_tolerance_m",
+            0.002,
+            "m",
+            "laser back within this of the reference",
+            type=float,
+            low=0.0,
+            high=1.0,
+            low_open=True,
+        ),
+        _field(
+            "reseat_hold_s",
+            0.05,
+            description="how long the sphere stays reseated",
+            **_DURATION_OR_ZERO,
+        ),
+        _field("reseat_timeout_s", 1.0, description="longest reseat wait", **_DURATION),
+        _field(
+            "on_reseat_timeout",
+            "fail",
+            description="what a reseat timeout does",
+            choices=ON_TIMEOUT,
+        ),
+    ),
+    "release": (
+        _field(
+            "channels",
+            list(FINGER_CHANNELS),
+            description="valve channels released",
+            **_CHANNEL_LIST,
+        ),
+    ),
+}
+"""Every key of every step kind (besides ``kind`` and the optional ``name``): default, unit,
+range, description."""
 
 STEP_FIELDS: dict[str, frozenset[str]] = {
-    "set_pressure": frozenset({"channels", "pressure_kpa", "charge"}),
-    "ramp": frozenset(
-        {
-            "channels",
-            "to_kpa",
-            "from_kpa",
-            "rate_kpa_s",
-            "duration_s",
-            "charge",
-            "detect_contact",
-            "stop_on_contact",
-            "on_no_contact",
-        }
-    ),
-    "directional": frozenset({"channels", "charge"}),
-    "rig": frozenset({"object"}),
-    "vent": frozenset({"channels"}),
-    "hold": frozenset({"duration_s"}),
-    "wait": frozenset(
-        {
-            "condition",
-            "timeout_s",
-            "on_timeout",
-            "channels",
-            "tolerance_kpa",
-            "angle_deg",
-            "segments",
-            "mode",
-            "compare",
-            "elapsed_s",
-            "laser",
-            "tolerance_m",
-            "window_s",
-            *_CONTACT_KEYS,
-        }
-    ),
-    "repeat": frozenset({"for", "values", "steps"}),
-    "measure_response_time": frozenset(
-        {"channels", "pressure_kpa", "settle_s", "hold_s", "vent_s", "laser", "fraction"}
-    ),
-    "load_test": frozenset(
-        {
-            "grip_channels",
-            "pull_channel",
-            "pressures_kpa",
-            "settle_s",
-            "pull_target_kpa",
-            "pull_time_constant_s",
-            "pull_timeout_s",
-            "slip_threshold_m",
-            "laser",
-            "reseat_tolerance_m",
-            "reseat_hold_s",
-            "reseat_timeout_s",
-            "on_reseat_timeout",
-        }
-    ),
-    "release": frozenset({"channels"}),
+    kind: frozenset(f.name for f in specs) for kind, specs in STEP_SPECS.items()
 }
 """Allowed fields per step kind (besides ``kind`` and the optional ``name``)."""
+
+PRESSURE_RANGE_FIELDS: tuple[Field, ...] = (
+    _field(
+        "from_kpa",
+        description="first grip pressure, gauge",
+        type=float,
+        unit="kPa",
+        low=0.0,
+        high=1e3,
+    ),
+    _field(
+        "to_kpa",
+        description="last grip pressure, gauge",
+        type=float,
+        unit="kPa",
+        low="from_kpa",
+        high=1e3,
+    ),
+    _field(
+        "step_kpa",
+        description="grip pressure step",
+        type=float,
+        unit="kPa",
+        low=0.0,
+        high=1e3,
+        low_open=True,
+    ),
+)
+"""Keys of a ``load_test`` ``pressures_kpa: {from_kpa, to_kpa, step_kpa}`` mapping."""
+
+SEQUENCE_FIELDS: tuple[Field, ...] = (
+    _field("description", "", description="one line for humans", type=str),
+    _field("steps", description="the steps, in order", type=object),
+)
+"""Keys of one sequence."""
 
 _WAIT_KEYS: dict[str, frozenset[str]] = {
     "contact": frozenset({"channels", *_CONTACT_KEYS}),
@@ -153,7 +448,7 @@ _WAIT_KEYS: dict[str, frozenset[str]] = {
 }
 
 
-class SequenceError(ValueError):
+class SequenceError(ConfigError):
     """A sequence file or definition does not follow the schema."""
 
 
@@ -359,9 +654,9 @@ class Sequence:
 
 # --------------------------------------------------------------------------- parsing helpers
 
-_MISSING: Any = object()
 _VAR = re.compile(r"^\$\{?([A-Za-z_][A-Za-z0-9_]*)\}?$")
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_KIND = Field("kind", REQUIRED, "step kind", choices=tuple(sorted(STEP_SPECS)))
 
 
 def _fmt(x: float) -> str:
@@ -369,40 +664,55 @@ def _fmt(x: float) -> str:
 
 
 class _Where:
-    """Position of a step in the file, for error messages."""
+    """Position of a step (or of a mapping inside it) in the file, for error messages.
 
-    def __init__(self, sequence: str, label: str, kind: str | None, variables: Mapping[str, float]):
-        self.sequence = sequence
-        self.label = label
-        self.kind = kind
+    :param file: the sequences file (or ``sequences`` for a parsed document).
+    :param path: key path, e.g. ``sequences.close.steps[2](pressure_kpa=30).steps[0]``: step 0
+        of the repeat at step 2, in its iteration with ``pressure_kpa = 30``.
+    :param variables: repeat variables in scope.
+    """
+
+    def __init__(self, file: str, path: str, variables: Mapping[str, float]):
+        self.file = file
+        self.path = path
         self.variables = variables
 
-    def error(self, message: str) -> SequenceError:
-        where = f"sequence '{self.sequence}' step {self.label}"
-        if self.kind:
-            where += f" ({self.kind})"
-        if self.variables:
-            where += " with " + ", ".join(f"{k}={_fmt(v)}" for k, v in self.variables.items())
-        return SequenceError(f"{where}: {message}")
+    def inside(self, key: str) -> _Where:
+        return _Where(self.file, join_path(self.path, key), self.variables)
+
+    def error(
+        self, key: str, value: Any, requirement: str, spec: Field | None = None
+    ) -> SequenceError:
+        return SequenceError.at(
+            self.file,
+            join_path(self.path, key) if key else self.path,
+            value,
+            requirement,
+            unit=spec.unit if spec else "",
+            description=spec.description if spec else "",
+        )
 
 
 class _Fields:
-    """Typed, range-checked access to one step mapping, with variable substitution."""
+    """Validated access to one step mapping (its :data:`STEP_SPECS`), with variable
+    substitution."""
 
     def __init__(
         self,
         where: _Where,
         raw: Mapping[str, Any],
-        allowed: frozenset[str],
-        prefix: str = "",
+        specs: tuple[Field, ...],
         always: tuple[str, ...] = ("kind", "name"),
     ):
         self.where = where
         self.raw = raw
-        unknown = sorted(str(k) for k in raw if k not in allowed and k not in always)
+        self.specs = {f.name: f for f in specs}
+        self.values: dict[str, Any] = {}
+        unknown = sorted(str(k) for k in raw if k not in self.specs and k not in always)
         if unknown:
+            key = unknown[0]
             raise where.error(
-                f"unknown field '{prefix}{unknown[0]}' (allowed: {', '.join(sorted(allowed))})"
+                key, raw[key], f"is an unknown key; allowed: {', '.join(sorted(self.specs))}"
             )
 
     def has(self, key: str) -> bool:
@@ -414,84 +724,51 @@ class _Fields:
             if match:
                 var = match.group(1)
                 if var not in self.where.variables:
-                    known = sorted(self.where.variables) or "none"
+                    known = ", ".join(sorted(self.where.variables)) or "none"
                     raise self.where.error(
-                        f"{key}={value!r} refers to unknown variable '{var}' (known: {known})"
+                        key, value, f"must name a repeat variable in scope (known: {known})"
                     )
                 return self.where.variables[var]
         return value
 
-    def get(self, key: str, default: Any = _MISSING) -> Any:
+    def raw_value(self, key: str) -> Any:
+        """The value as written, repeat variables substituted (None when absent)."""
         if not self.has(key):
-            if default is _MISSING:
-                raise self.where.error(f"missing field '{key}'")
-            return default
+            return None
         value = self.raw[key]
         if isinstance(value, list):
             return [self._subst(key, v) for v in value]
         return self._subst(key, value)
 
-    def number(
-        self,
-        key: str,
-        lo: float,
-        hi: float,
-        default: Any = _MISSING,
-        lo_open: bool = False,
-        value: Any = _MISSING,
-    ) -> float:
-        """A finite number in [lo, hi] (or (lo, hi] with ``lo_open``)."""
-        raw = self.get(key, default) if value is _MISSING else value
-        interval = f"{'(' if lo_open else '['}{_fmt(lo)}, {_fmt(hi)}]"
-        if isinstance(raw, bool) or not isinstance(raw, (int, float)):
-            raise self.where.error(f"{key}={raw!r} must be a number in {interval}")
-        x = float(raw)
-        below = x <= lo if lo_open else x < lo
-        if not math.isfinite(x) or below or x > hi:
-            raise self.where.error(f"{key}={raw!r} must be in {interval}")
-        return x
+    def get(self, key: str, **changes: Any) -> Any:
+        """The validated value of ``key`` (its spec's default when absent).
 
-    def opt_number(self, key: str, lo: float, hi: float, lo_open: bool = False) -> float | None:
-        """Like :meth:`number`, None when the field is absent."""
-        return self.number(key, lo, hi, lo_open=lo_open) if self.has(key) else None
+        :param changes: spec changes for this step (``high`` of a pressure, ``default``, ...).
+        """
+        spec = self.specs[key]
+        if changes:
+            spec = dataclasses.replace(spec, **changes)
+        if not self.has(key):
+            if spec.default is REQUIRED:
+                raise self.where.error(key, NO_VALUE, "must be given", spec)
+            value = spec.default
+        else:
+            value = self.raw_value(key)
+        return self.check(key, value, spec)
 
-    def boolean(self, key: str, default: Any = _MISSING) -> bool | None:
-        raw = self.get(key, default)
-        if raw is None:
-            return None
-        if not isinstance(raw, bool):
-            raise self.where.error(f"{key}={raw!r} must be true or false")
-        return raw
-
-    def choice(self, key: str, options: tuple[str, ...], default: Any = _MISSING) -> str:
-        raw = self.get(key, default)
-        if raw not in options:
-            raise self.where.error(f"{key}={raw!r} must be one of {list(options)}")
-        return str(raw)
-
-    def string(self, key: str, default: Any = _MISSING) -> str:
-        raw = self.get(key, default)
-        if not isinstance(raw, str) or not raw.strip():
-            raise self.where.error(f"{key}={raw!r} must be a non-empty string")
-        return raw.strip()
-
-    def channels(
-        self, key: str, default: Any = _MISSING, allowed: tuple[str, ...] = CHANNELS
-    ) -> tuple[str, ...]:
-        raw = self.get(key, default)
-        if isinstance(raw, str):
-            raw = [raw]
-        ok = (
-            isinstance(raw, (list, tuple))
-            and len(raw) > 0
-            and all(isinstance(c, str) and c in allowed for c in raw)
-            and len(set(raw)) == len(raw)
+    def check(self, key: str, value: Any, spec: Field) -> Any:
+        """Validate ``value`` (of ``key``, or of an item label like ``pressures_kpa[1]``)."""
+        if spec.value_type() is list and isinstance(value, str):
+            value = [value]
+        checked = spec.check(
+            value,
+            file=self.where.file,
+            path=join_path(self.where.path, key),
+            values=self.values,
+            error=SequenceError,
         )
-        if not ok:
-            raise self.where.error(
-                f"{key}={raw!r} must be a non-empty list of distinct channels from {list(allowed)}"
-            )
-        return tuple(raw)
+        self.values[key] = checked
+        return checked
 
 
 # --------------------------------------------------------------------------- step parsers
@@ -506,105 +783,80 @@ class _Parser:
         f: _Fields,
         key: str,
         channels: tuple[str, ...],
-        default: Any = _MISSING,
-        value: Any = _MISSING,
-        lo_open: bool = False,
+        value: Any = NO_VALUE,
+        spec_key: str | None = None,
     ) -> float:
         """A gauge setpoint in kPa valid for every channel, returned in Pa."""
         hi = min(self.max_kpa[c] for c in channels)
-        return f.number(key, 0.0, hi, default, lo_open=lo_open, value=value) * KPA
+        if value is NO_VALUE:
+            return f.get(key, high=hi) * KPA
+        spec = dataclasses.replace(f.specs[spec_key or key], high=hi)
+        return f.check(key, value, spec) * KPA
 
     def contact(self, f: _Fields, stall_only: bool = False) -> ContactConfig:
-        d = ContactConfig()
-        moment = (
-            None
-            if stall_only
-            else f.number("moment_threshold_nm", 0.0, 1e3, d.moment_threshold_nm, lo_open=True)
-        )
         try:
             return ContactConfig(
-                moment_threshold_nm=moment,
-                velocity_threshold_rad_s=f.number(
-                    "velocity_threshold_rad_s", 0.0, 1e3, d.velocity_threshold_rad_s, lo_open=True
-                ),
-                stall_time_s=f.number("stall_time_s", 0.0, MAX_DURATION_S, d.stall_time_s, True),
-                min_pressure_pa=f.number("min_pressure_kpa", 0.0, 1e3, d.min_pressure_pa / KPA)
-                * KPA,
-                filter_time_constant_s=f.number(
-                    "filter_time_constant_s", 0.0, 10.0, d.filter_time_constant_s
-                ),
-                contact_time_s=f.number("contact_time_s", 0.0, 10.0, d.contact_time_s),
+                moment_threshold_nm=None if stall_only else f.get("moment_threshold_nm"),
+                velocity_threshold_rad_s=f.get("velocity_threshold_rad_s"),
+                stall_time_s=f.get("stall_time_s"),
+                min_pressure_pa=f.get("min_pressure_kpa") * KPA,
+                filter_time_constant_s=f.get("filter_time_constant_s"),
+                contact_time_s=f.get("contact_time_s"),
             )
         except DetectorError as exc:
-            raise f.where.error(str(exc)) from None
-
-    def duration(self, f: _Fields, key: str, default: Any = _MISSING, zero: bool = False) -> float:
-        return f.number(key, 0.0, MAX_DURATION_S, default, lo_open=not zero)
+            raise f.where.error("", NO_VALUE, f"must be a valid contact detector ({exc})") from None
 
     def step(self, where: _Where, raw: Any) -> list[Step]:
         if not isinstance(raw, Mapping):
-            raise where.error(f"step={raw!r} must be a mapping with a 'kind' field")
-        kind = raw.get("kind")
-        if kind not in STEP_FIELDS:
-            raise where.error(f"kind={kind!r} must be one of {sorted(STEP_FIELDS)}")
-        where.kind = kind
-        f = _Fields(where, raw, STEP_FIELDS[kind])
-        base = f.string("name", kind)
+            raise where.error("", raw, "must be a mapping with a 'kind' key")
+        kind = _KIND.check(
+            raw.get("kind"),
+            file=where.file,
+            path=join_path(where.path, "kind"),
+            error=SequenceError,
+        )
+        f = _Fields(where, raw, STEP_SPECS[kind])
+        name_spec = Field("name", kind, "step name in the results", type=str, min_length=1)
+        base = f.check("name", raw.get("name", kind), name_spec).strip()
         if where.variables:
             base += "[" + ",".join(f"{k}={_fmt(v)}" for k, v in where.variables.items()) + "]"
         return getattr(self, f"_{kind}")(f, base)
 
-    def steps(
-        self,
-        sequence: str,
-        raw: Any,
-        prefix: str,
-        variables: Mapping[str, float],
-        owner: _Where | None = None,
-    ) -> list[Step]:
+    def steps(self, where: _Where, raw: Any) -> list[Step]:
+        """The steps of the list at ``where`` (path of the ``steps`` key)."""
         if not isinstance(raw, list) or not raw:
-            message = f"steps={raw!r} must be a non-empty list of steps"
-            if owner is None:
-                raise SequenceError(f"sequence '{sequence}': {message}")
-            raise owner.error(message)
+            raise where.error("", raw, "must be a non-empty list of steps")
         out: list[Step] = []
         for i, item in enumerate(raw):
-            out.extend(self.step(_Where(sequence, f"{prefix}{i}", None, variables), item))
+            out.extend(self.step(_Where(where.file, f"{where.path}[{i}]", where.variables), item))
             if len(out) > MAX_STEPS:
-                raise _Where(sequence, f"{prefix}{i}", None, variables).error(
-                    f"sequence expands to more than {MAX_STEPS} steps"
-                )
+                raise where.error("", NO_VALUE, f"must expand to at most {MAX_STEPS} steps")
         return out
 
     # one method per kind --------------------------------------------------------------
     def _set_pressure(self, f: _Fields, name: str) -> list[Step]:
-        ch = f.channels("channels")
-        return [
-            SetPressureStep(
-                name, ch, self.pressure(f, "pressure_kpa", ch), f.boolean("charge", None)
-            )
-        ]
+        ch = f.get("channels")
+        return [SetPressureStep(name, ch, self.pressure(f, "pressure_kpa", ch), f.get("charge"))]
 
     def _ramp(self, f: _Fields, name: str) -> list[Step]:
-        ch = f.channels("channels")
-        has_rate, has_dur = f.has("rate_kpa_s"), f.has("duration_s")
-        if has_rate == has_dur:
-            raise f.where.error("exactly one of 'rate_kpa_s' and 'duration_s' must be given")
-        rate = f.opt_number("rate_kpa_s", 0.0, 1e4, lo_open=True)
-        detect = f.get("detect_contact", False)
+        ch = f.get("channels")
+        if f.has("rate_kpa_s") == f.has("duration_s"):
+            raise f.where.error("", NO_VALUE, "must have exactly one of rate_kpa_s and duration_s")
+        rate = f.get("rate_kpa_s")
+        detect = f.raw_value("detect_contact")
         contact: ContactConfig | None
         if detect is True:
             contact = ContactConfig()
-        elif detect is False:
+        elif detect is False or detect is None:
             contact = None
         elif isinstance(detect, Mapping):
-            sub = _Fields(
-                f.where, detect, frozenset(_CONTACT_KEYS), prefix="detect_contact.", always=()
-            )
+            sub = _Fields(f.where.inside("detect_contact"), detect, CONTACT_FIELDS, always=())
             contact = self.contact(sub)
         else:
             raise f.where.error(
-                f"detect_contact={detect!r} must be true, false or a mapping of {sorted(_CONTACT_KEYS)}"
+                "detect_contact",
+                detect,
+                f"must be true, false or a mapping of {', '.join(sorted(_CONTACT_KEYS))}",
             )
         return [
             RampStep(
@@ -613,81 +865,76 @@ class _Parser:
                 to_pa=self.pressure(f, "to_kpa", ch),
                 from_pa=self.pressure(f, "from_kpa", ch) if f.has("from_kpa") else None,
                 rate_pa_s=None if rate is None else rate * KPA,
-                duration_s=f.opt_number("duration_s", 0.0, MAX_DURATION_S),
-                charge=f.boolean("charge", None),
+                duration_s=f.get("duration_s"),
+                charge=f.get("charge"),
                 detect_contact=contact,
-                stop_on_contact=bool(f.boolean("stop_on_contact", False)),
-                on_no_contact=f.choice("on_no_contact", ON_TIMEOUT, "continue"),
+                stop_on_contact=f.get("stop_on_contact"),
+                on_no_contact=f.get("on_no_contact"),
             )
         ]
 
     def _rig(self, f: _Fields, name: str) -> list[Step]:
-        return [RigStep(name, f.choice("object", ("mounted", "unmounted")) == "mounted")]
+        return [RigStep(name, f.get("object") == "mounted")]
 
     def _directional(self, f: _Fields, name: str) -> list[Step]:
-        return [DirectionalStep(name, f.channels("channels"), bool(f.boolean("charge")))]
+        return [DirectionalStep(name, f.get("channels"), f.get("charge"))]
 
     def _vent(self, f: _Fields, name: str) -> list[Step]:
-        return [VentStep(name, f.channels("channels"))]
+        return [VentStep(name, f.get("channels"))]
 
     def _release(self, f: _Fields, name: str) -> list[Step]:
-        return [ReleaseStep(name, f.channels("channels", list(FINGER_CHANNELS)))]
+        return [ReleaseStep(name, f.get("channels"))]
 
     def _hold(self, f: _Fields, name: str) -> list[Step]:
-        return [HoldStep(name, self.duration(f, "duration_s", zero=True))]
+        return [HoldStep(name, f.get("duration_s"))]
 
     def _wait(self, f: _Fields, name: str) -> list[Step]:
-        cond = f.choice("condition", WAIT_CONDITIONS)
+        cond = f.get("condition")
+        common = ("condition", "timeout_s", "on_timeout")
         extra = sorted(
-            k
+            str(k)
             for k in f.raw
-            if k in STEP_FIELDS["wait"]
-            and k not in _WAIT_KEYS[cond]
-            and k not in ("condition", "timeout_s", "on_timeout")
+            if k in STEP_FIELDS["wait"] and k not in _WAIT_KEYS[cond] and k not in common
         )
         if extra:
-            allowed = sorted(_WAIT_KEYS[cond] | {"timeout_s", "on_timeout"})
+            allowed = ", ".join(sorted(_WAIT_KEYS[cond] | {"timeout_s", "on_timeout"}))
             raise f.where.error(
-                f"field '{extra[0]}' does not apply to condition '{cond}' (allowed: {', '.join(allowed)})"
+                extra[0],
+                f.raw[extra[0]],
+                f"does not apply to condition {cond!r}; allowed: {allowed}",
             )
         kw: dict[str, Any] = {}
         if cond in ("contact", "stall"):
             kw["contact"] = self.contact(f, stall_only=cond == "stall")
-            kw["channels"] = f.channels("channels", list(FINGER_CHANNELS))
+            kw["channels"] = f.get("channels")
         elif cond == "angle":
-            kw["angle_rad"] = math.radians(f.number("angle_deg", -360.0, 360.0))
-            segs = f.get("segments", list(SEGMENT_NAMES))
-            if isinstance(segs, str):
-                segs = [segs]
-            if not isinstance(segs, list) or not segs or any(s not in SEGMENT_NAMES for s in segs):
-                raise f.where.error(
-                    f"segments={segs!r} must be a non-empty list from {list(SEGMENT_NAMES)}"
-                )
-            kw["segments"] = tuple(SEGMENT_NAMES.index(s) for s in segs)
-            kw["mode"] = f.choice("mode", ("all", "any"), "all")
-            kw["compare"] = f.choice("compare", ("above", "below"), "above")
+            kw["angle_rad"] = math.radians(f.get("angle_deg"))
+            kw["segments"] = tuple(SEGMENT_NAMES.index(s) for s in f.get("segments"))
+            kw["mode"] = f.get("mode")
+            kw["compare"] = f.get("compare")
         elif cond == "pressure_reached":
-            kw["channels"] = f.channels("channels", list(FINGER_CHANNELS))
-            kw["tolerance_pa"] = f.number("tolerance_kpa", 0.0, 1e3, 2.0, lo_open=True) * KPA
+            kw["channels"] = f.get("channels")
+            kw["tolerance_pa"] = f.get("tolerance_kpa") * KPA
         elif cond == "time":
-            kw["elapsed_s"] = self.duration(f, "elapsed_s", zero=True)
+            kw["elapsed_s"] = f.get("elapsed_s")
         else:  # settled
-            kw["laser"] = f.choice("laser", LASERS, "object")
-            kw["tolerance_m"] = f.number("tolerance_m", 0.0, 1.0, 0.0005, lo_open=True)
-            kw["window_s"] = self.duration(f, "window_s", 0.1)
-        timeout = f.opt_number("timeout_s", 0.0, MAX_DURATION_S, lo_open=True)
-        on_timeout = f.choice("on_timeout", ON_TIMEOUT, "fail")
+            kw["laser"] = f.get("laser")
+            kw["tolerance_m"] = f.get("tolerance_m")
+            kw["window_s"] = f.get("window_s")
+        timeout = f.get("timeout_s")
+        on_timeout = f.get("on_timeout")
         return [WaitStep(name, cond, timeout_s=timeout, on_timeout=on_timeout, **kw)]
 
     def _repeat(self, f: _Fields, name: str) -> list[Step]:
         spec = f.raw.get("for")
         values: Any
-        if isinstance(spec, str) and " in " in spec:
+        inline = isinstance(spec, str) and " in " in spec
+        if inline:
             var, _, rest = spec.partition(" in ")
             var = var.strip()
             if f.has("values"):
                 raise f.where.error(
-                    "give the values either in 'for: <var> in [...]' or in 'values'"
+                    "values", f.raw["values"], "must not be given with 'for: <variable> in [...]'"
                 )
             try:
                 values = yaml.safe_load(rest)
@@ -698,7 +945,7 @@ class _Parser:
             values = f.raw.get("values")
         if not isinstance(var, str) or not _NAME.match(var):
             raise f.where.error(
-                f"for={spec!r} must be '<variable> in [v1, v2, ...]' or a variable name"
+                "for", spec, "must be '<variable> in [v1, v2, ...]' or a variable name"
             )
         ok = (
             isinstance(values, list)
@@ -710,74 +957,79 @@ class _Parser:
         )
         if not ok:
             raise f.where.error(
-                f"values={values!r} of variable '{var}' must be a non-empty list of numbers"
+                "for" if inline else "values",
+                spec if inline else values,
+                f"must give a non-empty list of numbers to variable {var!r}",
             )
         if var in f.where.variables:
-            raise f.where.error(f"for={spec!r} shadows the enclosing variable '{var}'")
+            raise f.where.error("for", spec, f"must not shadow the enclosing variable {var!r}")
         out: list[Step] = []
         for v in values:
             variables = {**f.where.variables, var: v}
-            owner = _Where(f.where.sequence, f.where.label, "repeat", variables)
-            out.extend(
-                self.steps(
-                    f.where.sequence, f.raw.get("steps"), f"{f.where.label}.", variables, owner
-                )
-            )
+            iteration = _Where(f.where.file, f"{f.where.path}({var}={_fmt(v)})", variables)
+            out.extend(self.steps(iteration.inside("steps"), f.raw.get("steps")))
         return out
 
     def _measure_response_time(self, f: _Fields, name: str) -> list[Step]:
-        ch = f.channels("channels", list(FINGER_CHANNELS))
+        ch = f.get("channels")
         return [
             ResponseTimeStep(
                 name,
                 ch,
                 pressure_pa=self.pressure(f, "pressure_kpa", ch),
-                settle_s=self.duration(f, "settle_s", 0.15),
-                hold_s=self.duration(f, "hold_s", 0.6),
-                vent_s=self.duration(f, "vent_s", 0.6),
-                laser=f.choice("laser", LASERS, "fingertip"),
-                fraction=f.number("fraction", 0.0, 1.0, 0.9, lo_open=True),
+                settle_s=f.get("settle_s"),
+                hold_s=f.get("hold_s"),
+                vent_s=f.get("vent_s"),
+                laser=f.get("laser"),
+                fraction=f.get("fraction"),
             )
         ]
 
     def _load_test(self, f: _Fields, name: str) -> list[Step]:
-        grip = f.channels("grip_channels", list(FINGER_CHANNELS), allowed=FINGER_CHANNELS)
-        pull = f.choice("pull_channel", (LOAD_CHANNEL,), LOAD_CHANNEL)
-        spec = f.get("pressures_kpa")
+        grip = f.get("grip_channels")
+        pull = f.get("pull_channel")
+        spec = f.raw_value("pressures_kpa")
         if isinstance(spec, Mapping):
-            sub = _Fields(
-                f.where,
-                spec,
-                frozenset({"from_kpa", "to_kpa", "step_kpa"}),
-                prefix="pressures_kpa.",
-                always=(),
-            )
-            lo = sub.number("from_kpa", 0.0, 1e3)
-            hi = sub.number("to_kpa", lo, 1e3)
-            step = sub.number("step_kpa", 0.0, 1e3, lo_open=True)
+            sub = _Fields(f.where.inside("pressures_kpa"), spec, PRESSURE_RANGE_FIELDS, always=())
+            lo, hi, step = sub.get("from_kpa"), sub.get("to_kpa"), sub.get("step_kpa")
             n = int(math.floor((hi - lo) / step + 1e-9)) + 1
             pressures = [lo + i * step for i in range(n)]
         elif isinstance(spec, list) and spec:
             pressures = spec
+        elif spec is None:
+            raise f.where.error(
+                "pressures_kpa", NO_VALUE, "must be given", f.specs["pressures_kpa"]
+            )
         else:
             raise f.where.error(
-                f"pressures_kpa={spec!r} must be a non-empty list or {{from_kpa, to_kpa, step_kpa}}"
+                "pressures_kpa",
+                spec,
+                "must be a non-empty list or a mapping of from_kpa, to_kpa, step_kpa",
             )
         common = dict(
-            settle_s=self.duration(f, "settle_s", 0.3),
-            pull_target_pa=self.pressure(f, "pull_target_kpa", (pull,), 300.0, lo_open=True),
-            pull_time_constant_s=self.duration(f, "pull_time_constant_s", 0.3),
-            pull_timeout_s=self.duration(f, "pull_timeout_s", 1.5),
-            slip_threshold_m=f.number("slip_threshold_m", 0.0, 1.0, 0.005, lo_open=True),
-            laser=f.choice("laser", LASERS, "object"),
-            reseat_tolerance_m=f.number("reseat_tolerance_m", 0.0, 1.0, 0.002, lo_open=True),
-            reseat_hold_s=self.duration(f, "reseat_hold_s", 0.05, zero=True),
-            reseat_timeout_s=self.duration(f, "reseat_timeout_s", 1.0),
-            on_reseat_timeout=f.choice("on_reseat_timeout", ON_TIMEOUT, "fail"),
+            settle_s=f.get("settle_s"),
+            pull_target_pa=self.pressure(f, "pull_target_kpa", (pull,)),
+            pull_time_constant_s=f.get("pull_time_constant_s"),
+            pull_timeout_s=f.get("pull_timeout_s"),
+            slip_threshold_m=f.get("slip_threshold_m"),
+            laser=f.get("laser"),
+            reseat_tolerance_m=f.get("reseat_tolerance_m"),
+            reseat_hold_s=f.get("reseat_hold_s"),
+            reseat_timeout_s=f.get("reseat_timeout_s"),
+            on_reseat_timeout=f.get("on_reseat_timeout"),
+        )
+        point_spec = dataclasses.replace(
+            f.specs["pressures_kpa"],
+            type=float,
+            unit="kPa",
+            low=0.0,
+            description="grip pressure, gauge",
         )
         out: list[Step] = []
         for i, p in enumerate(pressures):
-            p_pa = self.pressure(f, f"pressures_kpa[{i}]", grip, value=p)
+            hi_kpa = min(self.max_kpa[c] for c in grip)
+            p_kpa = f.check(f"pressures_kpa[{i}]", p, dataclasses.replace(point_spec, high=hi_kpa))
+            p_pa = p_kpa * KPA
             point = f"{name}[pressure_kpa={_fmt(p_pa / KPA)}]"
             out.append(LoadTestPointStep(point, grip, pull, p_pa, **common))
         return out
@@ -785,54 +1037,69 @@ class _Parser:
 
 # --------------------------------------------------------------------------- public API
 
+_DOCUMENT_FIELDS: tuple[Field, ...] = (
+    Field("sequences", REQUIRED, "sequences by name", type=dict),
+)
+_LIMIT = Field(
+    "max_pressure_kpa",
+    REQUIRED,
+    "largest setpoint",
+    type=float,
+    unit="kPa",
+    low=0.0,
+    high=1e4,
+    low_open=True,
+)
+
 
 def parse_sequences(
-    data: Any, max_pressure_kpa: Mapping[str, float] | None = None
+    data: Any,
+    max_pressure_kpa: Mapping[str, float] | None = None,
+    *,
+    file: str = "sequences",
 ) -> dict[str, Sequence]:
     """Validate a parsed YAML document and build the sequences.
 
     :param data: the document: ``{"sequences": {name: {"description": str, "steps": [...]}}}``.
     :param max_pressure_kpa: largest setpoint per channel [kPa gauge]; default
         :data:`DEFAULT_MAX_PRESSURE_KPA`.
+    :param file: where the document came from, for error messages.
     :returns: the sequences by name, in file order.
-    :raises SequenceError: on any schema violation (message names sequence, step, field, value
-        and the allowed values or range).
+    :raises SequenceError: on any schema violation, in the one format of
+        :mod:`soft_gripper_ros.fields`: ``<file>: sequences.<name>.steps[<i>].<key>=<value>
+        must be ... (<unit>): <description>`` (a step inside a repeat:
+        ``steps[<i>](<variable>=<value>).steps[<j>]``).
     """
     limits = dict(DEFAULT_MAX_PRESSURE_KPA)
     if max_pressure_kpa is not None:
         for ch, v in max_pressure_kpa.items():
-            if ch not in CHANNELS or not (isinstance(v, (int, float)) and 0.0 < v <= 1e4):
-                raise SequenceError(
-                    f"max_pressure_kpa[{ch!r}]={v!r}: channel must be one of {list(CHANNELS)} "
-                    "and the limit in (0, 10000]"
+            where = f"max_pressure_kpa[{ch!r}]"
+            if ch not in CHANNELS:
+                raise SequenceError.at(
+                    "", where, v, f"must be keyed by a channel of {list(CHANNELS)}"
                 )
-            limits[ch] = float(v)
-    if not isinstance(data, Mapping) or set(data) != {"sequences"}:
-        keys = sorted(data) if isinstance(data, Mapping) else type(data).__name__
-        raise SequenceError(f"document keys={keys} must be exactly ['sequences']")
-    seqs = data["sequences"]
-    if not isinstance(seqs, Mapping) or not seqs:
-        raise SequenceError(f"sequences={seqs!r} must be a non-empty mapping name -> sequence")
+            limits[ch] = _LIMIT.check(v, file="", path=where, error=SequenceError)
+    document = validate_section(_DOCUMENT_FIELDS, data, file=file, error=SequenceError)
+    seqs = document["sequences"]
+    if not seqs:
+        raise SequenceError.at(
+            file, "sequences", seqs, "must be a non-empty mapping of name -> sequence"
+        )
     parser = _Parser(limits)
     out: dict[str, Sequence] = {}
     for name, body in seqs.items():
+        path = join_path("sequences", str(name))
         if not isinstance(name, str) or not _NAME.match(name) or name in RESERVED_NAMES:
-            raise SequenceError(
-                f"sequence name={name!r} must match [A-Za-z_][A-Za-z0-9_]* and not be one of "
-                f"{sorted(RESERVED_NAMES)}"
+            raise SequenceError.at(
+                file,
+                path,
+                NO_VALUE,
+                "must be renamed: sequence names match [A-Za-z_][A-Za-z0-9_]* and are not "
+                "one of {" + ", ".join(repr(n) for n in sorted(RESERVED_NAMES)) + "}",
             )
-        if not isinstance(body, Mapping):
-            raise SequenceError(f"sequence '{name}': body={body!r} must be a mapping")
-        unknown = sorted(set(body) - {"description", "steps"})
-        if unknown:
-            raise SequenceError(
-                f"sequence '{name}': unknown field '{unknown[0]}' (allowed: description, steps)"
-            )
-        description = body.get("description", "")
-        if not isinstance(description, str):
-            raise SequenceError(f"sequence '{name}': description={description!r} must be a string")
-        steps = parser.steps(name, body.get("steps"), "", {})
-        out[name] = Sequence(name, description.strip(), tuple(steps))
+        fields_ = validate_section(SEQUENCE_FIELDS, body, file=file, path=path, error=SequenceError)
+        steps = parser.steps(_Where(file, join_path(path, "steps"), {}), fields_["steps"])
+        out[name] = Sequence(name, fields_["description"].strip(), tuple(steps))
     return out
 
 
@@ -849,9 +1116,11 @@ def load_sequences(
     try:
         text = Path(path).read_text(encoding="utf-8")
     except OSError as exc:
-        raise SequenceError(f"path='{path}' cannot be read: {exc.strerror or exc}") from None
+        raise SequenceError.at(
+            str(path), "", NO_VALUE, f"cannot be read: {exc.strerror or exc}"
+        ) from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise SequenceError(f"path='{path}' is not valid YAML: {exc}") from None
-    return parse_sequences(data, max_pressure_kpa)
+        raise SequenceError.at(str(path), "", NO_VALUE, f"is not valid YAML: {exc}") from None
+    return parse_sequences(data, max_pressure_kpa, file=str(path))

@@ -5,8 +5,8 @@ Table 1, Sec. 2.3, Sec. 3.1. Dynamics (Eq. (5) inertia, Eq. (7) relaxation) are 
 :mod:`soft_gripper_ros.models.dea_plant`; this module holds the parameters, the winding
 kinematics, the section forces, the static equilibrium and the breakdown criterion.
 
-Model (one finger; SI units; symbols of 000 in brackets)
----------------------------------------------------------
+Model (one finger; SI units)
+----------------------------
 *Winding* (000 Eq. (1)-(2)). n layers of VHB 4910 (t0 = 1 mm) pre-stretched equibiaxially by
 lambda_p, wound on a spring of free length h0 = 80 mm compressed by c (20-40 mm) to the wound
 length h_w = h0 - c = lambda_t h0. Eq. (1) lambda_1 L1 = lambda_t h0: the membrane's axial length
@@ -26,9 +26,9 @@ spring-axis length s and the bending angle theta at constant curvature.
 its centroid y_c = 2 R_m / pi (R_m = mean membrane radius): the concave (passive, "a") fibre has
 length s - y_c theta, the convex (electroded, "b") fibre s + y_c theta, so lambda_1 =
 (lambda_1a + lambda_1b)/2 = s / L1s (Eq. (8)) and theta = (lambda_1b - lambda_1a) L1s / (2 y_c)
-(Eq. (9)). Correction: Eq. (9) calls r "the curvature radius"; for the equation to hold (and be
-dimensionless-consistent with an arc) r must be the half-distance between the two fibres, here
-y_c; the curvature radius is s / theta.
+(Eq. (9)). Correction: Eq. (9) calls r "the curvature radius"; for the equation to hold for an
+arc (fibre lengths differing by theta x their distance) r must be the half-distance between the
+two fibres, here y_c; the curvature radius is s / theta.
 
 *Section forces* (the consistent form of 000 Eq. (5)-(6)). Fibre tension per half:
 
@@ -70,8 +70,8 @@ lambda_p^-2 with the pre-stretch.
 when the Maxwell stress exceeds the elastic stress of the electroded half, its tension is set to
 0 (tension-field theory), F_h = max(F_h, 0), with the thickness still taken from the span stretch
 (the material stretch of the wrinkled state is not resolved). With Table 1's soft law and
-eps_r = 4.5 the electroded half reaches zero tension below 5.4 kV at every pre-stretch of the
-paper, so this choice decides the bending at 5.4 kV (beyond the wrinkle voltage the bending
+eps_r = 4.5 the electroded half reaches zero tension below 5.4 kV in all four of the paper's
+fingers (at 3.97-4.54 kV), so this choice decides the bending at 5.4 kV (beyond the wrinkle voltage the bending
 saturates: the moment is y_c F_a). Why: without it the electroded half of the calibrated finger
 would carry a nominal stress of -22 kPa at 5.4 kV, while a ~70 um film spanning the ~1.3 mm gap
 between two coils buckles under ~1 kPa (pi^2 E t^2 / (3 (1 - nu^2) a^2), E = 3 mu_0 = 48 kPa); and
@@ -832,22 +832,17 @@ class DEAStatics:
             sec.field_v_m(s, th, np.array([voltage_v]))[0] - sec.breakdown_strength_v_m(s, th)[0]
         )
 
-    def equilibrium(self, voltage_v: float, check_breakdown: bool = True) -> FingerStatics:
-        """Static state at ``voltage_v`` reached by a quasi-static ramp from 0 V.
+    def _advance(
+        self, z: NDArray[np.float64], u_from: float, u_to: float, steps: int, check: bool
+    ) -> tuple[NDArray[np.float64], FingerStatics | None]:
+        """Continuation from the solution ``z`` at ``u_from`` to ``u_to`` in ``steps`` steps.
 
-        :param voltage_v: voltage across each layer [V], [0, 1e5].
-        :param check_breakdown: stop at the breakdown voltage (the finger reports breakdown).
-        :returns: the state at ``voltage_v``, or at the breakdown voltage (``broken_down``).
+        :returns: (z at u_to, None), or (z, the final flagged state) when the ramp stops early:
+            at breakdown (``check``), at a solver failure or at an instability.
         """
-        u_target = _number("voltage_v", voltage_v, 0.0, 1.0e5)
-        z = np.array([self.rest_length_m / self._s_ref, 0.0])
-        if u_target == 0.0:
-            return self._state(z, 0.0, False, True)
-        converged = True
-        u_prev = 0.0
-        # stops early (state flagged) at breakdown, at a solver failure or at an instability
-        for k in range(1, self.steps + 1):
-            u = u_target * k / self.steps
+        u_prev = u_from
+        for k in range(1, steps + 1):
+            u = u_from + (u_to - u_from) * k / steps
             z_new, ok = self._solve(z, u)
             if not ok:  # retry with finer steps
                 z_try, u_try = z, u_prev
@@ -856,24 +851,66 @@ class DEAStatics:
                     if not ok:
                         break
                     u_try = u_prev + (u - u_prev) * j / 10
+                if not ok:  # give up: the state reached, flagged not converged
+                    return z_try, self._state(z_try, u_try, False, False)
                 z_new = z_try
-                if not ok:
-                    converged = False
-                    return self._state(z_try, u_try, False, False)
-            if check_breakdown and self._margin(z_new, u) >= 0.0:
-                z_lo, z_hi = z, z_new
+            if check and self._margin(z_new, u) >= 0.0:
+                z_lo = z
 
                 def margin(v: float, z_lo: NDArray = z_lo) -> float:
                     return self._margin(self._solve(z_lo, v)[0], v)
 
                 u_bd = float(brentq(margin, u_prev, u, xtol=1e-3)) if u_prev < u else u
-                z_bd, _ = self._solve(z_lo if u_bd < u else z_hi, u_bd)
-                return self._state(z_bd, u_bd, True, converged)
+                z_bd, _ = self._solve(z_lo if u_bd < u else z_new, u_bd)
+                return z_bd, self._state(z_bd, u_bd, True, True)
             if not self._stable(z_new, u):
                 # electromechanical instability (snap): no stable equilibrium beyond u
-                return self._state(z_new, u, False, converged)
+                return z_new, self._state(z_new, u, False, True)
             z, u_prev = z_new, u
-        return self._state(z, u_target, False, converged)
+        return z, None
+
+    def equilibrium(self, voltage_v: float, check_breakdown: bool = True) -> FingerStatics:
+        """Static state at ``voltage_v`` reached by a quasi-static ramp from 0 V.
+
+        :param voltage_v: voltage across each layer [V], [0, 1e5].
+        :param check_breakdown: stop at the breakdown voltage (the finger reports breakdown).
+        :returns: the state at ``voltage_v``, or at the breakdown voltage (``broken_down``), or
+            where the ramp stopped (``stable`` / ``converged`` False).
+        """
+        u_target = _number("voltage_v", voltage_v, 0.0, 1.0e5)
+        z = np.array([self.rest_length_m / self._s_ref, 0.0])
+        if u_target == 0.0:
+            return self._state(z, 0.0, False, True)
+        z, stopped = self._advance(z, 0.0, u_target, self.steps, check_breakdown)
+        return stopped if stopped is not None else self._state(z, u_target, False, True)
+
+    def sweep(
+        self, voltages_v: Sequence[float], check_breakdown: bool = True
+    ) -> list[FingerStatics]:
+        """Static states along an increasing voltage sweep (000 Fig. 13: 0 -> 5.4 kV).
+
+        :param voltages_v: non-decreasing voltages [V], each in [0, 1e5].
+        :param check_breakdown: stop at the breakdown.
+        :returns: one state per voltage; the list ends early with the flagged state when the
+            finger breaks down (or the ramp stops), so it may be shorter than ``voltages_v``.
+        """
+        volts = [_number(f"voltages_v[{i}]", v, 0.0, 1.0e5) for i, v in enumerate(voltages_v)]
+        if any(b < a for a, b in zip(volts, volts[1:], strict=False)):
+            raise ModelError(f"voltages_v={list(voltages_v)} must be non-decreasing")
+        top = max(volts, default=0.0)
+        z = np.array([self.rest_length_m / self._s_ref, 0.0])
+        u_prev = 0.0
+        out: list[FingerStatics] = []
+        for u in volts:
+            if u > u_prev:
+                n = max(2, math.ceil(self.steps * (u - u_prev) / top))
+                z, stopped = self._advance(z, u_prev, u, n, check_breakdown)
+                if stopped is not None:
+                    out.append(stopped)
+                    return out
+            out.append(self._state(z, u, False, True))
+            u_prev = u
+        return out
 
 
 def equilibrium(

@@ -245,22 +245,38 @@ def rhs(
     width = fp[F_TAB_W]
     n_tab = int(fp[F_TAB_N])
     deg = tab.shape[2] - 1
+    # Chebyshev (Clenshaw) pieces of M_theta(theta), accurate to ~1e-15 (module doc); the
+    # recurrences of the 45 joints run interleaved (independent chains), joints outside the
+    # table take the quadrature
+    tb1 = work[400:445]
+    tb2 = work[445:490]
+    tu = work[490:535]
+    tpiece = work[535:580]
     for i in range(N_J):
         th = x[I_THETA + i]
         piece = int(math.floor((th - lo) / width))
+        tb1[i] = 0.0
+        tb2[i] = 0.0
         if 0 <= piece < n_tab:
-            # Chebyshev (Clenshaw) piece of M_theta(theta), accurate to ~1e-14 (module doc)
-            u = 2.0 * (th - (lo + piece * width)) / width - 1.0
-            jt = joint_type[i]
-            b1 = 0.0
-            b2 = 0.0
-            for k in range(deg, 0, -1):
-                b0 = tab[jt, piece, k] + 2.0 * u * b1 - b2
-                b2 = b1
-                b1 = b0
-            m = tab[jt, piece, 0] + u * b1 - b2
+            tpiece[i] = piece
+            tu[i] = 2.0 * (th - (lo + piece * width)) / width - 1.0
+        else:
+            tpiece[i] = -1.0
+            tu[i] = 0.0
+    for k in range(deg, 0, -1):
+        for i in range(N_J):
+            pc = int(tpiece[i])
+            if pc >= 0:
+                b0 = tab[joint_type[i], pc, k] + 2.0 * tu[i] * tb1[i] - tb2[i]
+                tb2[i] = tb1[i]
+                tb1[i] = b0
+    for i in range(N_J):
+        pc = int(tpiece[i])
+        if pc >= 0:
+            m = tab[joint_type[i], pc, 0] + tu[i] * tb1[i] - tb2[i]
             torque[i] = (x[joint_chamber[i]] - _PATM) * joint[i, 2] - m
             continue
+        th = x[I_THETA + i]
         m = 0.0
         for q in range(n_q):
             s = max(1.0 + quad_yl[i, q] * th, floor)

@@ -106,8 +106,11 @@ class ParticipantNode(Node):
                 self.lock.inject_external(topic, CODECS[spec.kind].encode(value))
             response.success = bool(reply.success)
             response.message = reply.message
-            log = self.get_logger().info if reply.success else self.get_logger().warning
-            log(f"{name}: {reply.message}")
+            # rclpy pins a severity to its call site: one call per severity
+            if reply.success:
+                self.get_logger().info(f"{name}: {reply.message}")
+            else:
+                self.get_logger().warning(f"{name}: {reply.message}")
             return response
 
         self.create_service(srv_type, name, handler)
@@ -129,7 +132,10 @@ class ParticipantNode(Node):
         logger = self.get_logger()
         if log:
             for level, line in log:
-                (logger.warning if level == "warn" else logger.info)(line)
+                if level == "warn":
+                    logger.warning(line)
+                else:
+                    logger.info(line)
             log.clear()
         if rejections:
             for index, topic, reason in rejections:

@@ -1,9 +1,14 @@
 """One validated parameter schema per node: declaration with descriptors, validation at start-up.
 
-Each node lists its parameters as :class:`ParamSpec` entries; :func:`declare_and_read` declares
-them with a ``ParameterDescriptor`` (description with the unit, range, read-only flag) and
-returns the validated values, raising :class:`ParameterError` with the parameter name, the value
-and the allowed range. Nodes catch it in ``main`` and exit non-zero with that message.
+Each node lists its parameters as :class:`ParamSpec` entries: a :class:`ParamSpec` *is* a
+:class:`soft_gripper_ros.fields.Field` (the spec every config section uses: default, unit,
+range with open/closed ends, choices, description, read-only), so a config field becomes a
+node parameter with :meth:`ParamSpec.from_field`. :func:`declare_and_read` declares them with a
+``ParameterDescriptor`` built from the spec (:func:`parameter_descriptor`: description with the
+unit and range, the integer/floating-point range, the read-only flag) and returns the validated
+values, raising :class:`ParameterError` in the one error format of every config error,
+``/<node>: <name>=<value> must be in [low, high] (<unit>): <description>``. Nodes catch it in
+``main`` and exit non-zero with that message.
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ from typing import Any
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
-from soft_gripper_ros.fields import ConfigError, Field
+from soft_gripper_ros.fields import ConfigError, Field, section_fields
 
 ROS_PARAMETER = "ros parameter"
 """Source named in a parameter error when no node is known."""
@@ -87,6 +92,34 @@ class ParamSpec(Field):
         if self.value_type() is list and isinstance(checked, tuple):
             return list(checked)
         return checked
+
+
+def section_params(section: type, prefix: str = "", *, read_only: bool = True) -> list[ParamSpec]:
+    """Node parameters for every field of a config dataclass (a ``fields.Section``).
+
+    ROS parameters cannot be None: an optional field whose None means "ideal" (``inf_is_none``)
+    gets ``inf`` as its default, other fields defaulting to None are left out; tuple defaults
+    become lists. Read the values back with ``section.from_dict`` after stripping ``prefix``.
+
+    :param section: the config class (e.g. ``PressureTransducerConfig``).
+    :param prefix: parameter name prefix (``"pressure."`` -> ``pressure.rate_hz``).
+    :param read_only: the parameters' read-only flag.
+    """
+    out: list[ParamSpec] = []
+    for field in section_fields(section):
+        default = field.default
+        if default is None:
+            if not field.inf_is_none:
+                continue
+            default = math.inf
+        elif isinstance(default, tuple):
+            default = list(default)
+        out.append(
+            ParamSpec.from_field(
+                field, name=prefix + field.name, default=default, read_only=read_only
+            )
+        )
+    return out
 
 
 def parameter_descriptor(field: Field) -> ParameterDescriptor:

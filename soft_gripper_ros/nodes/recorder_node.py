@@ -5,11 +5,15 @@ participant (default) the recorder acknowledges a tick only after it holds every
 bench published before it, so nothing is lost and every message's log time is the simulated
 time of the tick it was published in (the run's bag is the same, message for message, every
 time). Topics that appear after tick 0 are recorded as they arrive, stamped with the current tick.
-SIGINT/SIGTERM finish the bag (metadata.yaml written); messages still buffered are written first.
+SIGINT/SIGTERM finish the bag (metadata.yaml written, exit code 0); messages still buffered are
+written first. SIGKILL loses at most the open MCAP chunk (``chunk_interval_s`` of simulated
+time, ``chunk_max_age_s`` of wall time; see :func:`soft_gripper_ros.bag.writer.loss_bound`):
+``metadata.yaml`` exists from the start and ``soft-gripper bag repair DIR`` restores the index.
 
 Parameters: ``output`` (bag directory), ``topics`` (empty = every topic discovered, minus
 ``exclude``), ``exclude``, ``compression`` (none|zstd|lz4), ``overwrite``, ``lockstep``,
-``participant_name``, ``discovery_period_s``.
+``participant_name``, ``discovery_period_s``, ``chunk_interval_s``, ``chunk_max_age_s``,
+``fsync``.
 """
 
 from __future__ import annotations
@@ -25,7 +29,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from soft_gripper_ros.bag.qos import make_qos_profile
 from soft_gripper_ros.bag.recorder import RecorderCore
-from soft_gripper_ros.nodes.lockstep_ros import LockstepParticipant
+from soft_gripper_ros.nodes.lockstep_ros import EXTERNAL_SUFFIX, LockstepParticipant
 from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read, participant_param
 from soft_gripper_ros.nodes.runner import run_node
 
@@ -42,7 +46,24 @@ PARAMS = [
     ParamSpec("overwrite", False, "Replace an existing bag directory."),
     ParamSpec("lockstep", True, "Take part in the lockstep barrier (lossless, deterministic)."),
     ParamSpec("discovery_period_s", 0.2, "Topic discovery period (wall) [s].", low=0.01, high=60.0),
+    ParamSpec(
+        "chunk_interval_s",
+        1.0,
+        "Close an MCAP chunk after this much recorded (sim) time [s]: a SIGKILL loses less.",
+        low=0.001,
+        high=3600.0,
+    ),
+    ParamSpec(
+        "chunk_max_age_s",
+        1.0,
+        "Close an MCAP chunk this long (wall time) after its first message [s].",
+        low=0.01,
+        high=3600.0,
+    ),
+    ParamSpec("fsync", False, "fsync the bag after every chunk (survives an OS crash)."),
 ]
+FLUSH_PERIOD_S = 0.25
+"""Wall period [s] of the timer that closes chunks older than ``chunk_max_age_s``."""
 
 
 def message_class(type_name: str) -> Any:
@@ -103,6 +124,9 @@ class RecorderNode(Node):
             exclude_topics=p["exclude"],
             compression=None if p["compression"] == "none" else p["compression"],
             overwrite=p["overwrite"],
+            chunk_interval_ns=round(p["chunk_interval_s"] * 1e9),
+            chunk_max_age_s=p["chunk_max_age_s"],
+            fsync=p["fsync"],
         )
         self._subs: dict[str, Any] = {}
         self._in_write = False
@@ -122,9 +146,15 @@ class RecorderNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._discover()
         self.create_timer(p["discovery_period_s"], self._discover, clock=steady)
+        self.create_timer(FLUSH_PERIOD_S, self._flush_due, clock=steady)
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._on_signal)
-        self.get_logger().info(f"recording to {p['output']}")
+        bound = self.core.loss_bound()
+        self.get_logger().info(
+            f"recording to {p['output']} (a SIGKILL loses at most the open chunk: < "
+            f"{p['chunk_interval_s']:g} s sim, < {bound.chunk_max_age_s:g} s + "
+            f"{FLUSH_PERIOD_S:g} s wall)"
+        )
 
     def _started(self) -> bool:
         return self.lock is not None and self.lock.last_tick_index >= 0
@@ -167,6 +197,25 @@ class RecorderNode(Node):
         if self._stop_requested:
             raise KeyboardInterrupt
 
+    def _write_many(self, delivered: list, stamp_ns: int) -> None:
+        """The messages of one tick, in one RecorderCore call (one lock for the batch)."""
+        self._in_write = True
+        try:
+            self.core.record_many(((t, bytes(d)) for t, d in delivered), stamp_ns)
+        finally:
+            self._in_write = False
+        if self._stop_requested:
+            raise KeyboardInterrupt
+
+    def _flush_due(self) -> None:
+        self._in_write = True
+        try:
+            self.core.flush_if_due()
+        finally:
+            self._in_write = False
+        if self._stop_requested:
+            raise KeyboardInterrupt
+
     def _on_tick(self, tick, delivered) -> None:
         # messages delivered at tick k were published at tick k-1. One writer's messages arrive
         # in order; several writers on one topic (/diagnostics) interleave in any order within
@@ -177,8 +226,7 @@ class RecorderNode(Node):
         multi = {t for t, n in per_topic.items() if n > 1 and self.count_publishers(t) > 1}
         if multi:
             delivered = self._canonical_order(delivered, multi)
-        for topic, data in delivered:
-            self._write(topic, data, self._prev_stamp_ns)
+        self._write_many(delivered, self._prev_stamp_ns)
         self._prev_stamp_ns = tick.stamp_ns
         self._last_stamp_ns = tick.stamp_ns
 
@@ -204,15 +252,27 @@ class RecorderNode(Node):
             raise KeyboardInterrupt
 
     def close(self) -> None:
-        """Write what is buffered (published in the last tick) and finish the bag."""
+        """Write what is buffered (published in the last tick) and finish the bag.
+
+        The bag is finished even if writing the buffered messages fails (logged), so SIGINT /
+        SIGTERM always leave a complete bag.
+        """
         if self.core.finished:
             return
-        if self.lock is not None:
-            inbox = self.lock._inbox  # noqa: SLF001 - flush of the last tick at shutdown
-            self._stop_requested = False
-            for topic, data in inbox.take({}):
-                self.core.record(topic, bytes(data), self._prev_stamp_ns)
-        self.core.finish()
+        try:
+            if self.lock is not None:
+                inbox = self.lock._inbox  # noqa: SLF001 - flush of the last tick at shutdown
+                self._stop_requested = False
+                known = self.core.topics
+                pending = [
+                    (t[: -len(EXTERNAL_SUFFIX)] if t.endswith(EXTERNAL_SUFFIX) else t, bytes(d))
+                    for t, d in inbox.take({})
+                ]
+                self.core.record_many([m for m in pending if m[0] in known], self._prev_stamp_ns)
+        except Exception as exc:  # noqa: BLE001 - never leave the bag unfinished
+            self.get_logger().error(f"could not write the last tick's messages: {exc!r}")
+        finally:
+            self.core.finish()
         st = self.core.stats()
         self.get_logger().info(
             f"bag finished: {st.message_count} messages, {len(st.topics)} topics"

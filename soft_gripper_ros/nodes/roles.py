@@ -28,15 +28,20 @@ from soft_gripper_ros.nodes.params import (
     participant_param,
 )
 from soft_gripper_ros.nodes.runner import run_node
-from soft_gripper_ros.sim.participants.grippers import BuildOptions, build_participant
+from soft_gripper_ros.sim.participants.grippers import (
+    GRIPPERS,
+    BuildOptions,
+    build_participant,
+    gripper,
+)
 
-NODE_NAMES: dict[str, str] = {
-    "valve_bank": "valve_bank",
-    "plant": "egripper_plant",
-    "sensors": "bench_sensors",
-    "controller": "grasp_controller",
-}
+NODE_NAMES: dict[str, str] = dict(gripper("egripper").roles)
 """ROS node name (and executable) of each role of the default gripper."""
+
+EXECUTABLES: dict[str, tuple[str, str]] = {
+    node: (role, spec.bench_config) for spec in GRIPPERS.values() for role, node in spec.roles
+}
+"""Executable (= node name) -> (role, default bench config), for every gripper."""
 
 CONTROLLER_PARAMS = [
     ParamSpec(
@@ -70,14 +75,16 @@ SENSOR_PARAMS = [
 ]
 
 
-def role_factory(role: str, node_name: str):
+def role_factory(role: str, node_name: str, bench_config: str = "bench.yaml"):
     """A factory for :class:`ParticipantNode`: declares the role's parameters, builds it."""
 
     def factory(node: Node) -> Any:
+        from dataclasses import replace
+
         from soft_gripper_ros.sim.config import load_bench_config
 
-        specs = [participant_param(node_name), BENCH_CONFIG_PARAM]
-        if role == "sensors":
+        specs = [participant_param(node_name), replace(BENCH_CONFIG_PARAM, default=bench_config)]
+        if role in ("sensors", "camera"):
             specs += SENSOR_PARAMS
         if role == "controller":
             specs += CONTROLLER_PARAMS
@@ -97,20 +104,35 @@ def role_factory(role: str, node_name: str):
 
 
 def make_node(role: str, node_name: str | None = None, **kwargs: Any) -> ParticipantNode:
-    """The node of ``role`` (parameters from the command line / params file)."""
-    name = node_name or NODE_NAMES[role]
-    return ParticipantNode(role_factory(role, name), name, **kwargs)
+    """The node of ``role`` (parameters from the command line / params file).
+
+    :param role: a role of the default gripper, or the node name of any gripper's participant
+        (an executable name, e.g. ``hv_amplifier``).
+    """
+    if role in EXECUTABLES:
+        name = node_name or role
+        role, bench = EXECUTABLES[role]
+    else:
+        name = node_name or NODE_NAMES[role]
+        bench = EXECUTABLES.get(name, (role, "bench.yaml"))[1]
+    return ParticipantNode(role_factory(role, name, bench), name, **kwargs)
+
+
+def executable_main(executable: str, args: Sequence[str] | None = None) -> int:
+    """``main`` of the executable ``executable`` (a participant's node name)."""
+    if executable not in EXECUTABLES:
+        raise ValueError(f"executable={executable!r} must be one of {sorted(EXECUTABLES)}")
+
+    def factory() -> ParticipantNode:
+        return make_node(executable)
+
+    factory.__name__ = executable
+    # run_node picks the SingleThreadedExecutor for nodes with external inputs (MessageInfo)
+    return run_node(factory, args)
 
 
 def _main(role: str, args: Sequence[str] | None) -> int:
-    # external inputs (valve commands, /grasp/command) need MessageInfo: SingleThreadedExecutor
-    executor = "single" if role in ("valve_bank", "controller") else None
-
-    def factory() -> ParticipantNode:
-        return make_node(role)
-
-    factory.__name__ = NODE_NAMES[role]
-    return run_node(factory, args, executor=executor)
+    return executable_main(NODE_NAMES[role], args)
 
 
 def valve_bank_main(args: list[str] | None = None) -> int:

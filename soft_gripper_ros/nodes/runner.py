@@ -64,6 +64,10 @@ def run_node(
             name = getattr(factory, "__name__", "node")
             print(f"[{name}] invalid configuration: {exc}", file=sys.stderr, flush=True)
             return 2
+        if executor is None and getattr(node, "needs_message_info", False):
+            # rclpy 9.1's EventsExecutor raises SystemError on callbacks taking MessageInfo,
+            # which the external-input subscriptions need
+            executor = "single"
         ex = make_executor(executor)
         ex.add_node(node)
         try:

@@ -2,12 +2,16 @@
 
 Node-level ROS parameters (names, periods, file names) live in config/nodes.yaml and are loaded
 with ``--ros-args --params-file``; the nested per-device and per-model parameters live here,
-referenced by each node's ``bench_config`` parameter and validated by the device/model config
-classes (every error names the field, the value and the allowed range).
+referenced by each node's ``bench_config`` parameter. :func:`load_bench_config` validates the
+file's top-level keys and its ``plant``, ``controller`` and ``sensors`` sections (the device
+sections with the device config classes) with :mod:`soft_gripper_ros.fields`: every error has
+the one format ``<file>: <key.path>=<value> must be ... (<unit>): <description>``. The model and
+calibration files are validated by the model classes when the plant is built.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path
@@ -15,23 +19,134 @@ from typing import Any
 
 import yaml
 
+from soft_gripper_ros.devices.sensors import (
+    LaserDisplacementConfig,
+    PressureTransducerConfig,
+    TensionSensorConfig,
+)
+from soft_gripper_ros.fields import REQUIRED, Field, Section, join_path, validate_section
+from soft_gripper_ros.fields import ConfigError as BaseConfigError
+from soft_gripper_ros.names import LASERS, TENSION_SENSOR
 from soft_gripper_ros.paths import config_path
 
 
-class ConfigError(ValueError):
-    """A configuration file is missing, unreadable or lacks a section."""
+class ConfigError(BaseConfigError):
+    """A configuration file is missing, unreadable, lacks a section or holds an invalid value."""
 
 
-REQUIRED_SECTIONS = (
-    "tick_period_s",
-    "channels",
-    "model",
-    "calibration",
-    "chamber_channels",
-    "plant",
-    "sensors",
-    "controller",
+PERIOD: dict[str, Any] = {"type": float, "unit": "s", "low": 0.0, "high": 3600.0, "low_open": True}
+"""Field options of a period in simulated seconds, (0, 3600] s."""
+
+BENCH_FIELDS: tuple[Field, ...] = (
+    Field(
+        "gripper",
+        "egripper",
+        "gripper whose participants the bench builds (sim/participants/grippers.py)",
+    ),
+    Field(
+        "tick_period_s",
+        REQUIRED,
+        "lockstep tick; every hop between nodes costs one tick",
+        type=float,
+        unit="s",
+        low=1e-5,
+        high=0.1,
+    ),
+    Field(
+        "diagnostics_period_s",
+        None,
+        "period of the devices' /diagnostics statuses (default 1 s)",
+        type=float,
+        unit="s",
+        low=0.001,
+        high=3600.0,
+        optional=True,
+    ),
+    Field(
+        "channels",
+        REQUIRED,
+        "valve channels (proportional + directional valve each)",
+        type=list,
+        item=str,
+        min_length=1,
+        unique=True,
+    ),
+    Field(
+        "model", REQUIRED, "plant physics + valves file (config/ or next to this file)", type=str
+    ),
+    Field("calibration", REQUIRED, "fitted parameters merged on the model", type=str),
+    Field(
+        "chamber_channels",
+        REQUIRED,
+        "valve channel of each chamber, in the plant's chamber order",
+        type=list,
+        item=str,
+        min_length=1,
+    ),
+    Field("plant", REQUIRED, "plant participant settings", type=dict),
+    Field("sensors", REQUIRED, "bench sensors: seed and one section per device", type=dict),
+    Field("controller", REQUIRED, "grasp controller settings", type=dict),
 )
+"""Top-level keys of a bench file (config/bench.yaml)."""
+
+REQUIRED_SECTIONS: tuple[str, ...] = tuple(f.name for f in BENCH_FIELDS if f.default is REQUIRED)
+"""Top-level keys every bench file must have."""
+
+PLANT_FIELDS: tuple[Field, ...] = (
+    Field(
+        "state_period_s", None, "chamber pressure / contact topics period", optional=True, **PERIOD
+    ),
+    Field("markers_period_s", None, "marker (camera-like) topic period", optional=True, **PERIOD),
+)
+"""Keys of the ``plant:`` section."""
+
+CONTROLLER_FIELDS: tuple[Field, ...] = (
+    Field("sequences", REQUIRED, "sequence definitions (config/ or next to this file)", type=str),
+    Field("cancel_action", "hold", "what `cancel` does", choices=("hold", "vent")),
+    Field("status_period_s", None, "status heartbeat period", optional=True, **PERIOD),
+)
+"""Keys of the ``controller:`` section."""
+
+SENSOR_SECTIONS: dict[str, type[Section]] = {
+    "pressure": PressureTransducerConfig,
+    **{f"laser_{name}": LaserDisplacementConfig for name in LASERS},
+    TENSION_SENSOR: TensionSensorConfig,
+}
+"""Device sections of ``sensors:`` and the config class validating each (``pressure`` applies
+to every channel's transducer)."""
+
+SENSORS_FIELDS: tuple[Field, ...] = (
+    Field("seed", 0, "seed of every sensor's noise generator", low=0, high=2**62),
+    *(
+        Field(name, {}, f"{cls.__name__} fields", type=dict)
+        for name, cls in SENSOR_SECTIONS.items()
+    ),
+)
+"""Keys of the ``sensors:`` section."""
+
+
+def validate_bench(data: Mapping[str, Any], file: str) -> None:
+    """Check a bench file's content against :data:`BENCH_FIELDS` and its sections.
+
+    :param data: the parsed file.
+    :param file: its name, for the messages.
+    :raises ConfigError: (a device section: the device's ``DeviceConfigError``) in the one
+        format ``<file>: <key.path>=<value> must be ... (<unit>): <description>``.
+    """
+    top = validate_section(BENCH_FIELDS, data, file=file, error=ConfigError)
+    chambers = next(f for f in BENCH_FIELDS if f.name == "chamber_channels")
+    dataclasses.replace(chambers, choices=top["channels"]).check(
+        data["chamber_channels"], file=file, error=ConfigError
+    )
+    validate_section(PLANT_FIELDS, data["plant"], file=file, path="plant", error=ConfigError)
+    validate_section(
+        CONTROLLER_FIELDS, data["controller"], file=file, path="controller", error=ConfigError
+    )
+    sensors = validate_section(
+        SENSORS_FIELDS, data["sensors"], file=file, path="sensors", error=ConfigError
+    )
+    for name, cls in SENSOR_SECTIONS.items():
+        cls.from_dict(sensors[name], file=file, path=join_path("sensors", name))
 
 
 def read_yaml(name: str | Path) -> dict[str, Any]:
@@ -57,9 +172,7 @@ def read_yaml(name: str | Path) -> dict[str, Any]:
 @lru_cache(maxsize=8)
 def _load_cached(path: str) -> dict[str, Any]:
     data = read_yaml(path)
-    missing = [k for k in REQUIRED_SECTIONS if k not in data]
-    if missing:
-        raise ConfigError(f"bench config {path!r} lacks sections {missing}")
+    validate_bench(data, path)
     # files named by the bench config: next to it if present there, else in config/
     here = Path(path).parent
     for key in ("model", "calibration"):

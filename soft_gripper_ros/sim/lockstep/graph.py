@@ -101,8 +101,9 @@ class Graph:
         self._same_tick: list[set[str]] = [
             {s.topic for s in p.inputs() if s.timing is Timing.SAME_TICK} for p in self.participants
         ]
+        self._sorted_inputs = [sorted(ins) for ins in self._inputs]
         self.tick_index = -1
-        self._previous: list[Published] = []  # next-tick values of the last tick, in order
+        self._previous: dict[str, list[Any]] = {}  # the last tick's values per topic, in order
         self._external: dict[str, list[Any]] = defaultdict(list)
         self.observers: list[Callable[[TickInfo, str, list[Published]], None]] = []
         """Called after each participant's step with (tick, name, its outputs)."""
@@ -138,18 +139,22 @@ class Graph:
         k = self.tick_index + 1
         tick = TickInfo(k, k * self.tick_period_ns, self.tick_period_ns if k > 0 else 0)
         external, self._external = self._external, defaultdict(list)
-        now: list[Published] = []  # same-tick values of this tick, in publication order
+        previous = self._previous
+        now: dict[str, list[Any]] = defaultdict(list)  # this tick's values per topic, in order
         produced: dict[str, list[Published]] = {}
         for i in self._order:
-            part, wanted, same = self.participants[i], self._inputs[i], self._same_tick[i]
+            part, same = self.participants[i], self._same_tick[i]
             values: list[tuple[str, Any]] = []
-            for topic in sorted(wanted):
-                src = now if topic in same else self._previous
-                values.extend((topic, pub.value) for pub in src if pub.topic == topic)
-                values.extend((topic, v) for v in external.get(topic, ()))
+            for topic in self._sorted_inputs[i]:
+                src = now if topic in same else previous
+                for v in src.get(topic, ()):
+                    values.append((topic, v))
+                for v in external.get(topic, ()):
+                    values.append((topic, v))
             outs = [Published(o.topic, wire(o.value)) for o in part.step(tick, TickInputs(values))]
             produced[self.names[i]] = outs
-            now.extend(outs)
+            for o in outs:
+                now[o.topic].append(o.value)
             for obs in self.observers:
                 obs(tick, self.names[i], outs)
         self._previous = now

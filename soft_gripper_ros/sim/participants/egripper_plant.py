@@ -113,6 +113,7 @@ class EGripperPlantParticipant(Participant):
         self._state_every = int(state_every_ticks)
         self._markers_every = int(markers_every_ticks)
         self.last_outputs: PlantOutputs | None = None
+        self._last_drives: dict | None = None
 
     def inputs(self) -> list[PortSpec]:
         return [
@@ -159,7 +160,9 @@ class EGripperPlantParticipant(Participant):
             else:
                 schedule = value.segments
         for duration_s, drives in schedule:
-            self.core.apply_drives(drives)
+            if drives != self._last_drives:  # same objects when unchanged: cheap comparison
+                self.core.apply_drives(drives)
+                self._last_drives = drives
             if tick.index > 0 and duration_s > 0.0:
                 self.core.step(duration_s)
         out = self.core.outputs()

@@ -16,7 +16,7 @@ from soft_gripper_ros.sim.participants.base import Participant
 from soft_gripper_ros.sim.participants.common import period_ticks
 
 ROLES: tuple[str, ...] = ("valve_bank", "plant", "sensors", "controller")
-"""Participant roles of a bench, in a valid same-tick order (valves -> plant -> sensors)."""
+"""Participant roles of the E-Gripper bench, in a valid same-tick order."""
 
 
 @dataclass(frozen=True)
@@ -109,6 +109,8 @@ class GripperSpec:
     :param bench_config: its bench config file in config/.
     :param build: ``build(role, bench_config_dict, options) -> Participant``.
     :param default_sequences: what the demo runs.
+    :param roles: ``(role, node name)`` of every participant, in same-tick order; the node
+        name is also the executable (``ros2 run soft_gripper_ros <node name>``).
     """
 
     name: str
@@ -116,6 +118,27 @@ class GripperSpec:
     bench_config: str
     build: Callable[[str, Mapping[str, Any], BuildOptions], Participant]
     default_sequences: tuple[str, ...]
+    roles: tuple[tuple[str, str], ...] = (
+        ("valve_bank", "valve_bank"),
+        ("plant", "egripper_plant"),
+        ("sensors", "bench_sensors"),
+        ("controller", "grasp_controller"),
+    )
+
+    @property
+    def node_names(self) -> tuple[str, ...]:
+        """The participants' node names, in same-tick order."""
+        return tuple(n for _, n in self.roles)
+
+    def node_name(self, role: str) -> str:
+        """The node name of ``role``. :raises ValueError: naming the gripper's roles."""
+        for r, n in self.roles:
+            if r == role:
+                return n
+        raise ValueError(
+            f"role={role!r} is not a role of gripper {self.name!r}; roles: "
+            f"{[r for r, _ in self.roles]}"
+        )
 
 
 GRIPPERS: dict[str, GripperSpec] = {
@@ -149,10 +172,17 @@ def build_participant(
     return gripper(name).build(role, bench_config, options or BuildOptions())
 
 
+def gripper_of(bench_config: Mapping[str, Any]) -> GripperSpec:
+    """The gripper a bench config is for (``gripper:``, default ``egripper``)."""
+    return gripper(str(bench_config.get("gripper", "egripper")))
+
+
 def build_bench(
     bench_config: Mapping[str, Any],
     options: BuildOptions | None = None,
-    roles: Sequence[str] = ROLES,
+    roles: Sequence[str] | None = None,
 ) -> list[Participant]:
-    """Every participant of a bench (valve bank, plant, sensors, controller)."""
-    return [build_participant(r, bench_config, options) for r in roles]
+    """Every participant of a bench (default: every role of its gripper, in order)."""
+    spec = gripper_of(bench_config)
+    wanted = roles if roles is not None else [r for r, _ in spec.roles]
+    return [build_participant(r, bench_config, options) for r in wanted]

@@ -122,6 +122,7 @@ class ValveBank(Participant):
         self.channels = tuple(channels)
         self._diag_every = int(diagnostics_every_ticks)
         self._force_diag = False
+        self._drive_cache: dict[str, tuple[tuple[float, bool], ValveDrive]] = {}
         self.rejections: list[tuple[int, str, str]] = []
         """(tick, topic, reason) of every rejected command (the node logs them)."""
         self._handlers = {}
@@ -177,6 +178,19 @@ class ValveBank(Participant):
             ),
         ]
 
+    def _drives(self) -> dict[str, ValveDrive]:
+        """The drive of every channel now; unchanged channels return the same object (the
+        plant then skips re-validating it)."""
+        out = {}
+        for ch, dev in self.core.channels.items():
+            key = (dev.proportional.reference_gauge_pa, dev.directional.charge_active)
+            cached = self._drive_cache.get(ch)
+            if cached is None or cached[0] != key:
+                cached = (key, dev.drive())
+                self._drive_cache[ch] = cached
+            out[ch] = cached[1]
+        return out
+
     def _next_switch_s(self, horizon_s: float) -> float:
         """Time to the next directional switch within ``horizon_s`` (else ``horizon_s``)."""
         nxt = horizon_s
@@ -189,12 +203,12 @@ class ValveBank(Participant):
     def _schedule(self, dt_s: float) -> Schedule:
         """Step the valves over the tick; one segment per directional switch inside it."""
         if dt_s <= 0.0:
-            return [(0.0, self.core.drives())]
+            return [(0.0, self._drives())]
         out: Schedule = []
         t = 0.0
         while t < dt_s - 1e-12:
             h = self._next_switch_s(dt_s - t)
-            out.append((h, self.core.drives()))
+            out.append((h, self._drives()))
             self.core.step(h)
             t += h
         return out
