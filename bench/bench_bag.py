@@ -12,7 +12,7 @@ and reads the bag back with ``BagReader``. Prints messages/s per wall second and
 (process time: less sensitive to other load on a shared machine) and the overhead of each layer
 over the raw library, best of ``--repeat`` runs. A figure for comparison, not a test::
 
-    .venv/bin/python bench/bench_bag.py [--count 100000] [--repeat 3]
+    .venv/bin/python bench/bench_bag.py [--count 100000] [--repeat 5]
 """
 
 from __future__ import annotations
@@ -143,7 +143,7 @@ def main() -> None:
     """Run every path for None, zstd and lz4 and print a table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=100_000, help="messages per run")
-    parser.add_argument("--repeat", type=int, default=3, help="runs per figure (best is shown)")
+    parser.add_argument("--repeat", type=int, default=5, help="runs per figure (best is shown)")
     args = parser.parse_args()
     payload = sample_payload()
     print(f"{args.count} messages of {len(payload)} B (3 topics), best of {args.repeat}")
@@ -153,27 +153,24 @@ def main() -> None:
     )
     with tempfile.TemporaryDirectory() as tmp:
         for compression in (None, "zstd", "lz4"):
-            base_cpu = None
-            for name, run in PATHS.items():
-                best_wall, best_cpu = float("inf"), float("inf")
-                for rep in range(args.repeat):
+            best: dict[str, tuple[float, float]] = {}
+            for rep in range(args.repeat):  # round robin: load changes hit every path alike
+                for name, run in PATHS.items():
                     root = Path(tmp) / f"{compression}_{name}_{rep}"
                     root.mkdir()
                     wall, cpu = run(root, args.count, payload, compression)
-                    best_wall, best_cpu = min(best_wall, wall), min(best_cpu, cpu)
-                base_cpu = base_cpu or best_cpu
+                    old_wall, old_cpu = best.get(name, (float("inf"), float("inf")))
+                    best[name] = (min(old_wall, wall), min(old_cpu, cpu))
+            base_cpu = best["mcap"][1]
+            for name, (wall, cpu) in best.items():
                 print(
-                    f"{compression or 'none':>11} {name:>25} {args.count / best_wall:11.0f} "
-                    f"{args.count / best_cpu:10.0f} {best_cpu / args.count * 1e6:10.2f} "
-                    f"{best_cpu / base_cpu - 1:+8.0%}"
+                    f"{compression or 'none':>11} {name:>25} {args.count / wall:11.0f} "
+                    f"{args.count / cpu:10.0f} {cpu / args.count * 1e6:10.2f} "
+                    f"{cpu / base_cpu - 1:+8.0%}"
                 )
+            bag = Path(tmp) / f"{compression}_RecorderCore.record_0" / "core"
             start = time.perf_counter()
-            read = sum(
-                1
-                for _ in BagReader(
-                    Path(tmp) / f"{compression}_RecorderCore.record_0" / "core"
-                ).messages()
-            )
+            read = sum(1 for _ in BagReader(bag).messages())
             read_s = time.perf_counter() - start
             if read != args.count:
                 raise SystemExit(f"read back {read} of {args.count} messages")

@@ -21,18 +21,34 @@
     tolerance: 0.10
     points:
       - {pressure_kpa: 150, value: 35.0}
+  grip_onset:
+    # Sec. 4.3: "the enveloping grip of the sphere is accomplished at approximately 43 kPa,
+    # where there is a minimum gripping force" = the onset of the held-force curve of the load
+    # test (zero of the line through the held points, report.grip_onset_kpa), not the first
+    # touch (issue 6 decision). CALIBRATION target of the rig's workspace (seat) height.
+    source: "Sec. 4.3.1, Fig. 14"
+    unit: Pa
+    role: calibration
+    tolerance: 0.10
+    value: 43000.0
   first_contact_pressure:
-    # Sec. 4.3.1: "the enveloping grip of the sphere is accomplished at approximately 43 kPa".
-    # A prediction: nothing is fitted to it.
+    # The first touch of any segment and the pressure at which every segment touches: shown
+    # beside the grip onset with no claim (role reported).
     source: "Sec. 4.3.1"
     unit: Pa
-    role: prediction
-    tolerance_abs: 5000.0
+    role: reported
     value: 43000.0
   gripping_force_linearity:
-    # Sec. 4.3.1: "quasilinear relation with the input pressure"; the issue asks R^2 >= 0.98
-    # from first contact to 150 kPa.
+    # Sec. 4.3.1: "quasilinear relation with the input pressure": R^2 >= 0.98 of the held
+    # points from the grip onset to 150 kPa (issue 6). A prediction.
     source: "Sec. 4.3.1"
     unit: "-"
     role: prediction
     min_r2: 0.98
+  segment_response_time:
+    # Sec. 4.2 / Fig. 12: "with the smallest volume of chamber at the tip the first finger
+    # segment has the shortest response time while ... the third finger segment has the
+    # longest": per-segment times are reported, with whether tip < middle < root holds.
+    source: "Sec. 4.2, Fig. 12"
+    unit: s
+    role: reported

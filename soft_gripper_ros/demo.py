@@ -29,13 +29,15 @@ BENCH_NODES = ["valve_bank", "egripper_plant", "bench_sensors", "grasp_controlle
 
 def bench_topics(bench: dict[str, Any] | None = None) -> list[str]:
     """Every user-facing topic the bench publishes (what the demo records), from the
-    participants' port declarations; internal couplings (``/_bench/...``) excluded."""
+    participants' port declarations: their outputs, and their external inputs (the participant
+    republishes the users' commands it applies); internal couplings (``/_bench/...``) excluded."""
     from soft_gripper_ros.sim.participants.grippers import build_bench
 
     parts = build_bench(bench if bench is not None else load_bench_config())
     out: set[str] = set()
     for p in parts:
         out.update(s.topic for s in p.outputs() if not s.internal)
+        out.update(s.topic for s in p.inputs() if s.external)
     return sorted(out)
 
 

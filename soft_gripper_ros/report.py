@@ -112,8 +112,11 @@ def summary_rows(
             rows.append(_row(f"gripping force at {p:g} kPa", None, force[p], "N", None, "reported"))
 
     # 001 Sec. 4.3.1: "the enveloping grip of the sphere is accomplished at approximately
-    # 43 kPa": compared with the pressure at which every segment presses on the sphere; the
-    # first touch of any segment is shown beside it with no claim.
+    # 43 kPa, where there is a minimum gripping force" = the grip onset of the load test (the
+    # zero of the straight line through the held points, 001 Fig. 14; issue 6 decision): the
+    # calibration target of the rig's workspace height. The linearity R^2 of the held points from
+    # the onset to 150 kPa is the prediction; first touch and all-segments contact are reported.
+    onset_ref = ref.get("grip_onset", {"value": 43000.0, "tolerance": 0.10, "role": "calibration"})
     c_ref = ref["first_contact_pressure"]
     lin_ref = ref["gripping_force_linearity"]
 
@@ -122,44 +125,94 @@ def summary_rows(
         values = [_number(r["value"]) for r in results if r.get("quantity") == quantity]
         return values[-1] if values and not math.isnan(values[-1]) else None
 
-    def contact_row(quantity: str, value_pa: float | None) -> dict[str, Any]:
-        tolerance = float(c_ref["tolerance_abs"]) / float(c_ref["value"])
-        return _row(quantity, float(c_ref["value"]), value_pa, "Pa", tolerance, c_ref["role"])
-
-    def linearity_row(over: str, r2: float | None) -> dict[str, Any]:
-        quantity = f"gripping force linearity R^2, {over} (need >= {lin_ref['min_r2']})"
-        return _row(quantity, None, r2, "-", None, lin_ref["role"])
-
     touch_value = last_value("first_contact_pressure")
-    rows.append(
-        contact_row(
-            "enveloping grip accomplished (all segments in contact)",
-            last_value("enveloping_grip_pressure"),
-        )
-    )
-    rows.append(contact_row("first contact (any segment)", touch_value))
-
-    # linearity from the first contact (the issue's criterion), not from the envelopment
-    r2 = None
-    if touch_value is not None:
-        xs = [p for p in sorted(force) if p * 1e3 >= touch_value - 1e-9 and force[p] > 0]
-        try:
-            r2 = linear_fit_r2(xs, [force[p] for p in xs])[2]
-        except MetricError:
-            r2 = None
-    rows.append(linearity_row("contact..150 kPa", r2))
-    # 001 Fig. 14: the force curve starts at the enveloping grip with its "minimum gripping
-    # force", then rises quasi-linearly. Our curve's minimum is the rig's floor (nothing holds the
-    # sphere), so the start is read as the zero of the straight line through the load-test points
-    # the grip clearly holds (grip_onset_kpa); R^2 of that line beside it. A third reading of the
-    # same 43 kPa, shown with the two contact rows, not instead of them.
     onset, onset_r2 = grip_onset_kpa(force, touch_value / 1e3 if touch_value is not None else None)
     rows.append(
-        contact_row(
-            "grip onset (zero of the held force line)", None if onset is None else onset * 1e3
+        _row(
+            "grip onset",
+            float(onset_ref["value"]),
+            None if onset is None else onset * 1e3,
+            "Pa",
+            float(onset_ref["tolerance"]),
+            onset_ref["role"],
         )
     )
-    rows.append(linearity_row("held points", onset_r2))
+    rows.append(
+        _row(
+            f"gripping force linearity R^2 from grip onset (need >= {lin_ref['min_r2']})",
+            None,
+            onset_r2,
+            "-",
+            None,
+            lin_ref["role"],
+        )
+    )
+    rows.append(
+        _row(
+            "first contact (any segment)",
+            float(c_ref["value"]),
+            touch_value,
+            "Pa",
+            None,
+            "reported",
+        )  # fmt: skip
+    )
+    rows.append(
+        _row(
+            "all segments in contact",
+            float(c_ref["value"]),
+            last_value("enveloping_grip_pressure"),
+            "Pa",
+            None,
+            "reported",
+        )
+    )
+    rows.extend(segment_response_rows(results))
+    return rows
+
+
+SEGMENT_NAMES: dict[int, str] = {1: "tip", 2: "middle", 3: "root"}
+"""Segment index (1 = tip, 001 Fig. 2) -> name in the row."""
+
+
+def segment_response_rows(results: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Per-segment response time rows (``reported``) and the tip < middle < root ordering.
+
+    Reads result rows ``segment_response_time`` with ``condition`` ``{pressure_kpa, segment}``
+    (segment 1 = tip .. 3 = root; :func:`soft_gripper_ros.control.metrics.segment_response_times_s`).
+    001 Sec. 4.2: the tip (smallest chamber) responds fastest, the root slowest; one row per
+    pressure says whether that holds (value 1 = holds, 0 = not).
+    """
+    times: dict[float, dict[int, float]] = {}
+    for r in results:
+        cond = r.get("condition") or {}
+        if r.get("quantity") == "segment_response_time" and "pressure_kpa" in cond:
+            times.setdefault(float(cond["pressure_kpa"]), {})[int(cond["segment"])] = _number(
+                r["value"]
+            )
+    rows: list[dict[str, Any]] = []
+    for p in sorted(times):
+        per = times[p]
+        for seg in sorted(per):
+            name = SEGMENT_NAMES.get(seg, f"s{seg}")
+            value = per[seg] if math.isfinite(per[seg]) else None
+            rows.append(
+                _row(
+                    f"segment response time {name} at {p:g} kPa", None, value, "s", None, "reported"
+                )  # fmt: skip
+            )
+        if all(k in per and math.isfinite(per[k]) for k in (1, 2, 3)):
+            holds = per[1] < per[2] < per[3]
+            rows.append(
+                _row(
+                    f"tip < middle < root at {p:g} kPa (1 = holds)",
+                    None,
+                    float(holds),
+                    "-",
+                    None,
+                    "reported",
+                )  # fmt: skip
+            )
     return rows
 
 

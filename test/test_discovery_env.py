@@ -176,3 +176,28 @@ def test_init_context_allocates_when_no_domain_is_given(monkeypatch: pytest.Monk
     finally:
         shutdown_context(ctx, ros)
     assert not lock.exists()
+
+
+def test_init_context_on_the_default_context_for_nodes(monkeypatch: pytest.MonkeyPatch) -> None:
+    """How a node's ``main`` uses it: the global context, ``--ros-args``, one shared domain."""
+    rclpy = pytest.importorskip("rclpy")
+    from rclpy.utilities import get_default_context
+
+    for var in DISCOVERY_VARIABLES:
+        monkeypatch.delenv(var, raising=False)
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(dom.allocate_domain_id()))
+    try:
+        ctx, ros = init_context(
+            args=["prog", "--ros-args", "-p", "x:=1"],
+            context=get_default_context(),
+            private_domain=False,
+        )
+        try:
+            assert ctx is get_default_context() and rclpy.ok()
+            assert ctx.get_domain_id() == int(os.environ["ROS_DOMAIN_ID"])
+            assert ros.from_user == {"ROS_DOMAIN_ID"} and ros.local
+        finally:
+            shutdown_context(ctx, ros)
+        assert not rclpy.ok()
+    finally:
+        dom.release_domain_id(int(os.environ["ROS_DOMAIN_ID"]))

@@ -82,16 +82,35 @@ def test_values_cross_at_message_precision() -> None:
     assert r.range_m != 0.1
 
 
-def test_external_values_and_service_injections_reach_the_next_tick() -> None:
+def test_external_values_are_republished_then_applied_at_the_tick_after() -> None:
     src, sink = Source(), Sink()
     g = Graph([src, sink], 10_000_000)
     g.step()
     g.inject("/cmd", 3.0)
     reply = g.call_service("source", "/srv", None)
     assert reply.success
+    g.step()  # tick 1 republishes what arrived (what the bag records, stamped tick 1)
+    assert src.cmds == []
+    g.step()  # tick 2 applies it (a setpoint port: the latest of the tick wins)
+    assert src.cmds == [(2, 7.0)]
+    assert g.dropped_external["/cmd"] == 1
+
+
+def test_external_setpoints_latest_wins_per_tick() -> None:
+    src, sink = Source(), Sink()
+    g = Graph([src, sink], 10_000_000)
+    for v in (1.0, 2.0, 3.0):
+        g.inject("/cmd", v)
     g.step()
     g.step()
-    assert src.cmds == [(1, 3.0), (1, 7.0)]
+    assert src.cmds == [(1, 3.0)]
+    assert g.dropped_external["/cmd"] == 2
+
+
+def test_inject_needs_an_external_input() -> None:
+    g = Graph([Source(), Sink()], 10_000_000)
+    with pytest.raises(GraphError, match="/a"):
+        g.inject("/a", 1.0)
 
 
 def test_a_cycle_of_same_tick_edges_is_refused_with_the_cycle_named() -> None:

@@ -120,8 +120,9 @@ def test_services_close_cancel_open_through_the_command_path(rclpy_context) -> N
         # applied at a tick after the call, never retroactively
         first = next(s for s in user.statuses[n0:] if s["sequence"] == "close")
         assert float(first["time_s"]) >= (before + 1) * TICK_PERIOD_S - 1e-6
-        # the service published nothing on /grasp/command: the command went through the inbox
-        assert user.count_publishers(COMMAND_TOPIC) == 0
+        # the command went through the inbox; the controller republishes the commands it applies
+        # on /grasp/command (the bag holds them, stamped with the tick they take effect from)
+        assert user.count_publishers(COMMAND_TOPIC) == 1
 
         # cancel (cancel_action hold: the setpoints stay)
         n1 = len(user.statuses)

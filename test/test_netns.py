@@ -6,7 +6,8 @@ loopback and to those two namespaces: the host's own network is never touched. N
 ``ip`` (iproute2); skipped with the reason otherwise.
 
 * the demo, started inside namespace A with no ROS discovery variable set, sends 0 packets out of
-  A's veth (before issue 7 its in-process monitor sent 36-96 SPDP multicast packets);
+  A's veth (before issue 7 its in-process monitor sent 36-96 SPDP multicast packets); so does
+  ``soft-gripper benchmark --tiny`` (its multi-process and in-process ROS runs);
 * a control: one participant with ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET`` in A is seen on the
   counter, so a leak would fail the test;
 * the bench hardware nodes in A, controller + recorder in B (two "machines"), discovery through
@@ -26,7 +27,7 @@ from pathlib import Path
 
 import pytest
 
-from soft_gripper_ros.demo import BENCH_TOPICS, bench_processes
+from soft_gripper_ros.demo import bench_processes, bench_topics
 from soft_gripper_ros.sim.domain import DISCOVERY_VARIABLES, allocate_domain_id, release_domain_id
 from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec, resolve_executable
 
@@ -205,6 +206,23 @@ def test_demo_sends_no_packet_off_the_machine(netns: NetnsPair, tmp_path: Path) 
     assert (tmp_path / "run" / "bag" / "metadata.yaml").is_file()
 
 
+def test_benchmark_sends_no_packet_off_the_machine(netns: NetnsPair, tmp_path: Path) -> None:
+    """``soft-gripper benchmark --tiny``: its multi-process and in-process ROS runs stay local."""
+    pytest.importorskip("soft_gripper_ros.benchmark", reason="no benchmark module in this tree")
+    before = netns.stats("a")["tx"]
+    proc = subprocess.run(
+        netns.prefix("a") + resolve_executable("soft-gripper") + ["benchmark", "--tiny"],
+        env=_env_without_discovery(),
+        capture_output=True,
+        text=True,
+        timeout=900,
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    sent = netns.stats("a")["tx"] - before
+    assert sent == 0, f"{sent} packets left namespace A through its veth"
+
+
 MONITOR = (
     "import sys, time\n"
     "from soft_gripper_ros.demo import Monitor\n"
@@ -262,7 +280,8 @@ def test_bench_spans_two_namespaces(
             launcher.start(ProcessSpec("monitor", monitor[0], monitor[1:]))
             deadline = time.monotonic() + 300.0
             while "monitor" not in launcher.poll_failures():
-                failed = {n: c for n, c in launcher.poll_failures().items() if n != "monitor"}
+                # the clock may end the run by itself (exit 0) once the sequence is done
+                failed = {n: c for n, c in launcher.poll_failures().items() if c != 0}
                 assert not failed, f"{failed}: {launcher.log_tail(next(iter(failed)))}"
                 assert time.monotonic() < deadline, "monitor did not finish"
                 time.sleep(0.2)
@@ -278,7 +297,7 @@ def test_bench_spans_two_namespaces(
     with BagReader(bag) as reader:
         topics = reader.topics
         counts = {name: info.message_count for name, info in topics.items()}
-    missing = sorted(set(BENCH_TOPICS) - set(topics))
+    missing = sorted(set(bench_topics()) - set(topics))
     assert not missing, f"topics missing from the bag: {missing}"
     # data crossed both ways: sensors (A) reached the recorder in B, and the plant in A
     # followed the controller's (B) valve commands until the fingers touched the sphere

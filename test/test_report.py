@@ -21,17 +21,18 @@ def _results(scale: float = 1.0) -> list[dict]:
         }
         for p, v in ((30, 0.066), (60, 0.138), (90, 0.192), (120, 0.277), (150, 0.321))
     ]
+    # the rig's floor (nothing holds the sphere) up to 40 kPa, then a line with its zero at 43
     rows += [
         {
             "quantity": "gripping_force",
             "condition": {"pressure_kpa": p},
-            "value": 0.3 * p - 10,
+            "value": 1.5 if p < 50 else 0.35 * (p - 43),
             "unit": "N",
         }
-        for p in range(50, 151, 10)
+        for p in range(0, 151, 10)
     ]
     rows.append(
-        {"quantity": "first_contact_pressure", "condition": {}, "value": 45e3, "unit": "Pa"}
+        {"quantity": "first_contact_pressure", "condition": {}, "value": 41e3, "unit": "Pa"}
     )
     rows.append(
         {"quantity": "enveloping_grip_pressure", "condition": {}, "value": 60e3, "unit": "Pa"}
@@ -46,7 +47,10 @@ def test_rows_have_the_common_format_and_roles(tmp_path) -> None:
     assert roles["response time at 30 kPa"] == "calibration"
     assert roles["gripping force at 150 kPa"] == "calibration"
     assert roles["gripping force at 100 kPa"] == "reported"
-    assert roles["first contact (any segment)"] == "prediction"
+    assert roles["first contact (any segment)"] == "reported"
+    assert roles["all segments in contact"] == "reported"
+    assert roles["grip onset"] == "calibration"
+    assert roles["gripping force linearity R^2 from grip onset (need >= 0.98)"] == "prediction"
     path = tmp_path / "s.json"
     write_json(rows, path)
     assert json.loads(path.read_text()) == rows
@@ -55,9 +59,14 @@ def test_rows_have_the_common_format_and_roles(tmp_path) -> None:
 def test_checks_pass_and_fail_on_the_tolerances() -> None:
     ok = checks(summary_rows(_results()))
     assert ok["response time at 90 kPa"] is True
-    assert ok["first contact (any segment)"] is True  # 45 kPa within 43 +- 5
-    assert ok["enveloping grip accomplished (all segments in contact)"] is False  # 60 kPa
+    assert ok["grip onset"] is True  # 43 kPa within 43 +- 10 %
+    assert ok.get("first contact (any segment)") is None  # reported: no claim
     assert next(v for k, v in ok.items() if k.startswith("gripping force linearity")) is True
+    shifted = _results()
+    for r in shifted:
+        if r["quantity"] == "gripping_force" and r["condition"]["pressure_kpa"] >= 50:
+            r["value"] = 0.35 * (r["condition"]["pressure_kpa"] - 30)  # onset 30 kPa
+    assert checks(summary_rows(shifted))["grip onset"] is False
     bad = checks(summary_rows(_results(scale=1.2)))
     assert bad["response time at 90 kPa"] is False
     text = format_table(summary_rows(_results(scale=1.2)))
@@ -137,3 +146,22 @@ def test_summary_rows_take_json_null_as_a_missing_value() -> None:
     assert by_name["first contact (any segment)"]["value"] is None
     value = by_name["gripping force at 150 kPa"]["value"]
     assert value is None or value != value  # missing or nan, never a crash
+
+
+def test_segment_response_rows_and_the_tip_to_root_ordering() -> None:
+    rows = _results()
+    for p, times in ((30, (0.04, 0.05, 0.07)), (150, (0.2, 0.19, 0.4))):
+        for seg, t in enumerate(times, start=1):
+            rows.append(
+                {
+                    "quantity": "segment_response_time",
+                    "condition": {"pressure_kpa": p, "segment": seg},
+                    "value": t,
+                    "unit": "s",
+                }
+            )
+    out = {r["quantity"]: r for r in summary_rows(rows)}
+    assert out["segment response time tip at 30 kPa"]["value"] == 0.04
+    assert out["segment response time root at 150 kPa"]["role"] == "reported"
+    assert out["tip < middle < root at 30 kPa (1 = holds)"]["value"] == 1.0
+    assert out["tip < middle < root at 150 kPa (1 = holds)"]["value"] == 0.0

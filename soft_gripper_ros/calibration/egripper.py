@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import dataclasses
 import datetime
 import math
 import sys
@@ -66,6 +67,17 @@ FORCE_PRESSURE_KPA: float = 150.0
 
 MU_BOUNDS: tuple[float, float] = (0.2, 1.0)
 """Physical range of the static friction coefficient of silicone rubber on aluminium [-]."""
+
+SEAT_SEQUENCE: str = "sphere_grasp_load_test"
+"""Sequence run for the workspace-height fit (its load test gives the grip onset, 001 Fig. 14)."""
+
+GRIP_ONSET_KPA: float = 43.0
+"""001 Sec. 4.3: "the enveloping grip of the sphere is accomplished at approximately 43 kPa,
+where there is a minimum gripping force": the onset of the held-force line (issue 6 decision)."""
+
+SEAT_BOUNDS: tuple[float, float] = (0.0, 0.045)
+"""Workspace (seat) height above the finger-base plane [m]: from the palm face to half the
+straight finger's reach above it (001 gives no value; "the marked workspace", Sec. 4.3.1)."""
 
 MU_KINETIC_RATIO: float = 0.75
 """mu_kinetic / mu_static (silicone sliding friction 20-30 % below static; kept fixed)."""
@@ -117,11 +129,14 @@ class CalibratedValues:
         ``valves.default.proportional.sonic_conductance_m3_s_pa`` of p1, p2, p3 [-].
     :param damping_scale: factor on the three nominal ``segments.s*.damping_nm_s_rad`` [-].
     :param mu_static: static friction coefficient sphere/finger skin [-], in :data:`MU_BOUNDS`.
+    :param seat_offset_m: the rig's workspace (seat) height: palm face / seated sphere above the
+        finger-base plane (``mechanics.palm_pad_offset_m``) [m], in :data:`SEAT_BOUNDS`.
     """
 
     conductance_scale: float = 1.0
     damping_scale: float = DAMPING_RATIO
     mu_static: float = 0.8
+    seat_offset_m: float = 0.005
 
     def __post_init__(self) -> None:
         for name, (low, high) in (
@@ -134,6 +149,11 @@ class CalibratedValues:
         low, high = MU_BOUNDS
         if not (math.isfinite(self.mu_static) and low <= self.mu_static <= high):
             raise CalibrationError(f"mu_static={self.mu_static!r} must be in [{low:g}, {high:g}]")
+        low, high = SEAT_BOUNDS
+        if not (math.isfinite(self.seat_offset_m) and low <= self.seat_offset_m <= high):
+            raise CalibrationError(
+                f"seat_offset_m={self.seat_offset_m!r} must be in [{low:g}, {high:g}]"
+            )
 
 
 def nominal_model(bench_config: Mapping[str, Any] | None = None) -> dict[str, Any]:
@@ -171,6 +191,7 @@ def model_overrides(
         "mechanics": {
             "mu_static": values.mu_static,
             "mu_kinetic": MU_KINETIC_RATIO * values.mu_static,
+            "palm_pad_offset_m": values.seat_offset_m,
             "object_mounted": object_mounted,
         },
     }
@@ -210,6 +231,12 @@ def values_from_file(data: Mapping[str, Any], nominal: Mapping[str, Any]) -> Cal
             for k in SEGMENT_KEYS
         ]
         mu = float(data["mechanics"]["mu_static"])
+        seat = float(
+            data["mechanics"].get(
+                "palm_pad_offset_m",
+                (nominal.get("mechanics") or {}).get("palm_pad_offset_m", 0.005),
+            )
+        )
     except (KeyError, TypeError, ValueError) as exc:
         raise CalibrationError(f"calibration file lacks a fitted key: {exc!r}") from None
     for name, factors in (
@@ -220,7 +247,7 @@ def values_from_file(data: Mapping[str, Any], nominal: Mapping[str, Any]) -> Cal
             raise CalibrationError(
                 f"{name} scale factors {factors} must be equal (one factor is fitted)"
             )
-    return CalibratedValues(float(np.mean(inlet)), float(np.mean(damping)), mu)
+    return CalibratedValues(float(np.mean(inlet)), float(np.mean(damping)), mu, seat)
 
 
 # ----------------------------------------------------------------------------- bench runs
@@ -293,6 +320,50 @@ class BenchRunner:
         self.bench_wall_s += time.monotonic() - start
         return result.results
 
+    def segment_response_times(self, values: CalibratedValues) -> dict[float, list[float]]:
+        """Per-segment response times [s] of ``response_time_test`` (001 Sec. 4.2, Fig. 12):
+        the 90 % rise of each segment angle of finger 0 from the directional-valve command
+        (:func:`soft_gripper_ros.control.metrics.segment_response_times_s`), per pressure."""
+        from soft_gripper_ros.control.metrics import segment_response_times_s
+        from soft_gripper_ros.sim.bench import Bench
+
+        start = time.monotonic()
+        bench = Bench(
+            model_overrides=model_overrides(values, self.nominal, False),
+            autostart=[RESPONSE_SEQUENCE],
+        )
+        t, charge, angles = [], [], []
+        tick_s = bench.tick_ns * 1e-9
+
+        def record(b: Any) -> bool:
+            t.append(b.tick_index * tick_s)
+            charge.append(b.valves.core.channels["p1"].directional.charge_commanded)
+            angles.append(np.array(b.plant.last_outputs.segment_angle_rad[0], dtype=float))
+            return bool(b.controller.core.autostart_done)
+
+        result = bench.run(until=record, max_sim_time_s=120.0)
+        self.runs += 1
+        self.bench_wall_s += time.monotonic() - start
+        pressures = [
+            float(r.condition["pressure_kpa"])
+            for r in result.results
+            if r.quantity == "response_time"
+        ]
+        t_arr, c_arr, a_arr = np.array(t), np.array(charge, dtype=int), np.array(angles)
+        rises = np.flatnonzero(np.diff(c_arr) == 1) + 1
+        falls = np.flatnonzero(np.diff(c_arr) == -1) + 1
+        out: dict[float, list[float]] = {}
+        for p, i0, i1 in zip(pressures, rises, falls, strict=False):
+            window = slice(max(0, i0 - 10), i1)
+            out[p] = segment_response_times_s(t_arr[window], a_arr[window], float(t_arr[i0]))
+        self.log(
+            "  segment response times (tip, middle, root) ms: "
+            + "; ".join(
+                f"{p:g} kPa " + "/".join(f"{v * 1e3:.0f}" for v in ts) for p, ts in out.items()
+            )
+        )
+        return out
+
     def response_times_s(
         self, values: CalibratedValues, pressures_kpa: Sequence[float] | None = None
     ) -> NDArrayLike:
@@ -316,6 +387,32 @@ class BenchRunner:
             f"x{values.damping_scale:.4f} -> " + ", ".join(f"{t * 1e3:.1f}" for t in times) + " ms"
         )
         return times
+
+    def grip_onset(self, values: CalibratedValues) -> tuple[float, list[dict[str, Any]]]:
+        """Grip onset [kPa] of ``sphere_grasp_load_test`` (nan if none) and its result rows.
+
+        The onset is :func:`soft_gripper_ros.report.grip_onset_kpa` of the load test: the zero
+        of the straight line through the held points (001 Fig. 14).
+        """
+        from soft_gripper_ros.report import grip_onset_kpa
+        from soft_gripper_ros.sim.bench import result_dicts
+
+        rows = result_dicts(self._run(SEAT_SEQUENCE, model_overrides(values, self.nominal, True)))
+        force = {
+            float(r["condition"]["pressure_kpa"]): float(r["value"])
+            for r in rows
+            if r["quantity"] == "gripping_force" and r["value"] is not None
+        }
+        touch = [r["value"] for r in rows if r["quantity"] == "first_contact_pressure"]
+        first = float(touch[-1]) / 1e3 if touch and touch[-1] is not None else None
+        onset, _ = grip_onset_kpa(force, first)
+        value = math.nan if onset is None else float(onset)
+        self.history.append(("grip_onset", values, value))
+        self.log(
+            f"  run {self.runs:3d}: seat {values.seat_offset_m * 1e3:.2f} mm, mu "
+            f"{values.mu_static:.4f} -> grip onset {value:.1f} kPa"
+        )
+        return value, rows
 
     def gripping_force_n(self, values: CalibratedValues) -> float:
         """Pull-off force [N] of ``load_test_150`` (nan when the bench gave no value)."""
@@ -377,7 +474,7 @@ def fit_response(
     def residuals(z: np.ndarray) -> np.ndarray:
         key = round(float(z[0]), 12)
         if key not in cache:
-            values = CalibratedValues(float(np.exp(z[0])), start.damping_scale, start.mu_static)
+            values = dataclasses.replace(start, conductance_scale=float(np.exp(z[0])))
             times = runner.response_times_s(values)
             # a missing point counts as a 100 % error (keeps the optimizer away from it)
             cache[key] = np.where(np.isfinite(times), times / targets - 1.0, 1.0)
@@ -438,7 +535,7 @@ def fit_friction(
     def force(mu: float) -> float:
         key = round(mu, 9)
         if key not in cache:
-            values = CalibratedValues(start.conductance_scale, start.damping_scale, mu)
+            values = dataclasses.replace(start, mu_static=mu)
             cache[key] = runner.gripping_force_n(values)
         return cache[key]
 
@@ -469,6 +566,65 @@ def fit_friction(
     return ForceFit(mu, value, value - target, len(cache), status)
 
 
+@dataclass(frozen=True)
+class SeatFit:
+    """Result of the workspace-height fit."""
+
+    seat_offset_m: float
+    onset_kpa: float
+    evaluations: int
+    status: str
+    rows: tuple[dict[str, Any], ...] = ()
+
+
+def fit_seat(
+    runner: BenchRunner,
+    start: CalibratedValues,
+    target_kpa: float = GRIP_ONSET_KPA,
+    bracket: tuple[float, float] = SEAT_BOUNDS,
+    xtol: float = 5.0e-4,
+) -> SeatFit:
+    """Root of ``onset(seat) - 43 kPa`` (Brent) over the workspace height, the other values held.
+
+    A higher seat holds the sphere further out of the fingers, which reach it later and wrap it
+    less: the onset falls with the height (ARCHITECTURE.md sensitivity table). Where the bracket
+    does not contain the target, the nominal height is kept and the status says so.
+
+    :param runner: the bench runner.
+    :param start: the other calibrated values.
+    :param target_kpa: the onset to reach [kPa].
+    :param bracket: search interval [m].
+    :param xtol: absolute tolerance on the height [m].
+    """
+    cache: dict[float, tuple[float, list[dict[str, Any]]]] = {}
+
+    def onset(seat: float) -> float:
+        key = round(seat, 9)
+        if key not in cache:
+            cache[key] = runner.grip_onset(dataclasses.replace(start, seat_offset_m=seat))
+        value = cache[key][0]
+        return value if math.isfinite(value) else 1.0e3  # no onset: far away (no held line)
+
+    low, high = bracket
+    f_low, f_high = onset(low) - target_kpa, onset(high) - target_kpa
+    if f_low * f_high > 0.0:
+        # not reachable: keep the nominal height rather than move the geometry to a bound that
+        # does not reach the target either
+        seat = start.seat_offset_m
+        status = (
+            f"target {target_kpa:g} kPa not reached by the seat in [{low * 1e3:g}, "
+            f"{high * 1e3:g}] mm (onset {f_low + target_kpa:.1f} / {f_high + target_kpa:.1f} kPa "
+            f"there); the nominal {seat * 1e3:g} mm is kept"
+        )
+    else:
+        seat = float(brentq(lambda h: onset(h) - target_kpa, low, high, xtol=xtol))
+        status = f"brentq root {seat * 1e3:.2f} mm (xtol {xtol * 1e3:g} mm)"
+    onset(seat)
+    return SeatFit(
+        seat, cache[round(seat, 9)][0], len(cache), status, tuple(cache[round(seat, 9)][1])
+    )
+
+
 # ----------------------------------------------------------------------------- the file
 
 
@@ -481,10 +637,14 @@ def calibration_document(
     wall_s: float,
     runs: int,
     date: str | None = None,
+    seat: SeatFit | None = None,
 ) -> dict[str, Any]:
     """The calibration mapping: fitted values at their key paths + the ``fit:`` record."""
     values = CalibratedValues(
-        response.conductance_scale, response.damping_scale, friction.mu_static
+        response.conductance_scale,
+        response.damping_scale,
+        friction.mu_static,
+        seat.seat_offset_m if seat is not None else CalibratedValues().seat_offset_m,
     )
     doc = model_overrides(values, nominal, True)
     del doc["mechanics"]["object_mounted"]  # a bench set-up choice, not a fitted value
@@ -559,10 +719,33 @@ def calibration_document(
             "status": friction.status,
         },
         "not_fitted": (
-            "first-contact pressure, force at the other pressures (linearity) and the "
-            "response-time shape are predictions of config/egripper.yaml"
+            "first-contact pressure, all-segments contact, the force at the other pressures "
+            "(linearity from the grip onset) and the response-time shape are predictions of "
+            "config/egripper.yaml"
         ),
     }
+    if seat is not None:
+        doc["fit"]["workspace_height"] = {
+            "fitted": [
+                "mechanics.palm_pad_offset_m (the rig's seat: sphere against the palm face, this "
+                "far above the finger-base plane)"
+            ],
+            "target": (
+                "001 Sec. 4.3: enveloping grip at approximately 43 kPa, read as the grip onset "
+                "(zero of the straight line through the held load-test points, 001 Fig. 14)"
+            ),
+            "sequence": SEAT_SEQUENCE,
+            "paper_kpa": GRIP_ONSET_KPA,
+            "model_kpa": round(seat.onset_kpa, 2),
+            "tolerance": 0.10,
+            "seat_offset_m": round(seat.seat_offset_m, 6),
+            "bounds_m": list(SEAT_BOUNDS),
+            "optimizer": "scipy.optimize.brentq on onset(seat) - 43 kPa",
+            "evaluations": seat.evaluations,
+            "status": seat.status,
+        }
+    else:
+        del doc["mechanics"]["palm_pad_offset_m"]
     return doc
 
 
@@ -690,7 +873,7 @@ def main(argv: list[str] | None = None) -> int:
             start = values_from_file(load_calibration(current_path), nominal)
         except CalibrationError:
             start = CalibratedValues()
-        start = CalibratedValues(start.conductance_scale, DAMPING_RATIO, start.mu_static)
+        start = dataclasses.replace(start, damping_scale=DAMPING_RATIO)
         budget, tol, mu_bracket = (
             6,
             1e-2,
@@ -708,17 +891,52 @@ def main(argv: list[str] | None = None) -> int:
         f"  -> inlet x{response.conductance_scale:.4f}, damping x{response.damping_scale:.4f}, "
         "residuals " + ", ".join(f"{r * 100:+.1f} %" for r in response.relative_residuals)
     )
-    fitted = CalibratedValues(response.conductance_scale, response.damping_scale, start.mu_static)
+    fitted = dataclasses.replace(
+        start, conductance_scale=response.conductance_scale, damping_scale=response.damping_scale
+    )
+    print(f"workspace-height fit ({SEAT_SEQUENCE}, grip onset {GRIP_ONSET_KPA:g} kPa)")
+    seat_bracket = SEAT_BOUNDS
+    if args.quick:
+        seat_bracket = (
+            max(SEAT_BOUNDS[0], start.seat_offset_m - 0.005),
+            min(SEAT_BOUNDS[1], start.seat_offset_m + 0.005),
+        )
+    seat = fit_seat(runner, fitted, bracket=seat_bracket)
+    print(f"  -> seat {seat.seat_offset_m * 1e3:.2f} mm: onset {seat.onset_kpa:.1f} kPa")
+    fitted = dataclasses.replace(fitted, seat_offset_m=seat.seat_offset_m)
     print(f"friction fit ({FORCE_SEQUENCE}, {targets.force_n:g} N at {FORCE_PRESSURE_KPA:g} kPa)")
     friction = fit_friction(runner, fitted, bracket=mu_bracket)
+    segments = runner.segment_response_times(
+        dataclasses.replace(fitted, mu_static=friction.mu_static)
+    )
+    # the friction moves the held-force line: record the onset with the final values
+    final_onset, _ = runner.grip_onset(dataclasses.replace(fitted, mu_static=friction.mu_static))
+    seat = dataclasses.replace(
+        seat,
+        onset_kpa=final_onset,
+        status=f"{seat.status}; with the fitted mu_static the onset is {final_onset:.1f} kPa",
+    )
     print(
         f"  -> mu_static {friction.mu_static:.4f}: {friction.model_n:.2f} N "
         f"({friction.residual_n:+.2f} N, {friction.status})"
     )
     command = "soft-gripper calibrate" + (" --quick" if args.quick else "")
     doc = calibration_document(
-        response, friction, nominal, targets, command, time.monotonic() - started, runner.runs
+        response,
+        friction,
+        nominal,
+        targets,
+        command,
+        time.monotonic() - started,
+        runner.runs,
+        seat=seat,
     )
+    doc["fit"]["response_time"]["segment_response_s"] = {
+        f"{p:g} kPa": [round(v, 4) for v in ts] for p, ts in segments.items()
+    }
+    doc["fit"]["response_time"]["segment_order_tip_middle_root"] = {
+        f"{p:g} kPa": bool(ts[0] < ts[1] < ts[2]) for p, ts in segments.items()
+    }
     write_calibration(doc, output)
     print(f"wrote {output} ({runner.runs} bench runs, {time.monotonic() - started:.1f} s wall)")
     return 0

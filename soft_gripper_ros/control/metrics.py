@@ -93,3 +93,35 @@ def linear_fit_r2(x: Sequence[float], y: Sequence[float]) -> tuple[float, float,
     if ss_tot == 0.0:
         raise MetricError("y is constant: R^2 undefined")
     return float(slope), float(intercept), 1.0 - float((residual**2).sum()) / ss_tot
+
+
+def segment_response_times_s(
+    time_s: Sequence[float],
+    segment_angle_rad: Sequence[Sequence[float]],
+    t_cmd_s: float,
+    fraction: float = 0.9,
+    final_window_fraction: float = 0.1,
+) -> list[float]:
+    """Per-segment response times (001 Sec. 4.2, Fig. 12): :func:`response_time_s` of each
+    segment's bending angle, segment 1 (tip) first.
+
+    001 follows each finger segment with the laser; here the segment angle (the sum of its 5
+    joint angles, 001 Eq. (14)) of one finger is the measured trace.
+
+    :param time_s: sample stamps [s], shape (n,).
+    :param segment_angle_rad: (n, 3) segment angles [rad], column s-1 = segment s.
+    :param t_cmd_s: directional-valve command instant [s].
+    :returns: ``[t_tip, t_middle, t_root]`` [s]; nan where a segment gives no time.
+    """
+    angles = np.asarray(segment_angle_rad, dtype=np.float64)
+    if angles.ndim != 2 or angles.shape[1] != 3:
+        raise MetricError(f"segment_angle_rad shape={angles.shape} must be (n, 3)")
+    out = []
+    for s in range(3):
+        try:
+            out.append(
+                response_time_s(time_s, angles[:, s], t_cmd_s, fraction, final_window_fraction)
+            )
+        except MetricError:
+            out.append(float("nan"))
+    return out

@@ -59,6 +59,9 @@ class Context:
     setpoint_pa: dict[str, float | None]
     charge: dict[str, bool | None]
     rig: dict[str, bool | None] = field(default_factory=lambda: {"object_mounted": None})
+    aux: dict[str, object] = field(default_factory=dict)
+    """Wanted state of other benches' outputs by key (see ``ValveCommands.aux``); the sequencer
+    sends a key when its value changes."""
     results: list[ResultRow] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     grasped: bool = False
@@ -547,6 +550,12 @@ _RUNNERS: dict[type, type[Runner]] = {
     ResponseTimeStep: ResponseTimeRunner,
     LoadTestPointStep: LoadTestRunner,
 }
+
+
+def register_runner(step_type: type, runner_type: type[Runner]) -> None:
+    """Add the runner of a step kind defined outside this module (a :class:`StepExtension`
+    of :mod:`sequences`, e.g. :mod:`voltage_steps`)."""
+    _RUNNERS[step_type] = runner_type
 
 
 def make_runner(step: Step) -> Runner:

@@ -92,6 +92,8 @@ class GraspSequencer:
         self._sent_charge: dict[str, bool | None] = {ch: None for ch in CHANNELS}
         self._rig: dict[str, bool | None] = {"object_mounted": None}
         self._sent_rig: bool | None = None
+        self._aux: dict[str, object] = {}
+        self._sent_aux: dict[str, object] = {}
         self._results: list[ResultRow] = []
         self._finished: deque[Status] = deque(maxlen=HISTORY_LENGTH)
         self._status = Status()
@@ -155,6 +157,7 @@ class GraspSequencer:
         self._sent_setpoint_pa = {ch: None for ch in CHANNELS}
         self._sent_charge = {ch: None for ch in CHANNELS}
         self._sent_rig = None
+        self._sent_aux = {}
 
     # ------------------------------------------------------------------ commands
     def command(self, text: str, now_s: float) -> Status:
@@ -189,7 +192,9 @@ class GraspSequencer:
             note = f" (preempted '{old.sequence}')"
         seq = self._sequences[word]
         self._seq = seq
-        self._ctx = Context(word, now_s, self._setpoint_pa, self._charge, rig=self._rig)
+        self._ctx = Context(
+            word, now_s, self._setpoint_pa, self._charge, rig=self._rig, aux=self._aux
+        )
         self._index = 0
         self._runner = None
         self._started_at_s = now_s
@@ -283,6 +288,9 @@ class GraspSequencer:
             for ch in CHANNELS:
                 self._setpoint_pa[ch] = 0.0
                 self._charge[ch] = False
+            for key in self._aux:  # other benches' drives (e.g. the DEA voltages) to zero
+                if key.startswith("voltage_v/"):
+                    self._aux[key] = 0.0
             return "vent: every channel vented"
         return "hold: setpoints kept"
 
@@ -340,4 +348,9 @@ class GraspSequencer:
         rig = None
         if mounted is not None and mounted != self._sent_rig:
             rig = self._sent_rig = mounted
-        return ValveCommands(setpoints, charges, rig)
+        aux: dict[str, object] = {}
+        for key, value in self._aux.items():
+            if key not in self._sent_aux or self._sent_aux[key] != value:
+                aux[key] = value
+                self._sent_aux[key] = value
+        return ValveCommands(setpoints, charges, rig, aux)

@@ -771,12 +771,48 @@ class _Fields:
         return checked
 
 
+StepFields = _Fields
+"""Validated access to one step mapping (what a :class:`StepExtension` parser receives)."""
+
 # --------------------------------------------------------------------------- step parsers
 
 
+@dataclass(frozen=True)
+class StepExtension:
+    """Step kinds defined outside this module (another bench's steps, e.g. the DEA bench's
+    voltage steps in :mod:`soft_gripper_ros.control.voltage_steps`).
+
+    :param name: what the kinds are for (error messages).
+    :param specs: fields of each extra kind, like :data:`STEP_SPECS`.
+    :param parse: ``parse(kind, fields, name) -> [step records]``; ``fields`` is the validated
+        access to the step mapping (:class:`StepFields`).
+    """
+
+    name: str
+    specs: Mapping[str, tuple[Field, ...]]
+    parse: Any
+
+
 class _Parser:
-    def __init__(self, max_pressure_kpa: Mapping[str, float]):
+    def __init__(
+        self,
+        max_pressure_kpa: Mapping[str, float],
+        extensions: tuple[StepExtension, ...] = (),
+    ):
         self.max_kpa = dict(max_pressure_kpa)
+        self.specs: dict[str, tuple[Field, ...]] = dict(STEP_SPECS)
+        self.extra: dict[str, StepExtension] = {}
+        for ext in extensions:
+            for kind, fields_ in ext.specs.items():
+                if kind in self.specs:
+                    raise SequenceError.at(
+                        "", f"extensions[{ext.name!r}].{kind}", NO_VALUE, "must not redefine a kind"
+                    )
+                self.specs[kind] = tuple(fields_)
+                self.extra[kind] = ext
+        self.kind_field = (
+            dataclasses.replace(_KIND, choices=tuple(sorted(self.specs))) if self.extra else _KIND
+        )
 
     def pressure(
         self,
@@ -809,17 +845,19 @@ class _Parser:
     def step(self, where: _Where, raw: Any) -> list[Step]:
         if not isinstance(raw, Mapping):
             raise where.error("", raw, "must be a mapping with a 'kind' key")
-        kind = _KIND.check(
+        kind = self.kind_field.check(
             raw.get("kind"),
             file=where.file,
             path=join_path(where.path, "kind"),
             error=SequenceError,
         )
-        f = _Fields(where, raw, STEP_SPECS[kind])
+        f = _Fields(where, raw, self.specs[kind])
         name_spec = Field("name", kind, "step name in the results", type=str, min_length=1)
         base = f.check("name", raw.get("name", kind), name_spec).strip()
         if where.variables:
             base += "[" + ",".join(f"{k}={_fmt(v)}" for k, v in where.variables.items()) + "]"
+        if kind in self.extra:
+            return list(self.extra[kind].parse(kind, f, base))
         return getattr(self, f"_{kind}")(f, base)
 
     def steps(self, where: _Where, raw: Any) -> list[Step]:
@@ -1057,6 +1095,7 @@ def parse_sequences(
     max_pressure_kpa: Mapping[str, float] | None = None,
     *,
     file: str = "sequences",
+    extensions: tuple[StepExtension, ...] = (),
 ) -> dict[str, Sequence]:
     """Validate a parsed YAML document and build the sequences.
 
@@ -1064,6 +1103,7 @@ def parse_sequences(
     :param max_pressure_kpa: largest setpoint per channel [kPa gauge]; default
         :data:`DEFAULT_MAX_PRESSURE_KPA`.
     :param file: where the document came from, for error messages.
+    :param extensions: extra step kinds (another bench's, :class:`StepExtension`).
     :returns: the sequences by name, in file order.
     :raises SequenceError: on any schema violation, in the one format of
         :mod:`soft_gripper_ros.fields`: ``<file>: sequences.<name>.steps[<i>].<key>=<value>
@@ -1085,7 +1125,7 @@ def parse_sequences(
         raise SequenceError.at(
             file, "sequences", seqs, "must be a non-empty mapping of name -> sequence"
         )
-    parser = _Parser(limits)
+    parser = _Parser(limits, tuple(extensions))
     out: dict[str, Sequence] = {}
     for name, body in seqs.items():
         path = join_path("sequences", str(name))
@@ -1104,12 +1144,15 @@ def parse_sequences(
 
 
 def load_sequences(
-    path: str | Path, max_pressure_kpa: Mapping[str, float] | None = None
+    path: str | Path,
+    max_pressure_kpa: Mapping[str, float] | None = None,
+    extensions: tuple[StepExtension, ...] = (),
 ) -> dict[str, Sequence]:
     """Read and validate a sequences YAML file (see the module docstring for the layout).
 
     :param path: the YAML file.
     :param max_pressure_kpa: largest setpoint per channel [kPa gauge], see :func:`parse_sequences`.
+    :param extensions: extra step kinds, see :func:`parse_sequences`.
     :returns: the sequences by name.
     :raises SequenceError: when the file cannot be read or parsed, or violates the schema.
     """
@@ -1123,4 +1166,4 @@ def load_sequences(
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise SequenceError.at(str(path), "", NO_VALUE, f"is not valid YAML: {exc}") from None
-    return parse_sequences(data, max_pressure_kpa, file=str(path))
+    return parse_sequences(data, max_pressure_kpa, file=str(path), extensions=tuple(extensions))

@@ -52,6 +52,9 @@ class Measurements:
     laser_time_s: Mapping[str, float] = field(default_factory=dict)
     """Sample instant of each laser reading [s] (a reading arrives one control period after it
     was taken; timing metrics use this, not ``time_s``). Missing = ``time_s``."""
+    aux: Mapping[str, object] = field(default_factory=dict)
+    """Measurements of other benches by key (empty on the E-Gripper bench), e.g. the DEA bench's
+    ``hv/voltage_v/<ch>`` [V], ``dea/angle_rad`` [rad] (:mod:`voltage_steps`)."""
 
 
 @dataclass(frozen=True)
@@ -70,6 +73,10 @@ class ValveCommands:
     gripper's workspace, False takes it away (the paper's response-time test is on a free
     finger, 001 Sec. 4.2); None = no change."""
 
+    aux: Mapping[str, object] = field(default_factory=dict)
+    """Other benches' commands that changed this tick, by key (empty on the E-Gripper bench),
+    e.g. the DEA bench's ``voltage_v/<ch>`` [V], ``hv/arm`` (:mod:`voltage_steps`)."""
+
     @property
     def empty(self) -> bool:
         """True when the tick changes nothing."""
@@ -77,4 +84,5 @@ class ValveCommands:
             not self.set_pressure_gauge_pa
             and not self.directional_charge
             and self.object_mounted is None
+            and not self.aux
         )

@@ -22,10 +22,20 @@ from typing import Any
 from rclpy.node import Node
 
 from soft_gripper_ros.nodes.codecs import CODECS
-from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS, LOCKSTEP_QOS, LockstepParticipant
+from soft_gripper_ros.nodes.lockstep_ros import (
+    COMMAND_QOS,
+    EXTERNAL_SUFFIX,
+    LOCKSTEP_QOS,
+    LockstepParticipant,
+)
 from soft_gripper_ros.sim.lockstep.barrier import Tick
-from soft_gripper_ros.sim.participants.base import Participant, TickInfo
-from soft_gripper_ros.sim.participants.ports import TickInputs, Timing
+from soft_gripper_ros.sim.participants.base import Participant, ServiceReply, TickInfo
+from soft_gripper_ros.sim.participants.ports import (
+    EXTERNAL_QUEUE,
+    TickInputs,
+    Timing,
+    external_policy,
+)
 
 
 class ParticipantNode(Node):
@@ -80,6 +90,16 @@ class ParticipantNode(Node):
             self._decode[topic] = decode
         self._port_pubs = {}
         self._encode: dict[str, Callable[[Any], Any]] = {}
+        # external inputs: the applied users' messages are republished (counted) on the topic
+        self.lock.keep_external_suffix = True
+        self._echo = {
+            spec.topic: self.lock.publisher(CODECS[spec.kind].msg_type, spec.topic)
+            for spec in participant.inputs()
+            if spec.external
+        }
+        self._queued: dict[str, int] = {}  # service commands queued since the last tick
+        self.dropped_external: dict[str, int] = {}
+        """Users' messages dropped by the external policy, per topic (reported in the log)."""
         for spec in participant.outputs():
             if spec.topic in self._port_pubs:
                 continue
@@ -97,12 +117,29 @@ class ParticipantNode(Node):
     def _make_service(self, name: str, kind: str) -> None:
         from std_srvs.srv import SetBool, Trigger
 
+        from rclpy.qos import QoSProfile
+
         srv_type = SetBool if kind == "set_bool" else Trigger
+        # a deep request queue: a burst of calls is answered, not dropped (depth 10 by default)
+        qos = QoSProfile(depth=1000)
 
         def handler(request: Any, response: Any) -> Any:
             reply = self.participant.call_service(name, getattr(request, "data", None))
+            full = [
+                t
+                for t, _ in reply.inject
+                if self._queued.get(t, 0) >= EXTERNAL_QUEUE.get(self._specs[t].kind, 1) > 1
+            ]
+            if reply.success and full:
+                reply = ServiceReply(
+                    False,
+                    f"rejected: {self._queued[full[0]]} commands already queued on {full[0]} "
+                    f"for the next tick (at most {EXTERNAL_QUEUE[self._specs[full[0]].kind]} "
+                    "per tick); call again",
+                )
             for topic, value in reply.inject:
                 spec = self._specs[topic]
+                self._queued[topic] = self._queued.get(topic, 0) + 1
                 self.lock.inject_external(topic, CODECS[spec.kind].encode(value))
             response.success = bool(reply.success)
             response.message = reply.message
@@ -113,14 +150,36 @@ class ParticipantNode(Node):
                 self.get_logger().warning(f"{name}: {reply.message}")
             return response
 
-        self.create_service(srv_type, name, handler)
+        self.create_service(srv_type, name, handler, qos_profile=qos)
 
     def _on_tick(self, tick: Tick, delivered: list[tuple[str, Any]]) -> None:
         if tick.final:
             return  # the run ended at the previous tick: nothing steps any more
         dt = tick.stamp_ns - self._prev_ns if tick.index > 0 else 0
         self._prev_ns = tick.stamp_ns
-        values = [(t, self._decode[t](m)) for t, m in delivered]
+        self._queued.clear()
+        counted: list[tuple[str, Any]] = []
+        external: dict[str, list[Any]] = {}
+        for t, m in delivered:
+            if t.endswith(EXTERNAL_SUFFIX):
+                external.setdefault(t[: -len(EXTERNAL_SUFFIX)], []).append(m)
+            else:
+                counted.append((t, m))
+        for topic, msgs in external.items():
+            # users' messages take effect from the next tick: republish the applied ones
+            kept, dropped = external_policy(self._specs[topic], msgs)
+            for m in kept:
+                self._echo[topic].publish(m)
+            if dropped:
+                total = self.dropped_external.get(topic, 0) + dropped
+                self.dropped_external[topic] = total
+                self.get_logger().warning(
+                    f"tick {tick.index}: {dropped} message(s) on {topic} from outside the bench "
+                    f"superseded in this tick ({total} so far; policy: "
+                    f"{'latest wins' if len(kept) == 1 else 'first 10 applied'})",
+                    throttle_duration_sec=1.0,
+                )
+        values = [(t, self._decode[t](m)) for t, m in counted]
         outs = self.participant.step(TickInfo(tick.index, tick.stamp_ns, dt), TickInputs(values))
         for pub in outs:
             self._port_pubs[pub.topic].publish(self._encode[pub.topic](pub.value))

@@ -174,6 +174,8 @@ class LockstepParticipant:
         self.name = name
         self._on_tick = on_tick
         self._required = list(required_inputs)
+        self.keep_external_suffix = False
+        """Deliver external messages as ``<topic>#external`` (the host echoes them)."""
         self._inbox = LockstepInbox()
         self._counter = PublishCounter()
         self._pending: Tick | None = None
@@ -203,7 +205,7 @@ class LockstepParticipant:
         topic: str,
         qos: QoSProfile = LOCKSTEP_QOS,
         raw: bool = False,
-        external: bool = False,
+        external: bool | str = False,
         same_tick: bool = False,
     ) -> str:
         """Buffer ``topic`` in the inbox; its messages reach ``on_tick``.
@@ -211,8 +213,12 @@ class LockstepParticipant:
         :param external: the topic may also be published by nodes outside the lockstep (a user's
             ``ros2 topic pub`` while the controller publishes it too). Each message's publisher
             (``MessageInfo.publisher_gid``, looked up in the graph) decides: a participant's
-            message is counted, anyone else's is delivered at the next tick. Needs an executor
+            message is counted, anyone else's is delivered at the next tick under
+            ``<topic>#external``. ``qos`` is then the external subscription's QoS (volatile:
+            matches every publisher); the counted one is :data:`LOCKSTEP_QOS`. Needs an executor
             that passes MessageInfo (``SingleThreadedExecutor``; see ``runner.py``).
+            ``external="drop"``: only the participants' messages are taken (the recorder: the
+            participant that applies a user's command republishes it, counted).
         :param same_tick: the producer publishes exactly one message per tick that is delivered
             in the same tick (a ``SAME_TICK`` port): tick k waits for its (k+1)-th message.
         :returns: the resolved topic name (the key in the delivered list).
@@ -224,16 +230,38 @@ class LockstepParticipant:
             if self._pending is not None:
                 self._try_run()
 
-        def callback_with_info(msg: Any, info: dict) -> None:
+        def counted_with_info(msg: Any, info: dict) -> None:
             name = holder["topic"]
-            if not self._from_participant(name, info):
-                name = name + EXTERNAL_SUFFIX
+            if self._from_participant(name, info) is False:
+                return  # a user's transient-local publisher: taken by the external subscription
             self._inbox.push(name, msg)
             if self._pending is not None:
                 self._try_run()
 
-        cb = callback_with_info if external else callback
-        sub = self._node.create_subscription(msg_type, topic, cb, qos, raw=raw)
+        def external_with_info(msg: Any, info: dict) -> None:
+            name = holder["topic"]
+            if self._from_participant(name, info) is True:
+                return  # a participant's message: taken (counted) by the counted subscription
+            self._inbox.push(name + EXTERNAL_SUFFIX, msg)
+            if self._pending is not None:
+                self._try_run()
+
+        if external == "drop":
+            sub = self._node.create_subscription(
+                msg_type, topic, counted_with_info, LOCKSTEP_QOS, raw=raw
+            )
+            external = False
+        elif external:
+            # two subscriptions: the counted one matches the participants' transient-local
+            # writers (history survives late matching), the external one is volatile so every
+            # user publisher (``ros2 topic pub`` defaults to volatile) matches; the publisher of
+            # each message (MessageInfo.publisher_gid) decides which one takes it
+            sub = self._node.create_subscription(
+                msg_type, topic, counted_with_info, LOCKSTEP_QOS, raw=raw
+            )
+            self._node.create_subscription(msg_type, topic, external_with_info, qos, raw=raw)
+        else:
+            sub = self._node.create_subscription(msg_type, topic, callback, qos, raw=raw)
         holder["topic"] = sub.topic_name
         self._inbox.add_topic(sub.topic_name)
         if same_tick:
@@ -271,7 +299,10 @@ class LockstepParticipant:
         if self._pending is not None:
             self._try_run()
 
-    def _from_participant(self, topic: str, info: dict) -> bool:
+    def _from_participant(self, topic: str, info: dict) -> bool | None:
+        """True: a participant's message; False: a user's; None: publisher not in the graph
+        cache (participants publish only inside ticks, after discovery, so None is a new user
+        publisher: the external subscription takes it, the counted one does too)."""
         gid = bytes((info.get("publisher_gid") or {}).get("data", b""))
         known = self._gid_is_participant.get(gid)
         if known is None:
@@ -280,7 +311,7 @@ class LockstepParticipant:
                 self._gid_node[g] = endpoint.node_name
             node = self._gid_node.get(gid)
             if node is None:
-                return True  # not in the graph cache yet: assume a participant
+                return None
             known = node in self._participant_nodes
             if self._participant_nodes:
                 self._gid_is_participant[gid] = known
@@ -347,10 +378,12 @@ class LockstepParticipant:
         if not self._inbox.ready(expected):
             return
         self._pending = None
-        delivered = [
-            (t[: -len(EXTERNAL_SUFFIX)] if t.endswith(EXTERNAL_SUFFIX) else t, m)
-            for t, m in self._inbox.take(expected)
-        ]
+        delivered = self._inbox.take(expected)
+        if not self.keep_external_suffix:
+            delivered = [
+                (t[: -len(EXTERNAL_SUFFIX)] if t.endswith(EXTERNAL_SUFFIX) else t, m)
+                for t, m in delivered
+            ]
         self._on_tick(tick, delivered)
         self._last_index = tick.index
         self._ticks_seen += 1

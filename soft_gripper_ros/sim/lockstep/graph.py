@@ -6,7 +6,9 @@ edges, receives
 
 * the ``NEXT_TICK`` values published at tick k-1,
 * the ``SAME_TICK`` values its producers published at tick k (they ran before it),
-* external values (a user's command, a service call) injected since tick k-1,
+* external values (a user's command, a service call) injected before tick k-1: tick k-1
+  republished them on their topic (the bag holds what was applied, stamped with the tick it
+  takes effect from),
 
 steps, and publishes. This is the order the ROS lockstep (:mod:`soft_gripper_ros.nodes.lockstep_ros`)
 guarantees across processes, so a graph run and a multi-process run give the same values;
@@ -20,7 +22,14 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from soft_gripper_ros.sim.participants.base import Participant, ServiceReply, TickInfo
-from soft_gripper_ros.sim.participants.ports import PortSpec, Published, TickInputs, Timing, wire
+from soft_gripper_ros.sim.participants.ports import (
+    PortSpec,
+    Published,
+    TickInputs,
+    Timing,
+    external_policy,
+    wire,
+)
 
 
 class GraphError(ValueError):
@@ -102,6 +111,11 @@ class Graph:
             {s.topic for s in p.inputs() if s.timing is Timing.SAME_TICK} for p in self.participants
         ]
         self._sorted_inputs = [sorted(ins) for ins in self._inputs]
+        self._external_specs: dict[str, PortSpec] = {
+            spec.topic: spec for p in self.participants for spec in p.inputs() if spec.external
+        }
+        self.dropped_external: dict[str, int] = defaultdict(int)
+        """Users' values dropped by the external policy, per topic."""
         self.tick_index = -1
         self._previous: dict[str, list[Any]] = {}  # the last tick's values per topic, in order
         self._external: dict[str, list[Any]] = defaultdict(list)
@@ -121,10 +135,18 @@ class Graph:
         return out
 
     def inject(self, topic: str, value: Any) -> None:
-        """A value from outside the bench (a user's message): delivered at the next tick to every
-        participant that reads ``topic``, after the participants' own values of that topic."""
-        if not any(topic in ins for ins in self._inputs):
-            raise GraphError(f"no participant reads {topic}")
+        """A value from outside the bench (a user's message, a service call). As on the ROS
+        graph, the next tick republishes it on ``topic`` (after the external policy, see
+        :func:`~soft_gripper_ros.sim.participants.ports.external_policy`) and the tick after
+        delivers it to every participant that reads the topic.
+
+        :raises GraphError: when no participant reads ``topic`` as an external input.
+        """
+        if topic not in self._external_specs:
+            raise GraphError(
+                f"no participant reads {topic} as an external input; external inputs: "
+                f"{sorted(self._external_specs)}"
+            )
         self._external[topic].append(wire(value))
 
     def call_service(self, participant: str, service: str, request: Any) -> ServiceReply:
@@ -141,6 +163,10 @@ class Graph:
         external, self._external = self._external, defaultdict(list)
         previous = self._previous
         now: dict[str, list[Any]] = defaultdict(list)  # this tick's values per topic, in order
+        for topic, values in external.items():  # republished at this tick (module docstring)
+            kept, dropped = external_policy(self._external_specs[topic], values)
+            now[topic].extend(kept)
+            self.dropped_external[topic] += dropped
         produced: dict[str, list[Published]] = {}
         for i in self._order:
             part, same = self.participants[i], self._same_tick[i]
@@ -148,8 +174,6 @@ class Graph:
             for topic in self._sorted_inputs[i]:
                 src = now if topic in same else previous
                 for v in src.get(topic, ()):
-                    values.append((topic, v))
-                for v in external.get(topic, ()):
                     values.append((topic, v))
             outs = [Published(o.topic, wire(o.value)) for o in part.step(tick, TickInputs(values))]
             produced[self.names[i]] = outs

@@ -293,6 +293,28 @@ class TickInputs:
         return [v for t, v in self.values if t == topic]
 
 
+EXTERNAL_QUEUE: dict[PortKind, int] = {PortKind.TEXT: 10}
+"""Per tick and external input topic, how many users' values are applied: commands (TEXT: a
+sequence name, ``cancel``) are queued up to 10 in arrival order; setpoints and switches
+(everything else) follow *latest wins*. The rest are dropped and reported."""
+
+
+def external_policy(spec: PortSpec, values: Sequence[Any]) -> tuple[list[Any], int]:
+    """The users' values of one tick that are applied, and how many were dropped.
+
+    External values are applied one tick after they arrive: the participant that reads the
+    port republishes each applied value on the port's topic (counted, so the bag holds exactly
+    the applied commands with the stamp of the tick they take effect from) and receives it
+    back at the next tick like any participant's value.
+    """
+    keep = EXTERNAL_QUEUE.get(spec.kind, 1)
+    if len(values) <= keep:
+        return list(values), 0
+    if keep == 1:
+        return [values[-1]], len(values) - 1
+    return list(values[:keep]), len(values) - keep
+
+
 def wire(value: Any) -> Any:
     """``value`` rounded to its message's precision (plain bool/float/str pass unchanged)."""
     method = getattr(value, "wire", None)
