@@ -23,13 +23,14 @@ valves:
 mechanics:
   mu_static: 0.708115283
   mu_kinetic: 0.531086462
+  palm_pad_offset_m: 0.005
 fit:
   paper: 001_48d883bd2c40a80c.txt
   command: soft-gripper calibrate
   date: '2026-12-15'
   bench: soft_gripper_ros.sim.bench.Bench (valves -> plant -> sensors -> controller)
-  runs: 15
-  wall_s: 87.3
+  runs: 20
+  wall_s: 129.6
   response_time:
     fitted:
     - valves.p1/p2/p3.proportional.sonic_conductance_m3_s_pa = conductance_scale x config/egripper.yaml
@@ -71,6 +72,33 @@ fit:
     at_bound: []
     nfev: 3
     status: '`ftol` termination condition is satisfied.'
+    segment_response_s:
+      30 kPa:
+      - 0.0285
+      - 0.0487
+      - 0.0697
+      60 kPa:
+      - 0.0653
+      - 0.1029
+      - 0.156
+      90 kPa:
+      - 0.1018
+      - 0.1568
+      - 0.2244
+      120 kPa:
+      - 0.1347
+      - 0.2042
+      - 0.2907
+      150 kPa:
+      - 0.1648
+      - 0.2482
+      - 0.3533
+    segment_order_tip_middle_root:
+      30 kPa: true
+      60 kPa: true
+      90 kPa: true
+      120 kPa: true
+      150 kPa: true
   gripping_force:
     fitted:
     - mechanics.mu_static
@@ -89,5 +117,23 @@ fit:
     optimizer: scipy.optimize.brentq on F(mu_static) - 35 N, then the better of root -/+ xtol
     evaluations: 9
     status: brentq root 0.7056; F = 34.64 / 35.28 N at mu -/+ 0.0025; the closer one is kept
-  not_fitted: first-contact pressure, force at the other pressures (linearity) and the response-time
-    shape are predictions of config/egripper.yaml
+  not_fitted: first-contact pressure, all-segments contact, the force at the other pressures (linearity
+    from the grip onset) and the response-time shape are predictions of config/egripper.yaml
+  workspace_height:
+    fitted:
+    - 'mechanics.palm_pad_offset_m (the rig''s seat: sphere against the palm face, this far above the
+      finger-base plane)'
+    target: '001 Sec. 4.3: enveloping grip at approximately 43 kPa, read as the grip onset (zero of the
+      straight line through the held load-test points, 001 Fig. 14)'
+    sequence: sphere_grasp_load_test
+    paper_kpa: 43.0
+    model_kpa: 77.34
+    tolerance: 0.1
+    seat_offset_m: 0.005
+    bounds_m:
+    - 0.0
+    - 0.045
+    optimizer: scipy.optimize.brentq on onset(seat) - 43 kPa
+    evaluations: 3
+    status: target 43 kPa not reached by the seat in [0, 45] mm (onset 76.3 / 57.0 kPa there); the nominal
+      5 mm is kept; with the fitted mu_static the onset is 77.3 kPa

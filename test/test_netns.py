@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import os
+import select
 import shutil
 import subprocess
 import sys
@@ -170,6 +171,10 @@ def test_counter_sees_a_participant_that_asks_for_the_subnet(netns: NetnsPair) -
         text=True,
     )
     try:
+        ready, _, _ = select.select([proc.stdout], [], [], 60.0)
+        assert ready, "the probe did not start within 60 s"
+        description = proc.stdout.readline()
+        assert "SUBNET (yours)" in description, description + proc.stdout.read()
         deadline = time.monotonic() + 30.0
         while netns.stats("a")["tx"] == before and time.monotonic() < deadline:
             assert proc.poll() is None, proc.stdout.read()
@@ -178,12 +183,11 @@ def test_counter_sees_a_participant_that_asks_for_the_subnet(netns: NetnsPair) -
     finally:
         proc.terminate()
         try:
-            out, _ = proc.communicate(timeout=10)
+            proc.communicate(timeout=10)
         except subprocess.TimeoutExpired:
             proc.kill()
-            out, _ = proc.communicate()
+            proc.communicate()
         release_domain_id(domain)
-    assert "SUBNET (yours)" in out, out
 
 
 def test_demo_sends_no_packet_off_the_machine(netns: NetnsPair, tmp_path: Path) -> None:

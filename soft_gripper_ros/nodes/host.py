@@ -115,9 +115,8 @@ class ParticipantNode(Node):
         return any(s.external for s in self.participant.inputs())
 
     def _make_service(self, name: str, kind: str) -> None:
-        from std_srvs.srv import SetBool, Trigger
-
         from rclpy.qos import QoSProfile
+        from std_srvs.srv import SetBool, Trigger
 
         srv_type = SetBool if kind == "set_bool" else Trigger
         # a deep request queue: a burst of calls is answered, not dropped (depth 10 by default)

@@ -61,9 +61,15 @@ def run_node(
         try:
             node = factory()
         except (ParameterError, ValueError) as exc:
+            if not rclpy.ok():
+                return 0  # SIGINT/SIGTERM while the node was being built: a clean stop
             name = getattr(factory, "__name__", "node")
             print(f"[{name}] invalid configuration: {exc}", file=sys.stderr, flush=True)
             return 2
+        except Exception:
+            if not rclpy.ok():
+                return 0  # SIGINT/SIGTERM while the node was being built: a clean stop
+            raise
         if executor is None and getattr(node, "needs_message_info", False):
             # rclpy 9.1's EventsExecutor raises SystemError on callbacks taking MessageInfo,
             # which the external-input subscriptions need
@@ -80,8 +86,11 @@ def run_node(
         finally:
             ex.shutdown()
     except Exception as exc:  # noqa: BLE001 - last-resort report with context, then exit 1
-        print(f"[{getattr(factory, '__name__', 'node')}] fatal: {exc!r}", file=sys.stderr)
-        code = 1
+        if rclpy.ok():
+            print(f"[{getattr(factory, '__name__', 'node')}] fatal: {exc!r}", file=sys.stderr)
+            code = 1
+        # else: a signal shut the context down while a callback ran ("context is invalid"):
+        # that is the requested clean stop, exit 0
     finally:
         if node is not None:
             close = getattr(node, "close", None)
