@@ -183,3 +183,16 @@ def test_main_usage_and_errors(tmp_path: Path, capsys) -> None:
     assert "no .mcap file" in capsys.readouterr().err
     with pytest.raises(BagError, match="must be a bag directory"):
         repair(tmp_path / "missing")
+
+
+def test_an_empty_file_without_metadata_becomes_an_empty_bag(tmp_path: Path) -> None:
+    """The issue's 5 s SIGKILL of the old recorder: a 0-byte .mcap and no metadata.yaml."""
+    bag = tmp_path / "zero"
+    bag.mkdir()
+    (bag / "zero_0.mcap").write_bytes(b"")
+    assert BagReader(bag).message_count == 0
+    result = repair(bag)
+    assert result.files[0].rewritten and result.metadata_rewritten
+    with RosbagsReader(bag) as rosbags:
+        assert rosbags.message_count == 0
+    assert not repair(bag).changed

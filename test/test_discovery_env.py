@@ -201,3 +201,9 @@ def test_init_context_on_the_default_context_for_nodes(monkeypatch: pytest.Monke
         assert not rclpy.ok()
     finally:
         dom.release_domain_id(int(os.environ["ROS_DOMAIN_ID"]))
+
+
+def test_description_never_calls_the_ros_default_domain_private() -> None:
+    ros = ros_env(None, CLEAN, private_domain=False)
+    assert "ROS_DOMAIN_ID=0 (ROS default)" in ros.description and "private" not in ros.description
+    assert "localhost only" in ros.description

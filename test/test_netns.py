@@ -171,10 +171,15 @@ def test_counter_sees_a_participant_that_asks_for_the_subnet(netns: NetnsPair) -
         text=True,
     )
     try:
-        ready, _, _ = select.select([proc.stdout], [], [], 60.0)
-        assert ready, "the probe did not start within 60 s"
-        description = proc.stdout.readline()
-        assert "SUBNET (yours)" in description, description + proc.stdout.read()
+        lines: list[str] = []
+        start_by = time.monotonic() + 60.0
+        while not (lines and lines[-1].startswith("ROS:")):  # the probe's description line
+            ready, _, _ = select.select(
+                [proc.stdout], [], [], max(0.0, start_by - time.monotonic())
+            )
+            assert ready and proc.poll() is None, f"the probe did not start: {lines}"
+            lines.append(proc.stdout.readline())
+        assert "SUBNET (yours)" in lines[-1], lines
         deadline = time.monotonic() + 30.0
         while netns.stats("a")["tx"] == before and time.monotonic() < deadline:
             assert proc.poll() is None, proc.stdout.read()

@@ -21,4 +21,4 @@ def test_measure_plant_tiny_returns_the_benchmark_keys() -> None:
     ):
         assert math.isfinite(result[key]) and result[key] >= 0.0, key
     assert result["plant_angle_error_rad"] < 1e-3  # substep / 10 reference, RK4: h^4
-    assert result["plant_ticks"] > 0 and result["plant_rk4_steps"] >= result["plant_ticks"]
+    assert result["plant_steps"] > 0 and result["plant_rk4_steps"] >= result["plant_steps"]

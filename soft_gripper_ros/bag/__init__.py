@@ -16,6 +16,8 @@ Modules:
 - :mod:`.reader` -- :class:`BagReader`.
 - :mod:`.recorder` -- :class:`RecorderCore` (topic registry, counts, signal-safe finish).
 - :mod:`.player` -- :class:`PlayerCore` (bag time <-> playback time, rate, ``/clock``).
+- :mod:`.repair` -- ``repair(dir)``: summary, index, footer and metadata.yaml for the bag of a
+  killed recorder (``soft-gripper bag repair DIR``; :func:`.writer.loss_bound` says what is lost).
 
 The submodules are imported lazily so that ``from soft_gripper_ros.bag import BagError`` stays
 cheap.

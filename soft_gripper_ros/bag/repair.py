@@ -26,7 +26,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
@@ -102,10 +102,14 @@ class RepairResult:
         lines = []
         for f in self.files:
             if f.rewritten:
+                tail = (
+                    f"dropped {f.dropped_bytes} bytes of incomplete tail ({f.stop_reason})"
+                    if f.dropped_bytes
+                    else "no incomplete tail, only summary and footer were missing"
+                )
                 lines.append(
                     f"{f.path}: {'to rewrite' if self.dry_run else 'rewritten'} with "
-                    f"{f.message_count} messages; dropped {f.dropped_bytes} bytes of incomplete "
-                    f"tail ({f.stop_reason or 'end of file'})"
+                    f"{f.message_count} messages; {tail}"
                 )
             else:
                 lines.append(f"{f.path}: complete, {f.message_count} messages")
@@ -200,7 +204,7 @@ def _complete_contents(stream: IO[bytes]) -> _FileContents | None:
 
 
 def _rewrite(
-    source: IO[bytes], target: IO[bytes], serialized_metadata: Any
+    source: IO[bytes], target: IO[bytes], serialized_metadata: Callable[[_FileContents], str]
 ) -> tuple[_FileContents, CompleteRecords]:
     """Copy the complete records of ``source`` into a fresh, finished MCAP file ``target``.
 
@@ -375,7 +379,7 @@ def repair(dir_path: str | os.PathLike[str], *, dry_run: bool = False) -> Repair
 
 
 def _rewrite_file(
-    file_path: Path, serialized: Any, dry_run: bool
+    file_path: Path, serialized: Callable[[_FileContents], str], dry_run: bool
 ) -> tuple[_FileContents, CompleteRecords]:
     """Rewrite one file through a temporary file and an atomic rename (or just read it)."""
     tmp = file_path.with_name(file_path.name + ".repair.tmp")

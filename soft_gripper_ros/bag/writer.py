@@ -88,7 +88,7 @@ _COMPRESSIONS = {
     "zstd": CompressionType.ZSTD,
     "lz4": CompressionType.LZ4,
 }
-_BAG_FILE_SUFFIXES = (".mcap", ".db3")
+_BAG_FILE_SUFFIXES = (".mcap", ".db3", ".mcap.repair.tmp")
 _BAG_FILE_NAMES = frozenset({METADATA_FILENAME, METADATA_FILENAME + ".tmp"})
 _MIN_CHUNK_BYTES = 1024
 _MAX_CHUNK_BYTES = 1 << 30
@@ -456,6 +456,7 @@ class BagWriter:
         except Exception:
             self._file.close()
             raise
+        self._add_message = self._mcap.add_message  # bound once: write() is the hot path
         self._topics: dict[str, _Topic] = {}
         self._schema_ids: dict[str, int] = {}
         self._last_ns = -1
@@ -660,7 +661,7 @@ class BagWriter:
             serialized = self._as_payload(topic, serialized)
         if sequence.__class__ is not int or not 0 <= sequence <= 0xFFFFFFFF:
             raise BagError(f"sequence={sequence!r} must be an integer in [0, 4294967295]")
-        self._mcap.add_message(entry.channel_id, log_time_ns, serialized, publish_time_ns, sequence)
+        self._add_message(entry.channel_id, log_time_ns, serialized, publish_time_ns, sequence)
         # statistics: per topic only (the totals are sums), plus the order check
         if entry.count == 0:
             entry.first = entry.last = log_time_ns

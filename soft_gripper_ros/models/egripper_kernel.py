@@ -529,8 +529,8 @@ def apply_drive(drive: NDArray[np.float64], chamber: NDArray[np.float64]) -> Non
         charge = drive[k, D_CHARGE] > 0.5
         valve = (drive[k, D_ACH] if charge else drive[k, D_AEX]) / chamber[c, 6]
         inlet = chamber[c, 5]
-        if valve > 0.0:
-            chamber[c, 2] = 1.0 / math.sqrt(1.0 / max(valve, 1e-300) ** 2 + 1.0 / inlet**2)
+        if valve > 1e-150:  # (numba raises on a float division by zero; numpy: same value)
+            chamber[c, 2] = 1.0 / math.sqrt(1.0 / valve**2 + 1.0 / inlet**2)
         else:
             chamber[c, 2] = 0.0
         chamber[c, 3] = 1.0 if charge else 0.0
@@ -613,7 +613,7 @@ def integrate(
 @njit(cache=True)
 def integrate_schedule(
     x: NDArray[np.float64],
-    dt: float,
+    dts: NDArray[np.float64],
     fp: NDArray[np.float64],
     drives: NDArray[np.float64],
     mounted: NDArray[np.float64],
@@ -631,12 +631,12 @@ def integrate_schedule(
     joint_type: NDArray[np.int64],
     theta_out: NDArray[np.float64],
 ) -> int:
-    """Open loop: tick k uses ``drives[k]`` (4, 11) and ``mounted[k]``, steps ``dt`` and stores
-    the joint angles in ``theta_out[k]`` (45,). The benchmark's replay (perf/plant.py)."""
+    """Open loop: step k uses ``drives[k]`` (4, 11) and ``mounted[k]`` over ``dts[k]`` [s] and
+    stores the joint angles in ``theta_out[k]`` (45,). The benchmark's replay (perf/plant.py)."""
     total = 0
     for k in range(drives.shape[0]):
         fp[F_MOUNTED] = mounted[k]
-        total += integrate(x, dt, fp, drives[k], ports, chamber, joint, joint_chamber, quad_yl,
+        total += integrate(x, dts[k], fp, drives[k], ports, chamber, joint, joint_chamber, quad_yl,
                            quad_wy, link_len, pt_link, pt_local, work, tab,
                            joint_type)  # fmt: skip
         for i in range(N_J):

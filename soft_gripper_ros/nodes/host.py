@@ -72,6 +72,7 @@ class ParticipantNode(Node):
             self._on_tick,
             required_inputs=required,
             stop_check=lambda: participant.wants_stop,
+            on_lost=self._on_lost,
         )
         self._decode: dict[str, Callable[[Any], Any]] = {}
         self._specs = {s.topic: s for s in participant.inputs()}
@@ -181,6 +182,14 @@ class ParticipantNode(Node):
         values = [(t, self._decode[t](m)) for t, m in counted]
         outs = self.participant.step(TickInfo(tick.index, tick.stamp_ns, dt), TickInputs(values))
         for pub in outs:
+            self._port_pubs[pub.topic].publish(self._encode[pub.topic](pub.value))
+        self._drain_log()
+
+    def _on_lost(self, nodes: list[str]) -> None:
+        self.get_logger().error(
+            f"sim_clock dropped participants {nodes} (stopped acknowledging): safe state"
+        )
+        for pub in self.participant.on_participants_lost(nodes):
             self._port_pubs[pub.topic].publish(self._encode[pub.topic](pub.value))
         self._drain_log()
 

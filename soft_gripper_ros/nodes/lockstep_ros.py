@@ -84,10 +84,18 @@ def decode_counts(values: Sequence[KeyValue]) -> dict[str, int]:
     return {kv.key: int(kv.value) for kv in values if not kv.key.startswith("@")}
 
 
-def tick_to_msg(tick: Tick, node_names: Sequence[str] = ()) -> DiagnosticStatus:
+DROPPED_KEY = "@dropped"
+"""Key of the tick message's entry naming the node names of participants the clock dropped."""
+
+
+def tick_to_msg(
+    tick: Tick, node_names: Sequence[str] = (), dropped: Sequence[str] = ()
+) -> DiagnosticStatus:
     """The ``/sim/tick`` message of a tick (with the participants' node names)."""
     values = encode_counts(dict(tick.expected_counts))
     values.append(KeyValue(key=NODES_KEY, value=",".join(sorted(node_names))))
+    if dropped:
+        values.append(KeyValue(key=DROPPED_KEY, value=",".join(sorted(dropped))))
     if tick.final:
         values.append(KeyValue(key=FINAL_KEY, value="1"))
     return DiagnosticStatus(
@@ -97,6 +105,14 @@ def tick_to_msg(tick: Tick, node_names: Sequence[str] = ()) -> DiagnosticStatus:
         message=str(tick.stamp_ns),
         values=values,
     )
+
+
+def msg_dropped(msg: DiagnosticStatus) -> set[str]:
+    """Node names of the participants the clock dropped, carried by a tick message."""
+    for kv in msg.values:
+        if kv.key == DROPPED_KEY:
+            return {n for n in kv.value.split(",") if n}
+    return set()
 
 
 def msg_node_names(msg: DiagnosticStatus) -> set[str]:
@@ -166,9 +182,12 @@ class LockstepParticipant:
         required_inputs: Sequence[str] = (),
         ready_check: Callable[[], bool] | None = None,
         stop_check: Callable[[], bool] | None = None,
+        on_lost: Callable[[list[str]], None] | None = None,
     ) -> None:
         self._node = node
         self._stop_check = stop_check
+        self._on_lost = on_lost
+        self._dropped_nodes: set[str] = set()
         self._same_tick: set[str] = set()
         self._ready_check = ready_check
         self.name = name
@@ -349,6 +368,22 @@ class LockstepParticipant:
             )
         )
 
+    def _handle_dropped(self, dropped: set[str]) -> None:
+        """The clock dropped participants: stop waiting for same-tick inputs only they
+        publish, and tell the node (safe state)."""
+        new = sorted(dropped - self._dropped_nodes)
+        self._dropped_nodes = set(dropped)
+        for topic in list(self._same_tick):
+            writers = {i.node_name for i in self._node.get_publishers_info_by_topic(topic)}
+            if not writers or writers <= self._dropped_nodes:
+                self._same_tick.discard(topic)
+                self._node.get_logger().error(
+                    f"same-tick input {topic} lost its publisher ({sorted(writers)} dropped by "
+                    "sim_clock): going on without it"
+                )
+        if new and self._on_lost is not None:
+            self._on_lost(new)
+
     def _expected(self, tick: Tick) -> dict[str, int]:
         expected = dict(tick.expected_counts)
         if not tick.final:
@@ -364,6 +399,9 @@ class LockstepParticipant:
     def _on_tick_msg(self, msg: DiagnosticStatus) -> None:
         if not self._participant_nodes:
             self._participant_nodes = msg_node_names(msg)
+        dropped = msg_dropped(msg)
+        if dropped != self._dropped_nodes:
+            self._handle_dropped(dropped)
         tick = msg_to_tick(msg)
         if tick.index <= self._last_index:
             return  # transient-local history replay of an old tick

@@ -13,7 +13,7 @@ from __future__ import annotations
 import sys
 import time
 
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -76,6 +76,21 @@ PARAMS = [
         "Exit (code 0) once the final tick of a run is acknowledged by every participant.",
     ),
     ParamSpec(
+        "participant_timeout_s",
+        30.0,
+        "Wall seconds a tick may wait for a participant before sim_clock drops it from the "
+        "lockstep (ERROR on /diagnostics, every node told: valves vent, controller aborts) and "
+        "goes on without it; 0 = wait forever.",
+        low=0.0,
+        high=3600.0,
+    ),
+    ParamSpec(
+        "optional_participants",
+        ["recorder", "player"],
+        "Participants whose loss is not a bench fault: dropped after participant_timeout_s "
+        "without telling the others to go to their safe state (the bench goes on).",
+    ),
+    ParamSpec(
         "summary_file",
         "",
         "Write a JSON summary of the run (ticks, simulated and wall time, messages published "
@@ -109,6 +124,9 @@ class SimClockNode(Node):
         self._paused = bool(p["start_paused"])
         self._exit_when_finished = bool(p["exit_when_finished"])
         self._summary_file = str(p["summary_file"])
+        self._timeout_s = float(p["participant_timeout_s"])
+        self._optional = set(p["optional_participants"])
+        self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", SYNC_QOS)
         self._tick0_wall: float | None = None
         self._finish_reported = False
         self._coord = TickCoordinator(p["participants"], self._period_ns)
@@ -166,9 +184,56 @@ class SimClockNode(Node):
             return
         self._maybe_advance()
 
+    def _drop_stalled(self, now: float) -> None:
+        """Drop participants that kept the current tick waiting over ``participant_timeout_s``."""
+        # ticks 0 and 1 are exempt: a participant's first step may compile its kernels
+        if not self._timeout_s or self._coord.current_index < 2 or self._coord.finished:
+            return
+        waited = now - self._last_progress_wall
+        if waited < self._timeout_s:
+            return
+        missing = self._coord.missing()
+        if not missing:
+            return
+        k = self._coord.current_index
+        for name in missing:
+            self._coord.drop(name)
+        msg = DiagnosticArray()
+        msg.header.stamp = stamp_msg(self.sim_time_ns)
+        for name in missing:
+            msg.status.append(
+                DiagnosticStatus(
+                    level=DiagnosticStatus.ERROR,
+                    name=f"sim_clock/{name}",
+                    message=(
+                        f"participant {name} did not acknowledge tick {k} within "
+                        f"{self._timeout_s:g} s (wall): dropped from the lockstep"
+                    ),
+                    hardware_id=self._node_names.get(name, name),
+                    values=[
+                        KeyValue(key="participant", value=name),
+                        KeyValue(key="tick", value=str(k)),
+                        KeyValue(key="waited_s", value=f"{waited:.3f}"),
+                        KeyValue(key="participant_timeout_s", value=f"{self._timeout_s:g}"),
+                    ],
+                )
+            )
+        self._diag_pub.publish(msg)
+        self.get_logger().error(
+            f"dropped {missing}: no ack for tick {k} in {waited:.1f} s (participant_timeout_s "
+            f"{self._timeout_s:g}); the bench goes on without them"
+        )
+        self._last_progress_wall = now
+        self._maybe_advance()
+
+    def _dropped_nodes(self) -> list[str]:
+        """Node names of the dropped participants whose loss is a bench fault."""
+        return [self._node_names.get(n, n) for n in self._coord.dropped if n not in self._optional]
+
     def _on_timer(self) -> None:
         self._maybe_advance()
         now = time.monotonic()
+        self._drop_stalled(now)
         if now - self._last_progress_wall > self._stall_warn_s and now - self._warned_at > 5.0:
             self._warned_at = now
             missing = self._coord.missing()
@@ -210,7 +275,9 @@ class SimClockNode(Node):
             self._tick0_wall = now
         self._last_progress_wall = now
         self._clock_pub.publish(ClockMsg(clock=stamp_msg(tick.stamp_ns)))
-        self._tick_pub.publish(tick_to_msg(tick, self._node_names.values()))
+        self._tick_pub.publish(
+            tick_to_msg(tick, self._node_names.values(), self._dropped_nodes())
+        )
 
     def _on_finished(self) -> None:
         if self._finish_reported:

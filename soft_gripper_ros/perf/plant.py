@@ -33,9 +33,6 @@ from typing import Any
 
 import numpy as np
 
-TICK_S: float = 0.002
-"""Bench tick of config/bench.yaml [s]: the drives are held over one tick."""
-
 SEQUENCE: str = "sphere_grasp_load_test"
 """The sequence whose valve-drive schedule is replayed (001 Sec. 4.3.1, contact resolved)."""
 
@@ -43,28 +40,35 @@ SEQUENCE: str = "sphere_grasp_load_test"
 def capture_schedule(max_sim_time_s: float = 600.0) -> dict[str, Any]:
     """Run the in-process bench once and record what the plant was driven with.
 
+    Every ``EGripperPlant.step`` call of the bench (one per drive segment: a tick, or the parts
+    of a tick split at a solenoid's switching instant) is recorded with its drives and the rig's
+    object_mounted flag.
+
     :param max_sim_time_s: stop the sequence early [s] (tiny runs).
-    :returns: ``{"drives": (n, 4, 11), "mounted": (n,), "params": EGripperParams, "x0": (n_x,)}``
-        where tick k of the replay uses ``drives[k]`` and ``mounted[k]``.
+    :returns: ``{"dts": (n,), "drives": (n, 4, 11), "mounted": (n,), "params", "x0"}``: step k
+        of the replay advances ``dts[k]`` with ``drives[k]`` and ``mounted[k]``.
     """
     from soft_gripper_ros.sim.bench import Bench
 
     bench = Bench(autostart=[SEQUENCE])
-    plant = bench.plant.plant
+    plant = bench.plant.core.plant
+    x0 = plant.state()
+    dts: list[float] = []
     drives: list[np.ndarray] = []
     mounted: list[float] = []
-    x0 = None
-    limit = int(round(max_sim_time_s / TICK_S))
-    while not bench.controller.autostart_done and bench.tick_index < limit:
-        before = plant.state()
-        bench.step()
-        if bench.tick_index == 0:
-            continue  # tick 0 does not step the plant
-        if x0 is None:
-            x0 = before
-        drives.append(plant.drive_matrix.copy())
-        mounted.append(1.0 if plant._mechanics.object_mounted else 0.0)
+    original = plant.step
+
+    def recording_step(dt_s: float) -> None:
+        if dt_s > 0.0:
+            dts.append(float(dt_s))
+            drives.append(plant.drive_matrix.copy())
+            mounted.append(1.0 if plant._mechanics.object_mounted else 0.0)
+        original(dt_s)
+
+    plant.step = recording_step  # type: ignore[method-assign]
+    bench.run(max_sim_time_s=max_sim_time_s)
     return {
+        "dts": np.array(dts),
         "drives": np.ascontiguousarray(np.array(drives)),
         "mounted": np.array(mounted),
         "params": plant.params,
@@ -72,89 +76,98 @@ def capture_schedule(max_sim_time_s: float = 600.0) -> dict[str, Any]:
     }
 
 
+Schedule = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""(dts (n,), drives (n, 4, 11), mounted (n,)) of :func:`capture_schedule`."""
+
+
+def _cut(schedule: Schedule, part: slice) -> Schedule:
+    dts, drives, mounted = schedule
+    return dts[part].copy(), np.ascontiguousarray(drives[part]), mounted[part].copy()
+
+
 def _replay(
-    params: Any, x0: np.ndarray, drives: np.ndarray, mounted: np.ndarray, refine: int = 1
-) -> tuple[np.ndarray, float, int]:
-    """Compiled open-loop replay. :returns: (joint angles (n, 45), wall s, RK4 steps)."""
+    params: Any, x0: np.ndarray, schedule: Schedule, refine: int = 1
+) -> tuple[np.ndarray, float, int, np.ndarray]:
+    """Compiled open-loop replay, one call. :returns: (joint angles (n, 45), wall s, RK4
+    steps, final state)."""
     from soft_gripper_ros.models.egripper import EGripperPlant
     from soft_gripper_ros.models.egripper_kernel import F_H_CONTACT, F_H_FREE, integrate_schedule
 
+    dts, drives, mounted = schedule
     plant = EGripperPlant(params)
     km = plant.kernel_model()
     km.fp[F_H_FREE] /= refine
     km.fp[F_H_CONTACT] /= refine
     x = x0.copy()
-    theta = np.empty((drives.shape[0], 45))
+    theta = np.empty((dts.size, 45))
     start = time.perf_counter()
-    steps = integrate_schedule(x, TICK_S, km.fp, drives, mounted, *km.args(), theta)
-    return theta, time.perf_counter() - start, int(steps)
+    steps = integrate_schedule(x, dts, km.fp, drives, mounted, *km.args(), theta)
+    return theta, time.perf_counter() - start, int(steps), x
 
 
-def _replay_api(params: Any, x0: np.ndarray, drives: np.ndarray, mounted: np.ndarray) -> float:
-    """The replay through ``EGripperPlant.step`` per tick. :returns: wall s."""
+def _replay_api(params: Any, x0: np.ndarray, schedule: Schedule) -> float:
+    """The replay through ``EGripperPlant.step`` per drive segment. :returns: wall s."""
     from soft_gripper_ros.models.egripper import EGripperPlant
 
+    dts, drives, mounted = schedule
     plant = EGripperPlant(params)
     plant.set_state(x0)
     matrix = plant.drive_matrix
     mech = plant._mechanics
     start = time.perf_counter()
-    for k in range(drives.shape[0]):
-        matrix[:] = drives[k]  # the compiled step reads the matrix (apply_drive)
+    for k in range(dts.size):
+        matrix[:] = drives[k]  # the compiled step reads the matrix (egripper_kernel.apply_drive)
         flag = bool(mounted[k])
         if flag != mech.object_mounted:
             plant.set_object_mounted(flag)
-        plant.step(TICK_S)
+        plant.step(float(dts[k]))
     return time.perf_counter() - start
 
 
-def _lsoda(params: Any, x0: np.ndarray, drives: np.ndarray, mounted: np.ndarray) -> float:
-    """solve_ivp LSODA (rtol 1e-6) on the numpy right-hand side, one solve per tick. :returns:
-    wall s."""
+def _lsoda(params: Any, x0: np.ndarray, schedule: Schedule) -> float:
+    """solve_ivp LSODA (rtol 1e-6) on the numpy right-hand side, one solve per drive segment.
+    :returns: wall s."""
     from scipy.integrate import solve_ivp
 
     from soft_gripper_ros.models.egripper import EGripperPlant
     from soft_gripper_ros.models.regulator import ValveDrive
 
+    dts, drives, mounted = schedule
     plant = EGripperPlant(params, compiled=False)
     mech = plant._mechanics
     x = x0.copy()
     start = time.perf_counter()
-    for k in range(drives.shape[0]):
+    for k in range(dts.size):
         plant.set_drives([_drive_from_row(row, ValveDrive) for row in drives[k]])
         flag = bool(mounted[k])
         if flag != mech.object_mounted:
             mech.set_object_mounted(flag)
-        sol = solve_ivp(plant.derivatives, (0.0, TICK_S), x, method="LSODA", rtol=1e-6)
+        sol = solve_ivp(plant.derivatives, (0.0, float(dts[k])), x, method="LSODA", rtol=1e-6)
         x = sol.y[:, -1]
     return time.perf_counter() - start
 
 
 def _drive_from_row(row: np.ndarray, cls: type) -> Any:
-    return cls(
-        float(row[0]),
-        bool(row[1] > 0.5),
-        *(float(v) for v in row[2:]),
-    )
+    return cls(float(row[0]), bool(row[1] > 0.5), *(float(v) for v in row[2:]))
 
 
-def _batch(
-    params: Any, x0: np.ndarray, drives: np.ndarray, mounted: np.ndarray, n: int
-) -> tuple[float, int]:
+def _batch(params: Any, x0: np.ndarray, schedule: Schedule, n: int) -> tuple[float, int]:
     """n grippers replaying the schedule in one batched kernel. :returns: (wall s, steps)."""
     from soft_gripper_ros.models.egripper import EGripperPlant
     from soft_gripper_ros.models.egripper_kernel import F_MOUNTED, integrate_batch
 
+    dts, drives, mounted = schedule
     plant = EGripperPlant(params)
     km = plant.kernel_model()
     xs = np.ascontiguousarray(np.tile(x0, (n, 1)))
-    per = np.empty((n, drives.shape[1], drives.shape[2]))
+    per = np.ascontiguousarray(np.tile(drives[0], (n, 1, 1)))
     steps = 0
+    integrate_batch(xs[:1].copy(), 0.0, km.fp, per[:1], *km.args())  # compile outside timing
     start = time.perf_counter()
-    for k in range(drives.shape[0]):
+    for k in range(dts.size):
         per[:] = drives[k]
         km.fp[F_MOUNTED] = mounted[k]
-        steps += integrate_batch(xs, TICK_S, km.fp, per, *km.args())
+        steps += integrate_batch(xs, float(dts[k]), km.fp, per, *km.args())
     return time.perf_counter() - start, steps
 
 
@@ -163,33 +176,34 @@ def measure_plant(tiny: bool = False) -> dict[str, Any]:
 
     :returns: the four benchmark keys plus context (spans, steps, wall times, machine).
     """
-    t_capture = time.perf_counter()
-    schedule = capture_schedule(max_sim_time_s=1.5 if tiny else 600.0)
-    capture_wall = time.perf_counter() - t_capture
-    params, x0 = schedule["params"], schedule["x0"]
-    drives, mounted = schedule["drives"], schedule["mounted"]
-    n = drives.shape[0]
-    span_s = n * TICK_S
-    # warm the compiled kernels (numba cache) before timing
-    _replay(params, x0, drives[:2], mounted[:2])
-    theta, wall, steps = _replay(params, x0, drives, mounted)
-    theta_ref, wall_ref, _ = _replay(params, x0, drives, mounted, refine=10)
-    api_wall = _replay_api(params, x0, drives, mounted)
-    # LSODA on a span of the schedule with contact (the grip and first pulls), same span compiled
-    lsoda_ticks = min(n, 50 if tiny else 500)
-    first = max(0, min(n - lsoda_ticks, int(np.argmax(mounted > 0.5)) + (0 if tiny else 1000)))
-    seg = slice(first, first + lsoda_ticks)
-    # the state at the start of that span, from the compiled run's replay up to it
-    x_seg = _state_at(params, x0, drives, mounted, first)
-    lsoda_wall = _lsoda(params, x_seg, drives[seg], mounted[seg])
-    _, seg_wall, _ = _replay(params, x_seg, drives[seg], mounted[seg])
-    batch_ticks = min(n, 250 if tiny else 2500)
-    b1, _ = _batch(params, x0, drives[:batch_ticks], mounted[:batch_ticks], 1)
-    b10, _ = _batch(params, x0, drives[:batch_ticks], mounted[:batch_ticks], 10)
-    batch_span = batch_ticks * TICK_S
     import numba
     import scipy
 
+    t_capture = time.perf_counter()
+    cap = capture_schedule(max_sim_time_s=2.0 if tiny else 600.0)
+    capture_wall = time.perf_counter() - t_capture
+    params, x0 = cap["params"], cap["x0"]
+    schedule: Schedule = (cap["dts"], cap["drives"], cap["mounted"])
+    n = schedule[0].size
+    span_s = float(schedule[0].sum())
+    _replay(params, x0, _cut(schedule, slice(0, 2)))  # compile (numba cache) outside timing
+    theta, wall, steps, _ = _replay(params, x0, schedule)
+    theta_ref, wall_ref, _, _ = _replay(params, x0, schedule, refine=10)
+    api_wall = _replay_api(params, x0, schedule)
+    # LSODA over a span of the schedule in contact (grip and pulls); the compiled replay over it
+    lsoda_n = min(n, 20 if tiny else 100)
+    mounted_at = int(np.argmax(schedule[2] > 0.5))
+    first = max(0, min(n - lsoda_n, mounted_at + (0 if tiny else 400)))
+    head = _cut(schedule, slice(0, first))
+    x_seg = _replay(params, x0, head)[3] if first > 0 else x0.copy()
+    seg = _cut(schedule, slice(first, first + lsoda_n))
+    lsoda_wall = _lsoda(params, x_seg, seg)
+    seg_wall = _replay(params, x_seg, seg)[1]
+    batch_n = min(n, 50 if tiny else 500)
+    part = _cut(schedule, slice(0, batch_n))
+    b1, _ = _batch(params, x0, part, 1)
+    b10, _ = _batch(params, x0, part, 10)
+    batch_span = float(part[0].sum())
     return {
         "plant_rtf_9ch": span_s / wall,
         "plant_angle_error_rad": float(np.max(np.abs(theta - theta_ref))),
@@ -198,19 +212,21 @@ def measure_plant(tiny: bool = False) -> dict[str, Any]:
         "plant_step_rtf_9ch": span_s / api_wall,
         "plant_batch_cost_ratio": b10 / (10.0 * b1),
         "plant_span_s": span_s,
-        "plant_ticks": n,
+        "plant_steps": n,
         "plant_rk4_steps": steps,
         "plant_wall_s": wall,
         "plant_reference_wall_s": wall_ref,
         "plant_step_api_wall_s": api_wall,
-        "plant_lsoda_span_s": lsoda_ticks * TICK_S,
+        "plant_lsoda_span_s": float(seg[0].sum()),
         "plant_lsoda_wall_s": lsoda_wall,
         "plant_lsoda_compiled_wall_s": seg_wall,
         "plant_batch_span_s": batch_span,
         "plant_batch_wall_1_s": b1,
         "plant_batch_wall_10_s": b10,
         "plant_capture_wall_s": capture_wall,
-        "plant_integrator": "fixed-step RK4, substep 1 ms free / 0.5 ms within 5 mm of contact",
+        "plant_integrator": (
+            "fixed-step RK4, substep 1 ms free / 0.5 ms within 5 mm of contact (reference: / 10)"
+        ),
         "machine": platform.platform(),
         "cpus": os.cpu_count(),
         "load_1min": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
@@ -218,21 +234,6 @@ def measure_plant(tiny: bool = False) -> dict[str, Any]:
         "scipy": scipy.__version__,
         "numpy": np.__version__,
     }
-
-
-def _state_at(
-    params: Any, x0: np.ndarray, drives: np.ndarray, mounted: np.ndarray, ticks: int
-) -> np.ndarray:
-    from soft_gripper_ros.models.egripper import EGripperPlant
-    from soft_gripper_ros.models.egripper_kernel import integrate_schedule
-
-    plant = EGripperPlant(params)
-    km = plant.kernel_model()
-    x = x0.copy()
-    if ticks > 0:
-        theta = np.empty((ticks, 45))
-        integrate_schedule(x, TICK_S, km.fp, drives[:ticks], mounted[:ticks], *km.args(), theta)
-    return x
 
 
 def main() -> None:

@@ -24,7 +24,14 @@ from soft_gripper_ros.devices.sensors import (
     PressureTransducerConfig,
     TensionSensorConfig,
 )
-from soft_gripper_ros.fields import REQUIRED, Field, Section, join_path, validate_section
+from soft_gripper_ros.fields import (
+    NO_VALUE,
+    REQUIRED,
+    Field,
+    Section,
+    join_path,
+    validate_section,
+)
 from soft_gripper_ros.fields import ConfigError as BaseConfigError
 from soft_gripper_ros.names import LASERS, TENSION_SENSOR
 from soft_gripper_ros.paths import config_path
@@ -125,6 +132,100 @@ SENSORS_FIELDS: tuple[Field, ...] = (
 """Keys of the ``sensors:`` section."""
 
 
+DEA_BENCH_FIELDS: tuple[Field, ...] = (
+    *(f for f in BENCH_FIELDS if f.name in ("gripper", "tick_period_s", "diagnostics_period_s")),
+    Field("model", REQUIRED, "DEA plant physics file (config/ or next to this file)", type=str),
+    Field("calibration", REQUIRED, "fitted parameters merged on the model", type=str),
+    Field("amplifier", REQUIRED, "HV amplifier rack (sim/participants/hv_amplifier.py)", type=dict),
+    Field("plant", {}, "DEA plant participant settings", type=dict),
+    Field("objects", REQUIRED, "test objects by name (sim/participants/dea_plant.py)", type=dict),
+    Field("camera", REQUIRED, "bench camera (sim/participants/camera.py)", type=dict),
+    Field("controller", REQUIRED, "grasp controller settings", type=dict),
+)
+"""Top-level keys of a DEA bench file (config/dea_bench.yaml, ``gripper: dea``)."""
+
+DEA_AMPLIFIER_FIELDS: tuple[Field, ...] = (
+    Field("channels", ["hv"], "amplifier output channels", type=list, item=str, min_length=1,
+          unique=True),
+    Field("finger_channels", REQUIRED, "channel feeding each finger", type=list, item=str,
+          length=3),
+    Field("control_full_scale_v", 5.0, "analogue control input at full output", type=float,
+          unit="V", low=0.0, high=100.0, low_open=True),
+    Field("ripple_fraction_pp", 0.0, "switching ripple, peak-peak fraction of the output",
+          type=float, low=0.0, high=0.5, high_open=True),
+    Field("segments_per_tick", 10, "voltage segments per tick", type=int, low=1, high=1000),
+    Field("overcurrent_trip_s", 1.0, "current limit active this long = short", type=float,
+          unit="s", low=0.0, high=3600.0, low_open=True),
+    Field("seed", 0, "ripple generator seed", type=int, low=0, high=2**62),
+    Field("device", {}, "HighVoltageAmplifierConfig fields", type=dict),
+)
+"""Keys of the ``amplifier:`` section of a DEA bench."""
+
+DEA_PLANT_FIELDS: tuple[Field, ...] = (
+    Field("state_period_s", None, "/dea/state period", optional=True, **PERIOD),
+    Field("floor_drop_m", 0.05, "how far below the fingertips a dropped object lies",
+          type=float, unit="m", low=0.0, high=10.0),
+)
+"""Keys of the ``plant:`` section of a DEA bench."""
+
+DEA_CAMERA_FIELDS: tuple[Field, ...] = (
+    Field("seed", 0, "pixel-noise seed", type=int, low=0, high=2**62),
+    Field("latency_s", 0.0, "frame instant -> publication", type=float, unit="s", low=0.0,
+          high=10.0),
+    Field("image", {}, "rendered frames: width, height [px]", type=dict),
+    Field("polyline_markers", 3, "consecutive markers drawn as one finger", type=int, low=1,
+          high=1000),
+    Field("device", {}, "MarkerCameraConfig fields", type=dict),
+    Field("chains", [], "measured marker chains", type=object),
+)
+"""Keys of the ``camera:`` section (any bench with a camera)."""
+
+DEA_CONTROLLER_FIELDS: tuple[Field, ...] = (
+    *CONTROLLER_FIELDS,
+    Field("channels", ["hv"], "amplifier channels the sequences command", type=list, item=str,
+          min_length=1, unique=True),
+)
+"""Keys of the ``controller:`` section of a DEA bench."""
+
+
+def validate_dea_bench(data: Mapping[str, Any], file: str) -> None:
+    """Check a DEA bench file (``gripper: dea``) against :data:`DEA_BENCH_FIELDS` and its
+    sections, the device sections with the device config classes.
+
+    :raises ConfigError: in the one format of :mod:`soft_gripper_ros.fields`.
+    """
+    from soft_gripper_ros.devices.camera import MarkerCameraConfig
+    from soft_gripper_ros.devices.hv_amplifier import HighVoltageAmplifierConfig
+
+    top = validate_section(DEA_BENCH_FIELDS, data, file=file, error=ConfigError)
+    amp = validate_section(
+        DEA_AMPLIFIER_FIELDS, top["amplifier"], file=file, path="amplifier", error=ConfigError
+    )
+    for i, ch in enumerate(amp["finger_channels"]):
+        if ch not in amp["channels"]:
+            raise ConfigError.at(
+                file, f"amplifier.finger_channels[{i}]", ch, f"must be one of {amp['channels']}"
+            )
+    HighVoltageAmplifierConfig.from_dict(amp["device"], file=file, path="amplifier.device")
+    validate_section(DEA_PLANT_FIELDS, top["plant"], file=file, path="plant", error=ConfigError)
+    cam = validate_section(
+        DEA_CAMERA_FIELDS, top["camera"], file=file, path="camera", error=ConfigError
+    )
+    MarkerCameraConfig.from_dict(cam["device"], file=file, path="camera.device")
+    validate_section(
+        DEA_CONTROLLER_FIELDS, top["controller"], file=file, path="controller", error=ConfigError
+    )
+    from soft_gripper_ros.sim.participants.camera import chains_from_config
+    from soft_gripper_ros.sim.participants.dea_plant import objects_from_config
+
+    for key, check in (("objects", objects_from_config), ("camera.chains", chains_from_config)):
+        value = top["objects"] if key == "objects" else cam["chains"]
+        try:
+            check(value)
+        except (ValueError, KeyError, TypeError) as exc:
+            raise ConfigError.at(file, key, NO_VALUE, f"must be valid ({exc})") from None
+
+
 def validate_bench(data: Mapping[str, Any], file: str) -> None:
     """Check a bench file's content against :data:`BENCH_FIELDS` and its sections.
 
@@ -133,6 +234,9 @@ def validate_bench(data: Mapping[str, Any], file: str) -> None:
     :raises ConfigError: (a device section: the device's ``DeviceConfigError``) in the one
         format ``<file>: <key.path>=<value> must be ... (<unit>): <description>``.
     """
+    if isinstance(data, Mapping) and data.get("gripper") == "dea":
+        validate_dea_bench(data, file)
+        return
     top = validate_section(BENCH_FIELDS, data, file=file, error=ConfigError)
     chambers = next(f for f in BENCH_FIELDS if f.name == "chamber_channels")
     dataclasses.replace(chambers, choices=top["channels"]).check(

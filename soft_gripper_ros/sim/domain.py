@@ -126,6 +126,7 @@ class RosEnv:
     :param rmw_implementation: RMW_IMPLEMENTATION in ``env``.
     :param from_user: which of :data:`DISCOVERY_VARIABLES` came from the user's environment.
     :param owns_domain: ``domain_id`` was allocated by :func:`ros_env`; :meth:`release` frees it.
+    :param domain_source: where ``domain_id`` came from: ``yours``, ``private`` or ``ROS default``.
     """
 
     env: dict[str, str]
@@ -135,6 +136,7 @@ class RosEnv:
     rmw_implementation: str
     from_user: frozenset[str]
     owns_domain: bool = False
+    domain_source: str = "private"
 
     @property
     def local(self) -> bool:
@@ -148,7 +150,11 @@ class RosEnv:
         def tag(name: str) -> str:
             return "yours" if name in self.from_user else "default"
 
-        if self.local and not self.from_user - {"ROS_AUTOMATIC_DISCOVERY_RANGE"}:
+        if (
+            self.local
+            and self.domain_source == "private"
+            and not self.from_user - {"ROS_AUTOMATIC_DISCOVERY_RANGE"}
+        ):
             return (
                 f"ROS: localhost only (ROS_AUTOMATIC_DISCOVERY_RANGE={self.discovery_range}), "
                 f"private ROS_DOMAIN_ID={self.domain_id}, {self.rmw_implementation}; "
@@ -160,15 +166,11 @@ class RosEnv:
         ]
         if self.static_peers:
             parts.append(f"ROS_STATIC_PEERS={';'.join(self.static_peers)} (yours)")
-        if "ROS_DOMAIN_ID" in self.from_user:
-            parts.append(f"ROS_DOMAIN_ID={self.domain_id} (yours)")
-        elif self.local:
-            parts.append(f"ROS_DOMAIN_ID={self.domain_id} (private)")
-        else:
-            parts.append(f"ROS_DOMAIN_ID={self.domain_id} (ROS default)")
+        parts.append(f"ROS_DOMAIN_ID={self.domain_id} ({self.domain_source})")
         parts.append(f"RMW_IMPLEMENTATION={self.rmw_implementation} ({tag('RMW_IMPLEMENTATION')})")
         where = "localhost only" if self.local else "DDS traffic may leave this machine"
-        return f"ROS: your discovery settings: {', '.join(parts)}; {where}"
+        head = "your discovery settings" if self.from_user else "discovery"
+        return f"ROS: {head}: {', '.join(parts)}; {where}"
 
     def ros_variables(self) -> dict[str, str]:
         """The :data:`DISCOVERY_VARIABLES` that ``env`` sets (to export in a shell or apply)."""
@@ -238,14 +240,15 @@ def ros_env(
     local = rng in ("LOCALHOST", "OFF") and not peers
     owns = False
     if "ROS_DOMAIN_ID" in user:
-        domain_id = int(user["ROS_DOMAIN_ID"])
+        domain_id, source = int(user["ROS_DOMAIN_ID"]), "yours"
     elif local and private_domain:
+        source = "private"
         if domain is None:
             domain_id, owns = allocate_domain_id(), True
         else:
             domain_id = int(domain)
     else:
-        domain_id = ROS_DEFAULT_DOMAIN_ID
+        domain_id, source = ROS_DEFAULT_DOMAIN_ID, "ROS default"
     env["ROS_DOMAIN_ID"] = str(domain_id)
     env["RMW_IMPLEMENTATION"] = user.get("RMW_IMPLEMENTATION", DEFAULT_RMW)
     return RosEnv(
@@ -256,6 +259,7 @@ def ros_env(
         rmw_implementation=env["RMW_IMPLEMENTATION"],
         from_user=frozenset(user),
         owns_domain=owns,
+        domain_source=source,
     )
 
 

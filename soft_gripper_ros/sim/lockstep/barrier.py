@@ -76,11 +76,25 @@ class TickCoordinator:
         self._current = READY_TICK  # the tick the participants are working on
         self._stop_requested_at: int | None = None
         self._final = False
+        self._dropped: dict[str, int] = {}  # participant -> tick at which it was dropped
+        self._base: dict[str, dict[str, int]] = {p: {} for p in participants}
 
     @property
     def participants(self) -> tuple[str, ...]:
         """Names of the participants, in configuration order."""
         return self._participants
+
+    @property
+    def dropped(self) -> dict[str, int]:
+        """Participants dropped from the lockstep, with the tick they were dropped at."""
+        return dict(self._dropped)
+
+    def drop(self, participant: str) -> None:
+        """Stop waiting for ``participant`` (it stopped acknowledging). Its published counts so
+        far stay in the expected counts (its messages were delivered); the run goes on without
+        it (a restarted participant is not re-admitted in this version)."""
+        if participant in self._counts and participant not in self._dropped:
+            self._dropped[participant] = self._current
 
     @property
     def current_index(self) -> int:
@@ -112,6 +126,8 @@ class TickCoordinator:
         """
         if participant not in self._counts:
             return
+        if participant in self._dropped:
+            return  # dropped for good this run (rejoining is not supported yet)
         if tick_index > self._current:
             raise LockstepError(
                 f"ack from {participant} for tick {tick_index} but only tick {self._current} "
@@ -145,9 +161,19 @@ class TickCoordinator:
         """True once the final tick was sent and every participant acknowledged it."""
         return self._final and self.ready_for_next()
 
+    def _totals(self, participant: str) -> dict[str, int]:
+        out = dict(self._base[participant])
+        for topic, n in self._counts[participant].items():
+            out[topic] = out.get(topic, 0) + n
+        return out
+
     def missing(self) -> list[str]:
-        """Participants that have not acknowledged the current tick yet."""
-        return [p for p in self._participants if self._acked[p] < self._current]
+        """Participants that have not acknowledged the current tick yet (dropped ones aside)."""
+        return [
+            p
+            for p in self._participants
+            if self._acked[p] < self._current and p not in self._dropped
+        ]
 
     def ready_for_next(self) -> bool:
         """True when every participant acknowledged the current tick (or is ready, before 0)."""
@@ -156,8 +182,8 @@ class TickCoordinator:
     def expected_counts(self) -> dict[str, int]:
         """Sum over participants of their cumulative counts per topic."""
         total: dict[str, int] = {}
-        for per_topic in self._counts.values():
-            for topic, n in per_topic.items():
+        for participant in self._counts:
+            for topic, n in self._totals(participant).items():
                 total[topic] = total.get(topic, 0) + n
         return total
 

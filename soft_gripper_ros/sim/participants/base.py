@@ -86,6 +86,11 @@ class Participant(ABC):
         """Answer a service call (``request``: the SetBool bool, or None for Trigger)."""
         return ServiceReply(False, f"service {name!r} is not offered by {self.default_name}")
 
+    def on_participants_lost(self, nodes: Sequence[str]) -> list[Published]:
+        """The clock dropped these participants (they stopped acknowledging): go to the safe
+        state a real device would (vent, 0 V, abort) and return what to publish now."""
+        return []
+
     @property
     def wants_stop(self) -> bool:
         """True once the participant asks the clock to end the run (e.g. autostart done)."""

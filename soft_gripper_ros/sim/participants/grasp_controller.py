@@ -43,6 +43,8 @@ from soft_gripper_ros.sim.participants.ports import (
 )
 from soft_gripper_ros.sim.participants.valve_bank import directional_topic, setpoint_topic
 
+MAX_COMMAND_CHARS = 256
+"""Longest accepted /grasp/command text; longer ones are rejected with a bounded echo."""
 COMMAND_TOPIC = "/grasp/command"
 STATUS_TOPIC = "/grasp/status"
 RESULT_TOPIC = "/grasp/result"
@@ -132,6 +134,7 @@ class GraspController(Participant):
         self.stop_when_done = bool(stop_when_done) and bool(autostart)
         self.last_output: ControllerOutput | None = None
         self.log: list[tuple[str, str]] = []
+        self._local_replies: list[Status] = []
         """(level, line) for the host to log; the host drains it."""
         self._handlers: dict[str, Any] = {}
         for ch in self.channels:
@@ -194,8 +197,43 @@ class GraspController(Participant):
         )
 
     def _on_command(self, text: str) -> None:
+        shown = text if len(text) <= MAX_COMMAND_CHARS else text[:MAX_COMMAND_CHARS] + "..."
+        if len(text) > MAX_COMMAND_CHARS or "\x00" in text or not text.isprintable():
+            why = (
+                f"command of {len(text)} characters (at most {MAX_COMMAND_CHARS})"
+                if len(text) > MAX_COMMAND_CHARS
+                else "command with non-printable characters (e.g. NUL)"
+            )
+            msg = f"rejected {why}: {shown!r}; send a sequence name or 'cancel'"
+            self.log.append(("warn", msg))
+            self._local_replies.append(
+                Status(
+                    sequence=shown[:64],
+                    phase=Phase.IDLE,
+                    outcome=Outcome.REJECTED,
+                    message=msg,
+                )
+            )
+            return
         self.log.append(("info", f"command {text!r}"))
         self.core.on_command(text)
+
+    def on_participants_lost(self, nodes: Sequence[str]) -> list[Published]:
+        """Abort: a bench participant stopped; cancel the running sequence (the valve bank
+        vents on its own) and say which participants were lost."""
+        msg = f"bench fault: participants {list(nodes)} stopped acknowledging (sim_clock)"
+        self.log.append(("warn", msg))
+        if self.core.sequencer.running:
+            self.core.on_command("cancel")
+        self._local_replies.append(
+            Status(
+                sequence=self.core.sequencer.status.sequence,
+                phase=Phase.FAILED,
+                outcome=Outcome.ERROR,
+                message=msg,
+            )
+        )
+        return []
 
     def call_service(self, name: str, request: Any) -> ServiceReply:
         if name == SET_CLOSED_SERVICE:
@@ -245,7 +283,8 @@ class GraspController(Participant):
                 ("info", f"result {row.quantity} {row.condition} = {row.value:.6g} {row.unit}")
             )
         done = self.core.autostart_done
-        for reply in out.replies:
+        replies, self._local_replies = [*self._local_replies, *out.replies], []
+        for reply in replies:
             self.log.append(("warn", reply.message))
             pubs.append(Published(STATUS_TOPIC, status_entry(reply, time_s, done)))
         if out.status is not None:

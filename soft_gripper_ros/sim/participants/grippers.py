@@ -100,6 +100,76 @@ def _egripper(role: str, cfg: Mapping[str, Any], opt: BuildOptions) -> Participa
     raise ValueError(f"role={role!r} must be one of {ROLES}")
 
 
+DEA_ROLES: tuple[tuple[str, str], ...] = (
+    ("amplifier", "hv_amplifier"),
+    ("plant", "dea_plant"),
+    ("camera", "bench_camera"),
+    ("controller", "dea_controller"),
+)
+"""Participant roles of the DEA bench and their node names, in a valid same-tick order."""
+
+
+def dea_params(cfg: Mapping[str, Any], overrides: Mapping[str, Any] | None = None):
+    """DEAGripperParams from the bench's model + calibration files, ``overrides`` (key paths
+    of config/dea.yaml) merged on top."""
+    from soft_gripper_ros.models.dea_plant import DEAGripperParams, _deep_merge, _read_yaml
+
+    data = _deep_merge(_read_yaml(cfg["model"]), _read_yaml(cfg["calibration"]))
+    data.pop("fit", None)
+    if overrides:
+        data = _deep_merge(data, overrides)
+    return DEAGripperParams.from_dict(data)
+
+
+def _dea(role: str, cfg: Mapping[str, Any], opt: BuildOptions) -> Participant:
+    tick_s = float(cfg["tick_period_s"])
+    diag_every = period_ticks(float(cfg.get("diagnostics_period_s", 1.0)), tick_s, "diagnostics")
+    if role == "amplifier":
+        from soft_gripper_ros.sim.participants.hv_amplifier import HVAmplifier
+
+        return HVAmplifier(cfg["amplifier"], ("f0", "f1", "f2"), diag_every)
+    if role == "plant":
+        from soft_gripper_ros.models.dea_plant import DEAGripperPlant
+        from soft_gripper_ros.sim.participants.dea_plant import (
+            DEAPlantParticipant,
+            objects_from_config,
+        )
+
+        plant_cfg = cfg.get("plant", {})
+        return DEAPlantParticipant(
+            DEAGripperPlant(dea_params(cfg, opt.model_overrides)),
+            objects_from_config(cfg["objects"]),
+            period_ticks(float(plant_cfg.get("state_period_s", tick_s)), tick_s, "state_period_s"),
+            float(plant_cfg.get("floor_drop_m", 0.05)),
+        )
+    if role == "camera":
+        from soft_gripper_ros.sim.participants.camera import BenchCamera
+
+        cam = dict(cfg["camera"])
+        if opt.seed is not None:
+            cam["seed"] = int(opt.seed)
+        return BenchCamera(cam, tick_s, diag_every)
+    if role == "controller":
+        from soft_gripper_ros.control.sequences import load_sequences
+        from soft_gripper_ros.control.voltage_steps import VOLTAGE_STEPS
+        from soft_gripper_ros.paths import config_path
+        from soft_gripper_ros.sim.participants.dea_controller import DEAController
+
+        ctl = cfg["controller"]
+        sequences = load_sequences(
+            config_path(opt.sequences_file or ctl["sequences"]), extensions=(VOLTAGE_STEPS,)
+        )
+        return DEAController(
+            sequences,
+            opt.cancel_action or ctl.get("cancel_action", "vent"),
+            tuple(opt.autostart),
+            float(opt.status_period_s or ctl.get("status_period_s", 0.5)),
+            opt.stop_when_done,
+            tuple(ctl.get("channels", ("hv",))),
+        )
+    raise ValueError(f"role={role!r} must be one of {[r for r, _ in DEA_ROLES]}")
+
+
 @dataclass(frozen=True)
 class GripperSpec:
     """A gripper of the bench.
@@ -148,6 +218,14 @@ GRIPPERS: dict[str, GripperSpec] = {
         "bench.yaml",
         _egripper,
         ("response_time_test", "sphere_grasp_load_test"),
+    ),
+    "dea": GripperSpec(
+        "dea",
+        "3-finger dielectric-elastomer gripper, 0-5.4 kV (Ouyang et al. 2022)",
+        "dea_bench.yaml",
+        _dea,
+        ("voltage_sweep", "cube_grasp", "payload_test"),
+        DEA_ROLES,
     ),
 }
 

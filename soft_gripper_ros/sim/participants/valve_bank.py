@@ -19,6 +19,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import fields
 from typing import Any
 
+from soft_gripper_ros.devices.status import ERROR, DeviceStatus
 from soft_gripper_ros.models.regulator import ValveDrive
 from soft_gripper_ros.sim.participants.base import Participant, TickInfo
 from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, diagnostics
@@ -123,6 +124,7 @@ class ValveBank(Participant):
         self._diag_every = int(diagnostics_every_ticks)
         self._force_diag = False
         self._drive_cache: dict[str, tuple[tuple[float, bool], ValveDrive]] = {}
+        self._safe_state_reason = ""
         self.rejections: list[tuple[int, str, str]] = []
         """(tick, topic, reason) of every rejected command (the node logs them)."""
         self._handlers = {}
@@ -178,6 +180,17 @@ class ValveBank(Participant):
             ),
         ]
 
+    def on_participants_lost(self, nodes: Sequence[str]) -> list[Published]:
+        """Safe state, as a valve terminal on loss of its controller's heartbeat: every
+        setpoint to 0 and every line vented; reported on /diagnostics (ERROR)."""
+        for ch in self.channels:
+            self.core.write_setpoint(ch, 0.0)
+            self.core.write_directional(ch, False)
+        self._safe_state_reason = f"participants {list(nodes)} lost: every channel vented"
+        self.rejections.append((-1, "safe state", self._safe_state_reason))
+        self._force_diag = True
+        return []
+
     def _drives(self) -> dict[str, ValveDrive]:
         """The drive of every channel now; unchanged channels return the same object (the
         plant then skips re-validating it)."""
@@ -222,10 +235,15 @@ class ValveBank(Participant):
         out = [Published(DRIVE_TOPIC, DriveSchedule(self._schedule(tick.dt_s)))]
         if self._force_diag or tick.index % self._diag_every == 0:
             self._force_diag = False
+            statuses = dict(self.core.statuses())
+            if self._safe_state_reason:
+                statuses["safe_state"] = DeviceStatus(
+                    ERROR, self._safe_state_reason, {"cause": "participant lost"}
+                )
             out.append(
                 Published(
                     DIAGNOSTICS_TOPIC,
-                    diagnostics(tick.stamp_ns, self.default_name, self.core.statuses()),
+                    diagnostics(tick.stamp_ns, self.default_name, statuses),
                 )
             )
         return out

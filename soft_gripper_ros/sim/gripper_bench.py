@@ -1,0 +1,111 @@
+"""Any gripper's bench in one process on the lockstep graph (no ROS), by gripper name.
+
+:class:`GripperBench` is :class:`soft_gripper_ros.sim.inprocess.Bench` without the E-Gripper's
+shape: it builds every role of the gripper (:class:`GripperSpec.roles`, named by their node
+names, as the ROS graph names them), steps them on a
+:class:`~soft_gripper_ros.sim.lockstep.graph.Graph` and collects the controller's results and
+statuses; ``record_topics`` keeps every published value of the chosen topics per tick (what a
+bag of the same run holds, used to compare with the ROS graph bit for bit).
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from soft_gripper_ros.control.outcomes import ResultRow, Status
+from soft_gripper_ros.sim.lockstep.graph import Graph
+from soft_gripper_ros.sim.participants.base import Participant, TickInfo
+from soft_gripper_ros.sim.participants.grippers import BuildOptions, build_bench, gripper
+from soft_gripper_ros.sim.participants.ports import Published
+
+
+@dataclass
+class GripperBenchResult:
+    """What a run produced."""
+
+    results: list[ResultRow]
+    statuses: list[tuple[float, Status]]
+    ticks: int
+    sim_time_s: float
+
+
+class GripperBench:
+    """A gripper's bench, in process.
+
+    :param gripper_name: a gripper of :data:`GRIPPERS` (``egripper``, ``dea``).
+    :param config: its bench config (default: the gripper's ``bench_config`` file).
+    :param options: build options (autostart, seed, model overrides, ...).
+    :param record_topics: topics whose published values are kept per tick (``recorded``).
+    """
+
+    def __init__(
+        self,
+        gripper_name: str = "dea",
+        config: dict[str, Any] | None = None,
+        options: BuildOptions | None = None,
+        record_topics: Sequence[str] = (),
+    ) -> None:
+        from soft_gripper_ros.sim.config import load_bench_config
+
+        self.spec = gripper(gripper_name)
+        self.config = config if config is not None else load_bench_config(self.spec.bench_config)
+        self.config.setdefault("gripper", gripper_name)
+        self.tick_ns = int(round(float(self.config["tick_period_s"]) * 1e9))
+        parts = build_bench(self.config, options or BuildOptions())
+        self.parts: dict[str, Participant] = dict(zip(self.spec.node_names, parts, strict=True))
+        self.graph = Graph(parts, self.tick_ns, names=self.spec.node_names)
+        self.recorded: dict[str, list[tuple[int, Any]]] = defaultdict(list)
+        self._record = set(record_topics)
+        if self._record:
+            self.graph.observers.append(self._observe)
+
+    def _observe(self, tick: TickInfo, name: str, outs: list[Published]) -> None:
+        for o in outs:
+            if o.topic in self._record:
+                self.recorded[o.topic].append((tick.index, o.value))
+
+    def role(self, role: str) -> Participant:
+        """The participant of ``role``."""
+        return self.parts[self.spec.node_name(role)]
+
+    @property
+    def controller(self) -> Any:
+        return self.role("controller")
+
+    @property
+    def tick_index(self) -> int:
+        return self.graph.tick_index
+
+    def step(self) -> None:
+        self.graph.step()
+
+    def run(
+        self,
+        until: Callable[[GripperBench], bool] | None = None,
+        max_sim_time_s: float = 600.0,
+        after_tick: Callable[[GripperBench], None] | None = None,
+    ) -> GripperBenchResult:
+        """Tick until ``until(bench)`` (default: the controller's autostart list is done)."""
+        ctl = self.controller
+        stop = until or (lambda b: b.controller.core.autostart_done)
+        results: list[ResultRow] = []
+        statuses: list[tuple[float, Status]] = []
+        max_ticks = int(max_sim_time_s * 1e9 / self.tick_ns)
+        while self.tick_index < max_ticks:
+            self.graph.step()
+            t = self.tick_index * self.tick_ns * 1e-9
+            out = ctl.last_output
+            results.extend(out.new_results)
+            statuses.extend((t, r) for r in out.replies)
+            if out.status is not None:
+                statuses.append((t, out.status))
+            if after_tick is not None:
+                after_tick(self)
+            if stop(self):
+                break
+        return GripperBenchResult(
+            results, statuses, self.tick_index + 1, self.tick_index * self.tick_ns * 1e-9
+        )
