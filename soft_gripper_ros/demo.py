@@ -85,6 +85,7 @@ def bench_processes(
     if one_process:
         run["bench_all"] = {
             "roles": ["valve_bank", "plant", "sensors", "controller"],
+            "mode": "graph",
             "with_clock": True,
             "with_recorder": bool(record),
         }
@@ -229,8 +230,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.monotonic()
     with Launcher(out / "logs") as launcher:
         print(
-            f"soft_gripper_ros demo: ROS_DOMAIN_ID={launcher.domain_id} (localhost only), "
-            f"logs in {out / 'logs'}",
+            f"soft_gripper_ros demo: {launcher.ros.description}, logs in {out / 'logs'}",
             flush=True,
         )
         specs = bench_processes(

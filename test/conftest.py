@@ -36,8 +36,9 @@ def rclpy_context(ros_domain):
     import rclpy
     from rclpy.context import Context
 
-    ctx = Context()
-    rclpy.init(context=ctx, domain_id=ros_domain)
+    from soft_gripper_ros.sim.domain import init_context
+
+    ctx, _ = init_context(ros_domain, context=Context())
     try:
         yield ctx
     finally:

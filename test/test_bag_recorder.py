@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import signal
 import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -150,3 +151,54 @@ def test_core_refuses_a_finished_writer(tmp_path: Path) -> None:
     writer.finish()
     with pytest.raises(BagError, match="already finished"):
         RecorderCore(writer)
+
+
+def test_record_many_writes_a_tick_under_one_stamp(tmp_path: Path) -> None:
+    core = RecorderCore.create(tmp_path / "many", include_topics={"/a", "/b", "/c"})
+    core.add_topic("/a", "std_msgs/msg/String")
+    core.add_topic("/b", "std_msgs/msg/String")
+    batch = [("/a", PAYLOAD), ("/b", PAYLOAD), ("/other", PAYLOAD), ("/a", PAYLOAD)]
+    assert core.record_many(batch, 500) == 3
+    with pytest.raises(BagError, match="topic='/c' was not registered"):
+        core.record_many([("/c", PAYLOAD)], 600)
+    core.finish()
+    assert core.record_many(batch, 700) == 0
+    stats = core.stats()
+    assert (stats.message_count, stats.skipped_count, stats.dropped_count) == (3, 1, 4)
+    assert stats.topics["/a"].message_count == 2
+    got = [(m.topic, m.log_time_ns) for m in BagReader(tmp_path / "many").messages()]
+    assert sorted(got) == [("/a", 500), ("/a", 500), ("/b", 500)]
+
+
+def test_a_finish_during_record_many_lands_after_the_current_message(tmp_path: Path) -> None:
+    writer = BagWriter(tmp_path / "mid")
+    core = RecorderCore(writer)
+    core.add_topic("/a", "std_msgs/msg/String")
+    original = writer.write
+    calls = [0]
+
+    def write_then_signal(*args: Any, **kwargs: Any) -> None:
+        original(*args, **kwargs)
+        calls[0] += 1
+        if calls[0] == 2:
+            assert core.finish() is False  # what the SIGINT handler does: deferred
+            assert not writer.finished
+
+    writer.write = write_then_signal  # type: ignore[method-assign]
+    assert core.record_many([("/a", PAYLOAD)] * 5, 10) == 2
+    assert core.finished and writer.finished
+    assert core.stats().dropped_count == 3
+    with RosbagsReader(tmp_path / "mid") as reader:
+        assert reader.message_count == 2
+
+
+def test_flush_if_due_passes_through_and_is_a_no_op_after_finish(tmp_path: Path) -> None:
+    core = RecorderCore.create(tmp_path / "fl", chunk_max_age_s=1e-6)
+    core.add_topic("/a", "std_msgs/msg/String")
+    assert core.flush_if_due() is False  # nothing buffered
+    core.record("/a", PAYLOAD, 1)
+    time.sleep(0.001)  # 1 ms: a thousand times the 1 us age bound
+    assert core.flush_if_due() is True
+    assert core.loss_bound().chunk_max_age_s == 1e-6
+    core.finish()
+    assert core.flush_if_due() is False

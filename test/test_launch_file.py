@@ -215,9 +215,9 @@ def test_launch_file_runs_a_grasp_where_launch_ros_is_installed(
         timeout=600,
         cwd=tmp_path,
     )
-    log = proc.stdout[-4000:] + proc.stderr[-4000:]
-    assert proc.returncode == 0, log
-    assert f"ROS_DOMAIN_ID={ros_domain} (yours)" in log, log
+    log = proc.stdout + proc.stderr
+    assert proc.returncode == 0, log[-6000:]
+    assert f"ROS_DOMAIN_ID={ros_domain} (yours)" in log, log[:3000]
     from soft_gripper_ros.bag.reader import BagReader
 
     with BagReader(out / "bag") as reader:

@@ -43,7 +43,6 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from soft_gripper_ros.control.outcomes import Outcome
 from soft_gripper_ros.control.runners import (
     DONE,
     RUNNING,
@@ -99,16 +98,39 @@ VOLTAGE_STEP_SPECS: dict[str, tuple[Field, ...]] = {
     "ramp_voltage": (
         _CHANNELS,
         _field("to_kv", description="final setpoint", **_VOLTAGE),
-        _field("from_kv", None, description="start setpoint (none = current)", optional=True,
-               **_VOLTAGE),
-        _field("rate_kv_s", None, "kV/s", "ramp rate (or duration_s)", type=float, low=0.0,
-               high=1e4, low_open=True, optional=True),
-        _field("duration_s", None, description="ramp duration (or rate_kv_s)", optional=True,
-               **_DURATION),
+        _field(
+            "from_kv",
+            None,
+            description="start setpoint (none = current)",
+            optional=True,
+            **_VOLTAGE,
+        ),
+        _field(
+            "rate_kv_s",
+            None,
+            "kV/s",
+            "ramp rate (or duration_s)",
+            type=float,
+            low=0.0,
+            high=1e4,
+            low_open=True,
+            optional=True,
+        ),
+        _field(
+            "duration_s",
+            None,
+            description="ramp duration (or rate_kv_s)",
+            optional=True,
+            **_DURATION,
+        ),
     ),
     "rig_object": (
-        _field("object", description="object on the rig (plant object table) or 'none'",
-               type=str, min_length=1),
+        _field(
+            "object",
+            description="object on the rig (plant object table) or 'none'",
+            type=str,
+            min_length=1,
+        ),
         _field("support", True, description="the object rests on the rig's support", type=bool),
     ),
     "measure_bending": (
@@ -116,18 +138,40 @@ VOLTAGE_STEP_SPECS: dict[str, tuple[Field, ...]] = {
         _field("settle_s", 0.0, description="hold before measuring", **_DURATION),
         _field("camera_chain", "f0", description="camera marker chain measured", type=str),
     ),
-    "measure_grip": (
-        _field("settle_s", 0.0, description="hold before measuring", **_DURATION),
-    ),
+    "measure_grip": (_field("settle_s", 0.0, description="hold before measuring", **_DURATION),),
     "payload_test": (
-        _field("step_g", 0.5, "g", "payload added per increment", type=float, low=0.0,
-               high=1000.0, low_open=True),
+        _field(
+            "step_g",
+            0.5,
+            "g",
+            "payload added per increment",
+            type=float,
+            low=0.0,
+            high=1000.0,
+            low_open=True,
+        ),
         _field("interval_s", 0.5, description="time between increments", **_DURATION),
-        _field("max_g", 50.0, "g", "largest payload tried", type=float, low=0.0, high=1e4,
-               low_open=True),
+        _field(
+            "max_g",
+            50.0,
+            "g",
+            "largest payload tried",
+            type=float,
+            low=0.0,
+            high=1e4,
+            low_open=True,
+        ),
         _field("settle_s", 0.5, description="hold after removing the support", **_DURATION),
-        _field("slip_threshold_mm", 2.0, "mm", "drop of the object that means slip",
-               type=float, low=0.0, high=100.0, low_open=True),
+        _field(
+            "slip_threshold_mm",
+            2.0,
+            "mm",
+            "drop of the object that means slip",
+            type=float,
+            low=0.0,
+            high=100.0,
+            low_open=True,
+        ),
     ),
 }
 """Fields of every voltage step kind (default, unit, range, description)."""
@@ -504,7 +548,6 @@ __all__ = [
     "RampVoltageStep",
     "RigObjectStep",
     "SetVoltageStep",
-    "Outcome",
     "step_channels",
     "voltage_key",
 ]

@@ -415,18 +415,23 @@ def _mechanics(
             spring = fp[F_K] * pen
             damping = min(fp[F_CHC] * spring, fp[F_CAP])
             normal = max(spring + damping * pen_rate, 0.0)
-            # bristle (Dupont et al. 2002), contact.GraspMechanics._bristle_rate
-            ratio = v_rel / fp[F_VS]
-            z_ss = fp[F_STICK] * (mu_k + (mu_s - mu_k) * math.exp(-ratio * ratio))
-            z_ba = fp[F_BA] * mu_k * fp[F_STICK]
+            # bristle (Dupont et al. 2002), contact.GraspMechanics._bristle_rate; below the
+            # breakaway deflection z_ba (< mu_k d_stick <= z_ss) alpha = 0 and nothing exceeds
+            # z_ss, so the rate is v_rel exactly (the same number without exp and sin)
             mag = abs(z)
-            ph = min(max((mag - 0.5 * (z_ss + z_ba)) / (z_ss - z_ba), -0.5), 0.5)
-            alpha = 0.5 + 0.5 * math.sin(math.pi * ph)
-            if not z * v_rel > 0.0:
-                alpha = 0.0
-            zdot = v_rel * (1.0 - alpha * z / z_ss)
-            sgn = 1.0 if z > 0.0 else (-1.0 if z < 0.0 else 0.0)
-            zdot -= max(mag - z_ss, 0.0) * sgn / fp[F_RELAX]
+            z_ba = fp[F_BA] * mu_k * fp[F_STICK]
+            if mag <= z_ba:
+                zdot = v_rel
+            else:
+                ratio = v_rel / fp[F_VS]
+                z_ss = fp[F_STICK] * (mu_k + (mu_s - mu_k) * math.exp(-ratio * ratio))
+                ph = min(max((mag - 0.5 * (z_ss + z_ba)) / (z_ss - z_ba), -0.5), 0.5)
+                alpha = 0.5 + 0.5 * math.sin(math.pi * ph)
+                if not z * v_rel > 0.0:
+                    alpha = 0.0
+                zdot = v_rel * (1.0 - alpha * z / z_ss)
+                sgn = 1.0 if z > 0.0 else (-1.0 if z < 0.0 else 0.0)
+                zdot -= max(mag - z_ss, 0.0) * sgn / fp[F_RELAX]
             out[brow + i] = zdot
             elastic = min(max(z * inv_stick, -mu_s), mu_s)
             friction = normal * elastic + min(fp[F_FD] * normal, fp[F_CAP]) * zdot

@@ -51,10 +51,15 @@ def run_node(
     :param executor: ``events`` or ``single`` (default: $SOFT_GRIPPER_EXECUTOR or events).
     :returns: the process exit code.
     """
+    from rclpy.utilities import get_default_context
+
     from soft_gripper_ros.nodes.params import ParameterError
+    from soft_gripper_ros.sim.domain import init_context
 
     argv = with_sim_time(args) if use_sim_time else list(sys.argv if args is None else args)
-    rclpy.init(args=argv)
+    # localhost-only discovery unless the user set it (a bare `ros2 run` stays on the machine);
+    # the domain is the user's ROS_DOMAIN_ID (or ROS's default): peers must share it
+    init_context(args=argv, context=get_default_context(), private_domain=False)
     node: Node | None = None
     code = 0
     try:

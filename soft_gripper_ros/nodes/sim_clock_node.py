@@ -275,9 +275,7 @@ class SimClockNode(Node):
             self._tick0_wall = now
         self._last_progress_wall = now
         self._clock_pub.publish(ClockMsg(clock=stamp_msg(tick.stamp_ns)))
-        self._tick_pub.publish(
-            tick_to_msg(tick, self._node_names.values(), self._dropped_nodes())
-        )
+        self._tick_pub.publish(tick_to_msg(tick, self._node_names.values(), self._dropped_nodes()))
 
     def _on_finished(self) -> None:
         if self._finish_reported:

@@ -145,17 +145,48 @@ DEA_BENCH_FIELDS: tuple[Field, ...] = (
 """Top-level keys of a DEA bench file (config/dea_bench.yaml, ``gripper: dea``)."""
 
 DEA_AMPLIFIER_FIELDS: tuple[Field, ...] = (
-    Field("channels", ["hv"], "amplifier output channels", type=list, item=str, min_length=1,
-          unique=True),
-    Field("finger_channels", REQUIRED, "channel feeding each finger", type=list, item=str,
-          length=3),
-    Field("control_full_scale_v", 5.0, "analogue control input at full output", type=float,
-          unit="V", low=0.0, high=100.0, low_open=True),
-    Field("ripple_fraction_pp", 0.0, "switching ripple, peak-peak fraction of the output",
-          type=float, low=0.0, high=0.5, high_open=True),
+    Field(
+        "channels",
+        ["hv"],
+        "amplifier output channels",
+        type=list,
+        item=str,
+        min_length=1,
+        unique=True,
+    ),
+    Field(
+        "finger_channels", REQUIRED, "channel feeding each finger", type=list, item=str, length=3
+    ),
+    Field(
+        "control_full_scale_v",
+        5.0,
+        "analogue control input at full output",
+        type=float,
+        unit="V",
+        low=0.0,
+        high=100.0,
+        low_open=True,
+    ),
+    Field(
+        "ripple_fraction_pp",
+        0.0,
+        "switching ripple, peak-peak fraction of the output",
+        type=float,
+        low=0.0,
+        high=0.5,
+        high_open=True,
+    ),
     Field("segments_per_tick", 10, "voltage segments per tick", type=int, low=1, high=1000),
-    Field("overcurrent_trip_s", 1.0, "current limit active this long = short", type=float,
-          unit="s", low=0.0, high=3600.0, low_open=True),
+    Field(
+        "overcurrent_trip_s",
+        1.0,
+        "current limit active this long = short",
+        type=float,
+        unit="s",
+        low=0.0,
+        high=3600.0,
+        low_open=True,
+    ),
     Field("seed", 0, "ripple generator seed", type=int, low=0, high=2**62),
     Field("device", {}, "HighVoltageAmplifierConfig fields", type=dict),
 )
@@ -163,18 +194,27 @@ DEA_AMPLIFIER_FIELDS: tuple[Field, ...] = (
 
 DEA_PLANT_FIELDS: tuple[Field, ...] = (
     Field("state_period_s", None, "/dea/state period", optional=True, **PERIOD),
-    Field("floor_drop_m", 0.05, "how far below the fingertips a dropped object lies",
-          type=float, unit="m", low=0.0, high=10.0),
+    Field(
+        "floor_drop_m",
+        0.05,
+        "how far below the fingertips a dropped object lies",
+        type=float,
+        unit="m",
+        low=0.0,
+        high=10.0,
+    ),
 )
 """Keys of the ``plant:`` section of a DEA bench."""
 
 DEA_CAMERA_FIELDS: tuple[Field, ...] = (
     Field("seed", 0, "pixel-noise seed", type=int, low=0, high=2**62),
-    Field("latency_s", 0.0, "frame instant -> publication", type=float, unit="s", low=0.0,
-          high=10.0),
+    Field(
+        "latency_s", 0.0, "frame instant -> publication", type=float, unit="s", low=0.0, high=10.0
+    ),
     Field("image", {}, "rendered frames: width, height [px]", type=dict),
-    Field("polyline_markers", 3, "consecutive markers drawn as one finger", type=int, low=1,
-          high=1000),
+    Field(
+        "polyline_markers", 3, "consecutive markers drawn as one finger", type=int, low=1, high=1000
+    ),
     Field("device", {}, "MarkerCameraConfig fields", type=dict),
     Field("chains", [], "measured marker chains", type=object),
 )
@@ -182,8 +222,15 @@ DEA_CAMERA_FIELDS: tuple[Field, ...] = (
 
 DEA_CONTROLLER_FIELDS: tuple[Field, ...] = (
     *CONTROLLER_FIELDS,
-    Field("channels", ["hv"], "amplifier channels the sequences command", type=list, item=str,
-          min_length=1, unique=True),
+    Field(
+        "channels",
+        ["hv"],
+        "amplifier channels the sequences command",
+        type=list,
+        item=str,
+        min_length=1,
+        unique=True,
+    ),
 )
 """Keys of the ``controller:`` section of a DEA bench."""
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
 
-from soft_gripper_ros.sim.domain import allocate_domain_id, local_ros_env, release_domain_id
+from soft_gripper_ros.sim.domain import ros_env
 
 
 class LaunchError(RuntimeError):
@@ -67,9 +67,12 @@ class Launcher:
     def __init__(self, log_dir: Path, domain_id: int | None = None) -> None:
         self.log_dir = Path(log_dir)
         self.log_dir.mkdir(parents=True, exist_ok=True)
-        self._own_domain = domain_id is None
-        self.domain_id = allocate_domain_id() if domain_id is None else domain_id
-        self.env = local_ros_env(self.domain_id)
+        self._own_domain = False
+        self.ros = ros_env(domain_id)
+        """The ROS environment of the children (``sim/domain.py``: localhost-only on a
+        private domain unless the user set discovery; ``.description`` says which)."""
+        self.domain_id = self.ros.domain_id
+        self.env = self.ros.env
         self.procs: dict[str, subprocess.Popen[bytes]] = {}
         self._logs: dict[str, object] = {}
 
@@ -143,8 +146,7 @@ class Launcher:
         try:
             self.stop_all()
         finally:
-            if self._own_domain:
-                release_domain_id(self.domain_id)
+            self.ros.release()
 
 
 def wait_for(predicate, timeout_s: float, poll_s: float = 0.05, what: str = "condition") -> None:

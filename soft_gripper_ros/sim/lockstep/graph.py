@@ -114,6 +114,8 @@ class Graph:
         self._external_specs: dict[str, PortSpec] = {
             spec.topic: spec for p in self.participants for spec in p.inputs() if spec.external
         }
+        self.last_external: dict[str, list[Any]] = {}
+        """Users' values republished at the last tick, per topic."""
         self.dropped_external: dict[str, int] = defaultdict(int)
         """Users' values dropped by the external policy, per topic."""
         self.tick_index = -1
@@ -163,9 +165,11 @@ class Graph:
         external, self._external = self._external, defaultdict(list)
         previous = self._previous
         now: dict[str, list[Any]] = defaultdict(list)  # this tick's values per topic, in order
+        self.last_external: dict[str, list[Any]] = {}
         for topic, values in external.items():  # republished at this tick (module docstring)
             kept, dropped = external_policy(self._external_specs[topic], values)
             now[topic].extend(kept)
+            self.last_external[topic] = kept
             self.dropped_external[topic] += dropped
         produced: dict[str, list[Published]] = {}
         for i in self._order:

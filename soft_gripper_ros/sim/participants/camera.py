@@ -88,8 +88,9 @@ class Chain:
         allowed = {"name", "markers", "method", "root_direction", "hinge_axis", "lever_m"}
         unknown = sorted(set(d) - allowed)
         if unknown:
-            raise ValueError(f"camera.chains.{unknown[0]} is an unknown key; allowed: "
-                             f"{sorted(allowed)}")
+            raise ValueError(
+                f"camera.chains.{unknown[0]} is an unknown key; allowed: {sorted(allowed)}"
+            )
         chain = Chain(
             str(d["name"]),
             tuple(int(i) for i in d["markers"]),
@@ -99,8 +100,10 @@ class Chain:
             float(d.get("lever_m", 0.035)),
         )
         if chain.method not in METHODS:
-            raise ValueError(f"camera.chains[{chain.name}].method={chain.method!r} must be one "
-                             f"of {list(METHODS)}")
+            raise ValueError(
+                f"camera.chains[{chain.name}].method={chain.method!r} must be one "
+                f"of {list(METHODS)}"
+            )
         if len(chain.markers) < 2:
             raise ValueError(f"camera.chains[{chain.name}].markers must list >= 2 markers")
         return chain
@@ -131,7 +134,9 @@ class BenchCamera(Participant):
         self.device_config = MarkerCameraConfig.from_dict(
             dict(config.get("device", {})), path="camera.device"
         )
-        self.dev = MarkerCamera(self.device_config, np.random.default_rng(int(config.get("seed", 0))))
+        self.dev = MarkerCamera(
+            self.device_config, np.random.default_rng(int(config.get("seed", 0)))
+        )
         self.latency_ns = int(round(float(config.get("latency_s", 0.0)) * 1e9))
         if self.latency_ns < 0:
             raise ValueError(f"camera.latency_s={config.get('latency_s')} must be >= 0 s")
@@ -150,14 +155,27 @@ class BenchCamera(Participant):
 
     # -- ports ------------------------------------------------------------------------------
     def inputs(self) -> list[PortSpec]:
-        return [PortSpec(MARKERS_TOPIC, PortKind.POINTS, "m", "markers, palm frame",
-                         timing=Timing.SAME_TICK, required=True)]
+        return [
+            PortSpec(
+                MARKERS_TOPIC,
+                PortKind.POINTS,
+                "m",
+                "markers, palm frame",
+                timing=Timing.SAME_TICK,
+                required=True,
+            )
+        ]
 
     def outputs(self) -> list[PortSpec]:
         return [
             PortSpec("/camera/markers", PortKind.POINTS, "m", "measured markers", every_ticks=0),
-            PortSpec("/camera/bending", PortKind.ARRAY, "rad, m, 0/1", "bending from markers",
-                     every_ticks=0),
+            PortSpec(
+                "/camera/bending",
+                PortKind.ARRAY,
+                "rad, m, 0/1",
+                "bending from markers",
+                every_ticks=0,
+            ),
             PortSpec("/camera/image", PortKind.IMAGE, "", "mono8 frame", every_ticks=0),
             PortSpec(DIAGNOSTICS_TOPIC, PortKind.DIAGNOSTICS, "", "camera", every_ticks=0),
         ]
@@ -174,9 +192,11 @@ class BenchCamera(Participant):
             if c.method == "distal_link":
                 angle = math.nan
                 if ok and pts is not None:
-                    angle = float(joint_angles_from_markers(
-                        pts[-2:], root_direction=c.root_direction, hinge_axis=c.hinge_axis
-                    )[0])
+                    angle = float(
+                        joint_angles_from_markers(
+                            pts[-2:], root_direction=c.root_direction, hinge_axis=c.hinge_axis
+                        )[0]
+                    )
                 names += [f"angle_rad.{c.name}", f"tip_displacement_m.{c.name}"]
                 values += [angle, c.lever_m * math.tan(angle) if math.isfinite(angle) else math.nan]
             else:
@@ -235,8 +255,15 @@ class BenchCamera(Participant):
                 Published("/camera/bending", bending),
                 Published(
                     "/camera/image",
-                    ImageFrame(stamp, "camera_optical", self.image_h, self.image_w, "mono8",
-                               self.image_w, data),
+                    ImageFrame(
+                        stamp,
+                        "camera_optical",
+                        self.image_h,
+                        self.image_w,
+                        "mono8",
+                        self.image_w,
+                        data,
+                    ),
                 ),
             ]
             self._queue.append((stamp + self.latency_ns, pubs))

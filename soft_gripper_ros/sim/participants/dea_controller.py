@@ -25,7 +25,7 @@ from typing import Any
 from soft_gripper_ros.control import voltage_steps  # noqa: F401 - registers the runners
 from soft_gripper_ros.control.types import Measurements
 from soft_gripper_ros.sim.controller import ControllerOutput, ControllerParticipant
-from soft_gripper_ros.sim.participants.base import Participant, ServiceReply, TickInfo
+from soft_gripper_ros.sim.participants.base import Participant, TickInfo
 from soft_gripper_ros.sim.participants.dea_plant import (
     GRASP_TOPIC,
     JOINT_STATES_TOPIC,

@@ -106,8 +106,10 @@ class GraspObject:
         allowed = {"half_width_m", "mass_kg", "friction", "mount_gap_m", "source", "note"}
         unknown = sorted(set(d) - allowed)
         if unknown:
-            raise ValueError(f"objects.{name}.{unknown[0]} is an unknown key; allowed: "
-                             f"{sorted(allowed - {'source', 'note'})}")
+            raise ValueError(
+                f"objects.{name}.{unknown[0]} is an unknown key; allowed: "
+                f"{sorted(allowed - {'source', 'note'})}"
+            )
         out = GraspObject(
             name,
             float(d["half_width_m"]),
@@ -115,8 +117,12 @@ class GraspObject:
             float(d.get("friction", 0.8)),
             float(d.get("mount_gap_m", 0.0015)),
         )
-        for key, lo, hi in (("half_width_m", 1e-4, 0.2), ("mass_kg", 0.0, 1.0),
-                            ("friction", 0.0, 5.0), ("mount_gap_m", 0.0, 0.05)):
+        for key, lo, hi in (
+            ("half_width_m", 1e-4, 0.2),
+            ("mass_kg", 0.0, 1.0),
+            ("friction", 0.0, 5.0),
+            ("mount_gap_m", 0.0, 0.05),
+        ):
             v = getattr(out, key)
             if not (math.isfinite(v) and lo <= v <= hi):
                 raise ValueError(f"objects.{name}.{key}={v} must be in [{lo}, {hi}]")
@@ -173,14 +179,39 @@ class DEAPlantParticipant(Participant):
     # -- ports ------------------------------------------------------------------------------
     def inputs(self) -> list[PortSpec]:
         return [
-            PortSpec(DRIVE_TOPIC, PortKind.ARRAY, "V", "voltage per finger over the tick",
-                     timing=Timing.SAME_TICK, required=True, value_type=VoltageSchedule),
-            PortSpec(OBJECT_TOPIC, PortKind.TEXT, "", "object on the rig ('none' = empty)",
-                     every_ticks=0, external=True),
-            PortSpec(SUPPORT_TOPIC, PortKind.FLAG, "", "object rests on the rig's support",
-                     every_ticks=0, external=True),
-            PortSpec(PAYLOAD_TOPIC, PortKind.SCALAR, "kg", "mass hung on the object",
-                     every_ticks=0, external=True),
+            PortSpec(
+                DRIVE_TOPIC,
+                PortKind.ARRAY,
+                "V",
+                "voltage per finger over the tick",
+                timing=Timing.SAME_TICK,
+                required=True,
+                value_type=VoltageSchedule,
+            ),
+            PortSpec(
+                OBJECT_TOPIC,
+                PortKind.TEXT,
+                "",
+                "object on the rig ('none' = empty)",
+                every_ticks=0,
+                external=True,
+            ),
+            PortSpec(
+                SUPPORT_TOPIC,
+                PortKind.FLAG,
+                "",
+                "object rests on the rig's support",
+                every_ticks=0,
+                external=True,
+            ),
+            PortSpec(
+                PAYLOAD_TOPIC,
+                PortKind.SCALAR,
+                "kg",
+                "mass hung on the object",
+                every_ticks=0,
+                external=True,
+            ),
         ]
 
     def outputs(self) -> list[PortSpec]:
@@ -193,8 +224,13 @@ class DEAPlantParticipant(Participant):
             PortSpec("/dea/fingertips", PortKind.POINTS, "m"),
             PortSpec("/dea/object_pose", PortKind.POINT, "m", "object centre (nan: none)"),
             PortSpec(GRASP_TOPIC, PortKind.ARRAY, "N, 0/1, kg, m", "contact and holding"),
-            PortSpec(MARKERS_TOPIC, PortKind.POINTS, "m", "finger markers (internal)",
-                     timing=Timing.SAME_TICK),
+            PortSpec(
+                MARKERS_TOPIC,
+                PortKind.POINTS,
+                "m",
+                "finger markers (internal)",
+                timing=Timing.SAME_TICK,
+            ),
             PortSpec(LOAD_TOPIC, PortKind.ARRAY, "F, S, 0/1", "electrical load (internal)"),
         ]
 
@@ -331,8 +367,13 @@ class DEAPlantParticipant(Participant):
                 self.payload_kg = 0.0
                 self.object_v_m_s = 0.0
             else:
-                self.rejections.append((tick.index, topic, f"{topic}={name!r} must be one of "
-                                        f"{sorted(self.objects) + [NO_OBJECT]}"))
+                self.rejections.append(
+                    (
+                        tick.index,
+                        topic,
+                        f"{topic}={name!r} must be one of {sorted(self.objects) + [NO_OBJECT]}",
+                    )
+                )
         elif topic == SUPPORT_TOPIC:
             self.support = bool(value)
             if self.support and self.object is not None:  # the rig puts it back in place
@@ -377,8 +418,14 @@ class DEAPlantParticipant(Participant):
         pubs = [
             Published(
                 JOINT_STATES_TOPIC,
-                Joints(stamp, frame, FINGERS, tuple(out.bending_angle_rad.tolist()),
-                       tuple(x[:, 3].tolist()), tuple(self.contact_moment_nm.tolist())),
+                Joints(
+                    stamp,
+                    frame,
+                    FINGERS,
+                    tuple(out.bending_angle_rad.tolist()),
+                    tuple(x[:, 3].tolist()),
+                    tuple(self.contact_moment_nm.tolist()),
+                ),
             ),
             Published(TIP_TOPIC, LabelledArray(FINGERS, tuple(out.tip_displacement_m.tolist()))),
             Published("/dea/fingertips", Points.of(stamp, frame, markers[:, 2, :])),
@@ -393,33 +440,57 @@ class DEAPlantParticipant(Participant):
         names = (
             *(f"normal_force_n.{f}" for f in FINGERS),
             *(f"in_contact.{f}" for f in FINGERS),
-            "capacity_n", "weight_n", "held", "object_z_m", "object_mass_kg", "payload_kg",
-            "slip_m", "support",
+            "capacity_n",
+            "weight_n",
+            "held",
+            "object_z_m",
+            "object_mass_kg",
+            "payload_kg",
+            "slip_m",
+            "support",
         )
         slip = self.reference_z_m - self.object_z_m if obj is not None else math.nan
         values = (
             *self.normal_force_n.tolist(),
             *self.in_contact.astype(float).tolist(),
-            capacity, weight, float(held), self.object_z_m, mass, self.payload_kg, slip,
+            capacity,
+            weight,
+            float(held),
+            self.object_z_m,
+            mass,
+            self.payload_kg,
+            slip,
             float(self.support),
         )
         pubs.append(Published(GRASP_TOPIC, LabelledArray(names, tuple(float(v) for v in values))))
         pubs.append(Published(MARKERS_TOPIC, Points.of(stamp, frame, markers.reshape(-1, 3))))
         load_names, load_values = [], []
         for i, f in enumerate(FINGERS):
-            load_names += [f"capacitance_f.{f}", f"leakage_s.{f}", f"broken.{f}",
-                           f"breakdown_time_s.{f}"]
-            load_values += [float(out.capacitance_f[i]), self._short_g if broken[i] else 0.0,
-                            float(broken[i]), float(out.breakdown_time_s[i])]
+            load_names += [
+                f"capacitance_f.{f}",
+                f"leakage_s.{f}",
+                f"broken.{f}",
+                f"breakdown_time_s.{f}",
+            ]
+            load_values += [
+                float(out.capacitance_f[i]),
+                self._short_g if broken[i] else 0.0,
+                float(broken[i]),
+                float(out.breakdown_time_s[i]),
+            ]
         pubs.append(Published(LOAD_TOPIC, LabelledArray(tuple(load_names), tuple(load_values))))
         if tick.index % self._state_every == 0:
             names, values = [], []
             for i, f in enumerate(FINGERS):
-                for key, arr in (("voltage_v", out.voltage_v), ("field_v_m", out.field_v_m),
-                                 ("breakdown_strength_v_m", out.breakdown_strength_v_m),
-                                 ("capacitance_f", out.capacitance_f),
-                                 ("section_length_m", out.section_length_m),
-                                 ("wrinkled", out.wrinkled), ("broken_down", out.broken_down)):
+                for key, arr in (
+                    ("voltage_v", out.voltage_v),
+                    ("field_v_m", out.field_v_m),
+                    ("breakdown_strength_v_m", out.breakdown_strength_v_m),
+                    ("capacitance_f", out.capacitance_f),
+                    ("section_length_m", out.section_length_m),
+                    ("wrinkled", out.wrinkled),
+                    ("broken_down", out.broken_down),
+                ):
                     names.append(f"{key}.{f}")
                     values.append(float(arr[i]))
             pubs.append(Published("/dea/state", LabelledArray(tuple(names), tuple(values))))
@@ -429,9 +500,7 @@ class DEAPlantParticipant(Participant):
             names = tuple(f"broken.{f}" for f in FINGERS) + tuple(
                 f"breakdown_time_s.{f}" for f in FINGERS
             )
-            values = tuple(float(b) for b in broken) + tuple(
-                float(t) for t in out.breakdown_time_s
-            )
+            values = tuple(float(b) for b in broken) + tuple(float(t) for t in out.breakdown_time_s)
             pubs.append(Published("/dea/breakdown", LabelledArray(names, values)))
         return pubs
 

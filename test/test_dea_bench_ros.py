@@ -1,0 +1,100 @@
+"""The DEA bench's nodes (hv_amplifier, dea_plant, bench_camera, dea_controller) on one executor
+with the sim clock: the lockstep over real DDS equals the in-process graph bit for bit."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+
+from soft_gripper_ros.nodes.roles import EXECUTABLES, make_node
+from soft_gripper_ros.nodes.sim_clock_node import SimClockNode
+from soft_gripper_ros.sim.gripper_bench import GripperBench
+from soft_gripper_ros.sim.participants.grippers import BuildOptions, gripper
+
+pytestmark = pytest.mark.ros
+
+SPEC = gripper("dea")
+N_TICKS = 80  # "close": arm, 0 -> 5.4 kV at 10.8 kV/s (current-limited), camera frames
+TICK_S = 0.01
+SEED = 7  # the camera's pixel-noise seed, on both sides
+
+
+def test_dea_executables_are_derived_from_the_spec() -> None:
+    for role, node in SPEC.roles:
+        assert EXECUTABLES[node] == (role, "dea_bench.yaml")
+
+
+def _nodes(ctx):
+    clock = SimClockNode(
+        context=ctx,
+        parameter_overrides=[
+            Parameter("participants", value=list(SPEC.node_names)),
+            Parameter("tick_period_s", value=TICK_S),
+            Parameter("startup_grace_s", value=0.3),
+            Parameter("max_sim_time_s", value=N_TICKS * TICK_S),
+            Parameter("exit_when_finished", value=False),
+        ],
+    )
+    sim = [Parameter("use_sim_time", value=True)]
+    nodes = [clock]
+    for _, name in SPEC.roles:
+        extra = []
+        if name == "dea_controller":
+            extra = [Parameter("autostart", value=["close"])]
+        if name == "bench_camera":
+            extra = [Parameter("seed", value=SEED)]
+        nodes.append(make_node(name, context=ctx, parameter_overrides=sim + extra))
+    return nodes
+
+
+def _spin_until(ctx, nodes, predicate, timeout_s=180.0):
+    from rclpy.executors import SingleThreadedExecutor
+
+    ex = SingleThreadedExecutor(context=ctx)
+    for n in nodes:
+        ex.add_node(n)
+    deadline = time.monotonic() + timeout_s
+    try:
+        while not predicate() and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+    finally:
+        ex.shutdown()
+    return predicate()
+
+
+def test_ros_graph_reproduces_the_in_process_graph_exactly(rclpy_context) -> None:
+    nodes = _nodes(rclpy_context)
+    amp, plant, cam, ctl = (n.participant for n in nodes[1:])
+    try:
+        assert _spin_until(rclpy_context, nodes, lambda: all(n.lock.finished for n in nodes[1:])), (
+            "the lockstep did not finish"
+        )
+        assert nodes[2].lock.last_tick_index == N_TICKS + 1
+        ros = {
+            "state": plant.plant.state.copy(),
+            "volts": amp.channels["hv"].monitor_v,
+            "current": amp.channels["hv"].dev.output_current_a,
+            "bending": cam.last_bending,
+            "frames": cam.frames,
+            "aux": dict(ctl.core.aux),
+            "events": list(amp.events),
+        }
+    finally:
+        for n in nodes:
+            n.destroy_node()
+    bench = GripperBench("dea", options=BuildOptions(autostart=("close",), seed=SEED))
+    for _ in range(N_TICKS + 1):
+        bench.step()
+    np.testing.assert_array_equal(ros["state"], bench.role("plant").plant.state)
+    b_amp, b_cam = bench.role("amplifier"), bench.role("camera")
+    assert ros["volts"] == b_amp.channels["hv"].monitor_v
+    assert ros["current"] == b_amp.channels["hv"].dev.output_current_a
+    assert repr(ros["bending"]) == repr(b_cam.last_bending) and ros["frames"] == b_cam.frames > 0
+    assert repr(ros["aux"]) == repr(bench.controller.core.aux)  # nan-safe, bit-exact floats
+    assert ros["events"] == b_amp.events
+    # and it did something: armed, charged towards 5.4 kV, the fingers bent
+    assert ros["volts"] > 4000.0
+    assert float(ros["state"][1]) > 0.1
