@@ -33,10 +33,56 @@ def _bench(argv: list[str]) -> int:
     return bench_main(argv)
 
 
-def _calibrate(argv: list[str]) -> int:
-    from soft_gripper_ros.calibration.egripper import main as calibrate_main
+CALIBRATIONS = {
+    "egripper": "soft_gripper_ros.calibration.egripper",
+    "dea": "soft_gripper_ros.calibration.dea",
+    "varstiff": "soft_gripper_ros.calibration.varstiff",
+    "cavity": "soft_gripper_ros.calibration.cavity",
+}
+"""Calibration command of each model (``soft-gripper calibrate --gripper NAME``)."""
 
-    return calibrate_main(argv)
+
+def _calibrate(argv: list[str]) -> int:
+    import importlib
+
+    ap = argparse.ArgumentParser(
+        prog="soft-gripper calibrate",
+        description="Refit a model's calibrated parameters on its calibration points only and "
+        "write config/<model>_calibration.yaml (with a fit: section saying what each parameter "
+        "was fitted to). --gripper all refits every model. The remaining options go to the "
+        "model's own calibration (e.g. --check: compare with the committed file, write nothing).",
+        add_help=False,
+    )
+    ap.add_argument(
+        "--gripper", choices=[*CALIBRATIONS, "all"], default="egripper", help="which model"
+    )
+    ap.add_argument("-h", "--help", action="store_true")
+    a, rest = ap.parse_known_args(argv)
+    if a.help and a.gripper == "egripper" and "--gripper" not in argv:
+        ap.print_help()
+        print("\noptions of the E-Gripper calibration:")
+        rest = ["--help"]
+    elif a.help:
+        rest = ["--help", *rest]
+    names = list(CALIBRATIONS) if a.gripper == "all" else [a.gripper]
+    code = 0
+    for name in names:
+        module = importlib.import_module(CALIBRATIONS[name])
+        if len(names) > 1:
+            print(f"== {name}", flush=True)
+        code = max(code, int(module.main(list(rest)) or 0))
+    return code
+
+
+def _bag(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(
+        prog="soft-gripper bag", description="Bag tools: repair DIR restores a killed recording."
+    )
+    ap.add_argument("tool", choices=["repair"], help="repair: rewrite index and metadata.yaml")
+    a, rest = ap.parse_known_args(argv[:1])
+    from soft_gripper_ros.bag.repair import main as repair_main
+
+    return repair_main(argv[1:] + rest)
 
 
 def _benchmark(argv: list[str]) -> int:
@@ -58,6 +104,7 @@ COMMANDS: dict[str, tuple[Callable[[list[str]], int], str]] = {
     "bench": (_bench, "the same bench in one process without ROS (fast; identical numbers)"),
     "calibrate": (_calibrate, "refit the calibrated parameters (config/*_calibration.yaml)"),
     "benchmark": (_benchmark, "speed figures: plant, in-process bench, ROS loop, recorder"),
+    "bag": (_bag, "bag tools: `bag repair DIR` restores index and metadata of a killed bag"),
 }
 
 

@@ -44,7 +44,9 @@ def _status(diag, channel="hv"):
 @pytest.fixture(scope="module")
 def full_run():
     """The demo's three sequences one after the other (43 s simulated)."""
-    b = _bench(GRIPPERS["dea"].default_sequences, record=("/hv/state", "/camera/image"))
+    b = _bench(
+        GRIPPERS["dea"].default_sequences, record=("/hv/state", "/camera/image", "/rig/object")
+    )
     result = b.run(max_sim_time_s=120.0)
     return b, result
 
@@ -148,7 +150,7 @@ def test_payload_added_until_the_cube_slips(full_run) -> None:
     # the held mass is the friction capacity within one 0.5 g increment
     assert capacity / 9.80665 - 0.5e-3 - 1e-9 <= held <= capacity / 9.80665 + 1e-9
     assert 3e-3 < held < 40e-3
-    assert bench.controller.core.aux["rig/object"] == "none"  # the sequence empties the rig
+    assert bench.recorded["/rig/object"][-1][1] == "none"  # the sequence empties the rig
 
 
 def test_amplifier_never_exceeds_its_current_limit(full_run) -> None:
@@ -165,9 +167,11 @@ def test_camera_frames_during_the_run(full_run) -> None:
     first = frames[0][1]
     assert (first.width, first.height, first.encoding, first.step) == (160, 120, "mono8", 160)
     assert all(len(f.data) == 160 * 120 for _, f in frames)
-    # 30 frames/s on the camera's own grid: stamps are multiples of 1/30 s
-    stamps = np.array([f.stamp_ns for _, f in frames[:60]]) * 1e-9
-    np.testing.assert_allclose(np.diff(stamps), 1 / 30, atol=1e-6)
+    # 30 frames/s on the camera's own grid, each taken at the first 10 ms tick reaching a grid
+    # instant (and stamped with it): intervals of 30 or 40 ms, 1/30 s on average
+    stamps = np.array([f.stamp_ns for _, f in frames[:61]]) * 1e-9
+    assert set(np.round(np.diff(stamps), 6)) == {0.03, 0.04}
+    assert (stamps[-1] - stamps[0]) / 60 == pytest.approx(1 / 30, abs=1e-3)
     # published 20 ms (latency) after the frame instant, at the first tick at or after it
     for tick, f in frames[:60]:
         assert tick * TICK_NS >= f.stamp_ns + 20_000_000 > (tick - 1) * TICK_NS
@@ -285,8 +289,12 @@ def test_breakdown_trips_the_output_within_one_control_period() -> None:
     values = dict(st.values)
     assert st.level == 2 and "breakdown of finger" in st.message
     assert values["tripped"] == "true" and 0.0 <= float(values["trip_delay_s"]) < 0.01
-    # commands while tripped are rejected; re-arming resets the trip (the finger stays broken)
     assert b.role("amplifier").channels["hv"].tripped
+    # the controller sees the trip one period later: the sequence fails, the cancel action
+    # (vent) sets the voltage to 0
+    status = b.controller.core.sequencer.status
+    assert (status.phase.value, status.outcome.value) == ("failed", "error")
+    assert "tripped" in status.message
 
 
 def test_overcurrent_trip_on_a_shorted_load() -> None:
@@ -362,3 +370,51 @@ def test_camera_markers_out_of_frame_are_nan_and_reported() -> None:
     assert (img.height, img.width, img.encoding, len(img.data)) == (120, 160, "mono8", 19200)
     diag = by_topic["/diagnostics"][-1].status[0]
     assert diag.level == 1 and "outside the image" in diag.message
+
+
+def test_the_same_camera_serves_the_egripper_markers() -> None:
+    """001 Sec. 4.1: 15 marks along finger 0; the segment angles from the markers."""
+    from soft_gripper_ros.sim.inprocess import Bench
+
+    bench = Bench(autostart=["close"])
+    for _ in range(40):
+        bench.step()
+    out = bench.plant.last_outputs
+    markers = np.asarray(out.marker_position_m).reshape(-1, 3)
+    tilt = math.radians(35.0)  # finger 0's axis and hinge (models/kinematics.py)
+    cam = BenchCamera(
+        {
+            "polyline_markers": 15,
+            "device": {"pixel_noise_sigma_px": 0.0},  # the HDTV defaults of MarkerCameraConfig
+            "chains": [
+                {
+                    "name": "f0",
+                    "markers": list(range(15)),
+                    "method": "segments",
+                    "root_direction": [math.sin(tilt), 0.0, math.cos(tilt)],
+                    "hinge_axis": [0.0, -1.0, 0.0],
+                }
+            ],
+        }
+    )
+    cam.step(TickInfo(0, 0, 0), TickInputs([("/_bench/markers", Points.of(0, "palm", markers))]))
+    d = cam.last_bending.as_dict()
+    truth = out.segment_angle_rad.reshape(3, 3)[0]
+    assert d["angle_rad.f0_s2"] == pytest.approx(truth[1], abs=1e-9)
+    assert d["angle_rad.f0_s3"] == pytest.approx(truth[2], abs=1e-9)
+    assert d["angle_rad.f0_s1"] == pytest.approx(truth[0], rel=0.02)  # joint 15 extrapolated
+
+
+def test_lost_participants_put_the_bench_in_its_safe_state() -> None:
+    b = _bench(("close",), record=("/hv/hv/voltage",))
+    _run(b, 40)
+    assert b.recorded["/hv/hv/voltage"][-1][1] > 1000.0
+    amp, ctl = b.role("amplifier"), b.controller
+    amp.on_participants_lost(["dea_plant"])
+    ctl.on_participants_lost(["dea_plant"])
+    _run(b, 3)
+    assert b.recorded["/hv/hv/voltage"][-1][1] == 0.0 and not amp.armed
+    st = amp.statuses()["hv"]
+    assert st.level == 2 and "lost" in st.message
+    status = ctl.core.sequencer.status
+    assert status.phase.value == "canceled"

@@ -27,23 +27,24 @@ def test_dea_executables_are_derived_from_the_spec() -> None:
         assert EXECUTABLES[node] == (role, "dea_bench.yaml")
 
 
-def _nodes(ctx):
+def _nodes(ctx, names=SPEC.node_names, max_ticks=N_TICKS, autostart=("close",)):
+    """The sim clock and the DEA nodes ``names`` (in the spec's order)."""
     clock = SimClockNode(
         context=ctx,
         parameter_overrides=[
-            Parameter("participants", value=list(SPEC.node_names)),
+            Parameter("participants", value=list(names)),
             Parameter("tick_period_s", value=TICK_S),
             Parameter("startup_grace_s", value=0.3),
-            Parameter("max_sim_time_s", value=N_TICKS * TICK_S),
+            Parameter("max_sim_time_s", value=max_ticks * TICK_S),
             Parameter("exit_when_finished", value=False),
         ],
     )
     sim = [Parameter("use_sim_time", value=True)]
     nodes = [clock]
-    for _, name in SPEC.roles:
+    for name in names:
         extra = []
         if name == "dea_controller":
-            extra = [Parameter("autostart", value=["close"])]
+            extra = [Parameter("autostart", value=list(autostart))]
         if name == "bench_camera":
             extra = [Parameter("seed", value=SEED)]
         nodes.append(make_node(name, context=ctx, parameter_overrides=sim + extra))
@@ -98,3 +99,34 @@ def test_ros_graph_reproduces_the_in_process_graph_exactly(rclpy_context) -> Non
     # and it did something: armed, charged towards 5.4 kV, the fingers bent
     assert ros["volts"] > 4000.0
     assert float(ros["state"][1]) > 0.1
+
+
+def test_arm_service_and_a_users_voltage_command_over_ros(rclpy_context) -> None:
+    from std_msgs.msg import Float64
+    from std_srvs.srv import SetBool
+
+    ctx = rclpy_context
+    # no controller: the user is the only one commanding the amplifier
+    nodes = _nodes(ctx, SPEC.node_names[:3], max_ticks=0)
+    amp_node = nodes[1]
+    amp = amp_node.participant
+    pub = nodes[0].create_publisher(Float64, "/hv/hv/set_voltage", 10)
+    client = nodes[0].create_client(SetBool, "/hv/arm")
+    try:
+        assert _spin_until(ctx, nodes, lambda: amp_node.lock.last_tick_index >= 5, 60.0)
+        assert _spin_until(ctx, nodes, lambda: pub.get_subscription_count() > 0, 30.0)
+        pub.publish(Float64(data=3000.0))  # refused: disarmed
+        start = amp_node.lock.last_tick_index
+        assert _spin_until(ctx, nodes, lambda: amp_node.lock.last_tick_index >= start + 10)
+        assert amp.channels["hv"].monitor_v == 0.0
+        assert "disarmed" in amp.statuses()["hv"].message
+        assert client.wait_for_service(timeout_sec=10.0)
+        future = client.call_async(SetBool.Request(data=True))
+        assert _spin_until(ctx, nodes, future.done, 30.0)
+        assert future.result().success
+        assert _spin_until(ctx, nodes, lambda: amp.armed, 30.0)
+        pub.publish(Float64(data=3000.0))
+        assert _spin_until(ctx, nodes, lambda: amp.channels["hv"].monitor_v > 2900.0, 60.0)
+    finally:
+        for n in nodes:
+            n.destroy_node()

@@ -858,7 +858,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.check:
         values = values_from_file(load_calibration(current_path), nominal)
         print(
-            f"checking {current_path}: inlet x{values.conductance_scale:.4f}, damping "
+            f"checking {current_path}: conductance x{values.conductance_scale:.4f}, damping "
             f"x{values.damping_scale:.4f}, mu_static {values.mu_static:.4f}"
         )
         ok = check(runner, values)
@@ -888,7 +888,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"response-time fit ({RESPONSE_SEQUENCE}, no object, Table 2 of {PAPER_001})")
     response = fit_response(runner, start, max_nfev=budget, tolerance=tol)
     print(
-        f"  -> inlet x{response.conductance_scale:.4f}, damping x{response.damping_scale:.4f}, "
+        f"  -> conductance x{response.conductance_scale:.4f}, damping x{response.damping_scale:.4f}, "
         "residuals " + ", ".join(f"{r * 100:+.1f} %" for r in response.relative_residuals)
     )
     fitted = dataclasses.replace(

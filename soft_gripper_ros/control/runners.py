@@ -18,7 +18,11 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from soft_gripper_ros.control.detectors import ContactDetector, Detection
-from soft_gripper_ros.control.metrics import MetricError, response_time_s
+from soft_gripper_ros.control.metrics import (
+    MetricError,
+    response_time_s,
+    segment_response_times_s,
+)
 from soft_gripper_ros.control.outcomes import Outcome, ResultRow
 from soft_gripper_ros.control.sequences import (
     KPA,
@@ -409,6 +413,8 @@ class ResponseTimeRunner(Runner):
         self.t_stage_s = m.time_s
         self.times: list[float] = []
         self.values: list[float] = []
+        self.joint_times: list[float] = []
+        self.segment_angles: list[tuple[float, float, float]] = []
         self.detail = "regulator settling, lines vented"
 
     def _measure(self, ctx: Context, m: Measurements, quantity: str) -> None:
@@ -420,11 +426,31 @@ class ResponseTimeRunner(Runner):
         except MetricError as exc:
             ctx.add_row(m, quantity, math.nan, "s", condition, str(exc))
             ctx.warn(f"{s.name}: {quantity}: {exc}")
+        if quantity == "response_time" and len(self.joint_times) >= 3:
+            # 001 Sec. 4.2 / Fig. 12: each segment's own response (finger 0's segment angles)
+            try:
+                per_segment = segment_response_times_s(
+                    self.joint_times, self.segment_angles, self.t_stage_s, s.fraction
+                )
+            except MetricError as exc:
+                ctx.warn(f"{s.name}: segment_response_time: {exc}")
+                per_segment = []
+            for segment, value in enumerate(per_segment, start=1):
+                ctx.add_row(
+                    m,
+                    "segment_response_time",
+                    value,
+                    "s",
+                    {**condition, "segment": float(segment)},
+                )
 
     def tick(self, ctx: Context, m: Measurements) -> StepResult:
         s = self.step
         self.times.append(m.laser_time_s.get(s.laser, m.time_s))
         self.values.append(laser_m(m, s.laser))
+        if len(m.segment_angle_rad) >= 3:
+            self.joint_times.append(m.joint_time_s if m.joint_time_s is not None else m.time_s)
+            self.segment_angles.append(tuple(m.segment_angle_rad[:3]))
         dt = m.time_s - self.t_stage_s
         if self.stage == "settle" and dt >= s.settle_s - _EPS_S:
             ctx.set_charge(s.channels, True)
@@ -435,6 +461,7 @@ class ResponseTimeRunner(Runner):
             ctx.set_charge(s.channels, False)
             keep = max(0, len(self.times) - 10)  # the last charged samples are the vent baseline
             self.times, self.values = self.times[keep:], self.values[keep:]
+            self.joint_times, self.segment_angles = [], []
             self.stage, self.t_stage_s = "vented", m.time_s
             self.detail = "lines vented, measuring"
         elif self.stage == "vented" and dt >= s.vent_s - _EPS_S:

@@ -49,6 +49,9 @@ class Measurements:
     segment_angle_rad: Sequence[float]
     segment_velocity_rad_s: Sequence[float]
     segment_moment_nm: Sequence[float]
+    joint_time_s: float | None = None
+    """Stamp of the joint state (the plant's state at that instant, one control period before
+    it reached the controller); None = ``time_s``."""
     laser_time_s: Mapping[str, float] = field(default_factory=dict)
     """Sample instant of each laser reading [s] (a reading arrives one control period after it
     was taken; timing metrics use this, not ``time_s``). Missing = ``time_s``."""

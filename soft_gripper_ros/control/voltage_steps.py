@@ -29,6 +29,8 @@ Kinds (besides the common ``kind`` / ``name``):
 * ``measure_grip``: rows ``normal_force`` [N] (mean per finger), ``holding_capacity`` [N]
   (friction limit of the grip), ``fingers_in_contact``; marks the sequence GRASPED when every
   finger touches;
+* a running ``ramp_voltage``, ``measure_*`` or ``payload_test`` step ends the sequence FAILED
+  (ERROR) when the amplifier reports a trip (``hv/tripped``; the cancel action then applies);
 * ``payload_test``: the rig's support is removed, ``settle_s``, then ``step_g`` of payload every
   ``interval_s`` until the object slips (its height drops by more than ``slip_threshold_mm`` or
   the plant reports it not held): rows ``max_payload`` [kg] (the last payload held) and
@@ -43,6 +45,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from soft_gripper_ros.control.outcomes import Outcome
 from soft_gripper_ros.control.runners import (
     DONE,
     RUNNING,
@@ -328,6 +331,15 @@ def _mean(values: Any, key: str) -> float:
     return sum(xs) / len(xs)
 
 
+def _tripped(m: Measurements, name: str) -> StepResult | None:
+    """FAILED (ERROR) when the amplifier reports a trip: the sequence cannot go on."""
+    if m.aux.get("hv/tripped"):
+        return StepResult(
+            True, Outcome.ERROR, f"{name}: the HV amplifier tripped (see /diagnostics)"
+        )
+    return None
+
+
 class ArmRunner(Runner):
     step: ArmStep
 
@@ -372,6 +384,9 @@ class RampVoltageRunner(Runner):
         return min(1.0, max(0.0, (now_s - self.t0_s + _EPS_S) / self.duration_s))
 
     def tick(self, ctx: Context, m: Measurements) -> StepResult:
+        failed = _tripped(m, self.step.name)
+        if failed is not None:
+            return failed
         f = self.fraction(m.time_s)
         for ch in self.step.channels:
             v0 = self.from_v[ch]
@@ -398,6 +413,9 @@ class _SettleRunner(Runner):
         self.detail = "settling"
 
     def tick(self, ctx: Context, m: Measurements) -> StepResult:
+        failed = _tripped(m, self.step.name)
+        if failed is not None:
+            return failed
         if m.time_s - self.t0_s < self.step.settle_s - _EPS_S:
             return RUNNING
         self.measure(ctx, m)
@@ -430,8 +448,6 @@ class MeasureBendingRunner(_SettleRunner):
             ctx.add_row(m, quantity, value, unit, cond, note)
         volts = [float(m.aux.get(f"hv/voltage_v/{ch}", math.nan)) for ch in s.channels]
         ctx.add_row(m, "output_voltage", sum(volts) / len(volts), "V", cond)
-        if m.aux.get("hv/tripped"):
-            ctx.warn(f"{s.name}: the amplifier is tripped")
 
 
 def _grasp(m: Measurements) -> Mapping[str, float]:
@@ -483,6 +499,9 @@ class PayloadTestRunner(Runner):
 
     def tick(self, ctx: Context, m: Measurements) -> StepResult:
         s = self.step
+        failed = _tripped(m, s.name)
+        if failed is not None:
+            return failed
         g = _grasp(m)
         dt = m.time_s - self.t_stage_s
         if self.stage == "settle":

@@ -103,6 +103,10 @@ def check_real(
     :returns: ``value`` as float.
     :raises DeviceConfigError: naming the field, the value and the allowed range.
     """
+    if type(value) is float and (
+        lo < value < hi or (value == lo and not lo_open) or (value == hi and not hi_open)
+    ):
+        return value  # hot path (every device step): a float inside the range, no error text
     spec_ = Field(
         name,
         type=float,

@@ -190,9 +190,13 @@ class GraphHost:
         """
         period_s = self.graph.tick_period_ns * 1e-9
         start = time.monotonic()
+        # as fast as possible: one pass over the ROS callbacks every 10 ticks (a pass costs
+        # about a millisecond with six nodes; users' messages are not deterministic anyway)
+        every = 1 if real_time_factor > 0 else 10
         while not should_stop():
-            spin_once(0.0)
             k = self.graph.tick_index + 1
+            if k % every == 0:
+                spin_once(0.0)
             if max_sim_time_s and k * period_s > max_sim_time_s + 1e-12:
                 break
             if real_time_factor > 0:

@@ -81,6 +81,7 @@ class ControllerParticipant:
         self.channel_pressure_pa = {ch: P_ATM_PA for ch in CHANNELS}
         self.laser_distance_m = {name: math.nan for name in LASERS}
         self.laser_time_s: dict[str, float] = {}
+        self.joint_time_s: float | None = None
         self.tension_n = 0.0
         n = len(SEGMENT_NAMES)
         self.segment_angle_rad = [0.0] * n
@@ -111,8 +112,10 @@ class ControllerParticipant:
         angle_rad: Sequence[float],
         velocity_rad_s: Sequence[float],
         moment_nm: Sequence[float],
+        stamp_s: float | None = None,
     ) -> None:
-        """The segments' joint state (order :data:`SEGMENT_NAMES`)."""
+        """The segments' joint state (order :data:`SEGMENT_NAMES`), taken at ``stamp_s``."""
+        self.joint_time_s = stamp_s
         self.segment_angle_rad = list(angle_rad)
         self.segment_velocity_rad_s = list(velocity_rad_s)
         self.segment_moment_nm = list(moment_nm)
@@ -129,6 +132,7 @@ class ControllerParticipant:
             segment_velocity_rad_s=tuple(self.segment_velocity_rad_s),
             segment_moment_nm=tuple(self.segment_moment_nm),
             laser_time_s=dict(self.laser_time_s),
+            joint_time_s=self.joint_time_s,
         )
 
     def tick(self, time_s: float) -> ControllerOutput:

@@ -109,3 +109,57 @@ class GripperBench:
         return GripperBenchResult(
             results, statuses, self.tick_index + 1, self.tick_index * self.tick_ns * 1e-9
         )
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m soft_gripper_ros.sim.gripper_bench --gripper dea [--json FILE]``: run a
+    gripper's default sequences in process and print the summary beside the paper's."""
+    import argparse
+    import json
+    import math
+    from pathlib import Path
+
+    from soft_gripper_ros.sim.participants.grippers import GRIPPERS
+
+    ap = argparse.ArgumentParser(prog="gripper_bench", description=main.__doc__)
+    ap.add_argument("--gripper", default="dea", choices=sorted(GRIPPERS))
+    ap.add_argument("--sequences", nargs="*", default=None, help="default: the gripper's")
+    ap.add_argument("--seed", type=int, default=None)
+    ap.add_argument("--max-sim-time", type=float, default=600.0)
+    ap.add_argument("--json", type=Path, default=None, help="write the summary rows as JSON")
+    a = ap.parse_args(argv)
+    spec = gripper(a.gripper)
+    seqs = tuple(a.sequences) if a.sequences else spec.default_sequences
+    bench = GripperBench(a.gripper, options=BuildOptions(autostart=seqs, seed=a.seed))
+    result = bench.run(max_sim_time_s=a.max_sim_time)
+    from soft_gripper_ros.sim.inprocess import result_dicts
+
+    rows = result_dicts(result.results)
+    if a.gripper == "dea":
+        from soft_gripper_ros.dea_report import summary_rows
+    else:
+        from soft_gripper_ros.report import summary_rows
+    from soft_gripper_ros.report import format_table
+
+    summary = summary_rows(rows)
+    print(format_table(summary))
+    print(f"\n{len(rows)} result rows, {result.sim_time_s:.2f} s simulated")
+    if a.json is not None:
+
+        def finite(v: Any) -> Any:
+            if isinstance(v, float):
+                return v if math.isfinite(v) else None
+            if isinstance(v, dict):
+                return {k: finite(x) for k, x in v.items()}
+            if isinstance(v, list):
+                return [finite(x) for x in v]
+            return v
+
+        a.json.write_text(json.dumps(finite(summary), indent=1, allow_nan=False) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main())

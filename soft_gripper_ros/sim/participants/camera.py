@@ -5,8 +5,9 @@ are configuration.
 
 Input: ``/_bench/markers`` (same tick: the camera images the state the plant reached at the end
 of the tick). Outputs, per frame (the camera's own grid ``t_m = m / frame_rate_hz``, e.g. 30 fps
-on a 10 ms tick), each published ``latency_s`` after the frame instant (the first tick at or
-after it) and stamped with the frame instant:
+on a 10 ms tick: a frame is taken at the first tick that reaches a grid instant, of the markers of
+that tick and stamped with it, so frames come 30 or 40 ms apart, 1/30 s on average), each
+published ``latency_s`` after its stamp (the first tick at or after that):
 
 * ``/camera/markers`` (PoseArray, m): the markers measured on the finger plane (pixel noise
   included); a marker outside the image is nan (out-of-frame handling: the frame is still

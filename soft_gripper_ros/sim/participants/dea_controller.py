@@ -118,6 +118,8 @@ class DEAController(Participant):
         self.stop_when_done = bool(stop_when_done) and bool(autostart)
         self.last_output: ControllerOutput | None = None
         self.log: list[tuple[str, str]] = []
+        self._local_replies: list[Any] = []
+        """Statuses of refused commands / bench faults published at the next tick."""
         self._handlers: dict[str, Any] = {}
         aux = self.core.aux
         for ch in self.channels:
@@ -173,7 +175,10 @@ class DEAController(Participant):
             ServiceSpec(CANCEL_SERVICE, "trigger", "the 'cancel' command"),
         ]
 
-    call_service = GraspController.call_service  # same services, same replies
+    # the E-Gripper controller's service replies, command checks and abort on a lost participant
+    call_service = GraspController.call_service
+    _on_command = GraspController._on_command
+    on_participants_lost = GraspController.on_participants_lost
 
     # -- inputs -----------------------------------------------------------------------------
     def _on_hv_state(self, m: LabelledArray) -> None:
@@ -194,10 +199,6 @@ class DEAController(Participant):
                 self.core.aux[f"camera/angle_rad/{chain}"] = value
             elif key == "tip_displacement_m":
                 self.core.aux[f"camera/tip_m/{chain}"] = value
-
-    def _on_command(self, text: str) -> None:
-        self.log.append(("info", f"command {text!r}"))
-        self.core.on_command(text)
 
     # -- tick -------------------------------------------------------------------------------
     def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
@@ -221,7 +222,8 @@ class DEAController(Participant):
                 ("info", f"result {row.quantity} {row.condition} = {row.value:.6g} {row.unit}")
             )
         done = self.core.autostart_done
-        for reply in out.replies:
+        replies, self._local_replies = [*self._local_replies, *out.replies], []
+        for reply in replies:
             self.log.append(("warn", reply.message))
             pubs.append(Published(STATUS_TOPIC, status_entry(reply, time_s, done)))
         if out.status is not None:

@@ -109,6 +109,10 @@ class EGripperPlantParticipant(Participant):
         frame_id: str = "palm",
     ) -> None:
         self.core = PlantParticipant(params, chamber_channels)
+        # warm up: the first step loads (or compiles) the plant's kernel; do it now, before the
+        # node reports ready, not inside the first tick; reset() restores the initial state
+        self.core.plant.step(1e-3)
+        self.core.plant.reset()
         self.frame_id = frame_id
         self._state_every = int(state_every_ticks)
         self._markers_every = int(markers_every_ticks)

@@ -194,6 +194,7 @@ class GraspController(Participant):
             [msg.position[i] for i in order],
             [msg.velocity[i] for i in order] if msg.velocity else [0.0] * n,
             [msg.effort[i] for i in order] if msg.effort else [0.0] * n,
+            msg.stamp_ns * 1e-9,
         )
 
     def _on_command(self, text: str) -> None:
@@ -298,6 +299,11 @@ class GraspController(Participant):
                     )
                 )
         return pubs
+
+    @property
+    def autostart_done(self) -> bool:
+        """True once every autostart sequence ended."""
+        return self.core.autostart_done
 
     @property
     def wants_stop(self) -> bool:

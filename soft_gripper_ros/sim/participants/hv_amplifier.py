@@ -213,6 +213,7 @@ class HVAmplifier(Participant):
         self._rng = np.random.default_rng(int(config.get("seed", 0)))
         self.channels = {ch: _Channel(ch, self.device_config) for ch in self.channel_names}
         self.armed = False
+        self._last_tick = TickInfo(0, 0, 0)
         self._diag_every = int(diagnostics_every_ticks)
         self._force_diag = False
         self._capacitance = dict.fromkeys(self.fingers, 0.0)
@@ -297,6 +298,16 @@ class HVAmplifier(Participant):
                 ((ARM_TOPIC, bool(request)),),
             )
         return super().call_service(name, request)
+
+    def on_participants_lost(self, nodes: Sequence[str]) -> list[Published]:
+        """Safe state, as an HV rack whose controller stopped: disarmed, every output dumped
+        (0 V at once), reported on /diagnostics (ERROR, until re-armed)."""
+        tick = self._last_tick
+        for ch in self.channels.values():
+            self._trip(tick, ch, f"participants {list(nodes)} lost: output dumped", math.nan)
+        self.armed = False
+        self.rejections.append((-1, "safe state", f"participants {list(nodes)} lost: disarmed"))
+        return []
 
     # -- commands ---------------------------------------------------------------------------
     def _event(
@@ -419,6 +430,7 @@ class HVAmplifier(Participant):
         return max(0.0, v * (1.0 + self.ripple * (float(self._rng.random()) - 0.5)))
 
     def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
+        self._last_tick = tick
         for topic, value in inputs.values:
             if topic == LOAD_TOPIC:
                 self._apply_load(tick, value)
