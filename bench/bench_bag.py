@@ -8,7 +8,9 @@ the default 1 s chunk interval) through
 - ``RecorderCore.record`` (the recorder node's path: + lock, filter, signal-safe finish),
 - ``RecorderCore.record_many`` (one lock per tick of 10 messages, what the lockstep node does),
 
-and reads the bag back with ``BagReader``. Prints messages/s per wall second and per CPU second
+and reads the bag back with ``BagReader``. Finally the cost of our own code per message is
+measured with ``mcap``'s ``add_message`` stubbed out (robust against load: it isolates what
+``BagWriter`` and ``RecorderCore`` add to the library). Prints messages/s per wall second and per CPU second
 (process time: less sensitive to other load on a shared machine) and the overhead of each layer
 over the raw library, best of ``--repeat`` runs. A figure for comparison, not a test::
 
@@ -131,6 +133,30 @@ def run_core_many(
     return result
 
 
+def own_overhead_ns(count: int, payload: bytes, repeat: int, root: Path) -> dict[str, float]:
+    """CPU ns per message of the loop, BagWriter.write and RecorderCore.record without mcap."""
+
+    def measure(kind: str, rep: int) -> float:
+        core = RecorderCore.create(root / f"stub_{kind}_{rep}")
+        for topic in TOPICS:
+            core.add_topic(topic, TYPE_NAME)
+        core.writer._add_message = lambda *args: None  # noqa: SLF001 - stub the library call
+        call = {"loop": lambda *args: None, "BagWriter.write": core.writer.write}.get(
+            kind, core.record
+        )
+
+        def loop() -> None:
+            for k in range(count):
+                call(TOPICS[k % 3], payload, STEP_NS * k)
+
+        _, cpu = _timed(loop)
+        core.finish()
+        return cpu / count * 1e9
+
+    kinds = ("loop", "BagWriter.write", "RecorderCore.record")
+    return {kind: min(measure(kind, rep) for rep in range(repeat)) for kind in kinds}
+
+
 PATHS = {
     "mcap": run_mcap,
     "BagWriter.write": run_writer,
@@ -175,6 +201,13 @@ def main() -> None:
             if read != args.count:
                 raise SystemExit(f"read back {read} of {args.count} messages")
             print(f"{compression or 'none':>11} {'BagReader.messages':>25} {read / read_s:11.0f}")
+        own = own_overhead_ns(args.count, payload, args.repeat, Path(tmp))
+    loop_ns = own["loop"]
+    print(
+        "own code per message, mcap stubbed (CPU ns): "
+        f"BagWriter.write {own['BagWriter.write'] - loop_ns:.0f}, RecorderCore.record "
+        f"{own['RecorderCore.record'] - loop_ns:.0f} (loop {loop_ns:.0f} subtracted)"
+    )
     print(f"target: >= {TARGET_MSG_PER_S} msg/s through RecorderCore.record")
 
 

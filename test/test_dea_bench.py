@@ -418,3 +418,19 @@ def test_lost_participants_put_the_bench_in_its_safe_state() -> None:
     assert st.level == 2 and "lost" in st.message
     status = ctl.core.sequencer.status
     assert status.phase.value == "canceled"
+
+
+def test_close_then_open_over_the_gripper_service() -> None:
+    b = _bench(record=("/hv/hv/voltage", "/grasp/status"))
+    ctl = b.controller
+    reply = b.graph.call_service("dea_controller", "/gripper/set_closed", True)
+    assert reply.success
+    b.run(max_sim_time_s=2.5, until=lambda bb: bb.tick_index >= 200)
+    assert b.recorded["/hv/hv/voltage"][-1][1] == pytest.approx(5400.0, rel=2e-3)
+    assert ctl.core.sequencer.status.sequence == "close"
+    b.graph.call_service("dea_controller", "/gripper/set_closed", False)
+    b.run(max_sim_time_s=5.0, until=lambda bb: bb.tick_index >= 350)
+    status = ctl.core.sequencer.status
+    assert (status.sequence, status.phase.value) == ("open", "succeeded")
+    assert not b.role("amplifier").armed
+    assert b.recorded["/hv/hv/voltage"][-1][1] == pytest.approx(0.0, abs=1.0)
