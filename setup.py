@@ -24,13 +24,17 @@ EXECUTABLES = {
     "recorder": "soft_gripper_ros.nodes.recorder_node:main",
     "player": "soft_gripper_ros.nodes.player_node:main",
     "bench_all": "soft_gripper_ros.nodes.bench_all_node:main",
+    "hv_amplifier": "soft_gripper_ros.nodes.dea_nodes:hv_amplifier_main",
+    "dea_plant": "soft_gripper_ros.nodes.dea_nodes:dea_plant_main",
+    "bench_camera": "soft_gripper_ros.nodes.dea_nodes:bench_camera_main",
+    "dea_controller": "soft_gripper_ros.nodes.dea_nodes:dea_controller_main",
 }
 
 
 def _bag_data_files() -> list[tuple[str, list[str]]]:
     """Install every reference bag directory under share/<pkg>/bags/<name>/."""
     out = []
-    for bag_dir in sorted(glob("bags/*/")):
+    for bag_dir in sorted(glob("bags/**/", recursive=True)):
         files = [f for f in glob(os.path.join(bag_dir, "*")) if os.path.isfile(f)]
         if files:
             out.append((os.path.join("share", PACKAGE, bag_dir.rstrip("/")), files))

@@ -111,26 +111,28 @@ COMMANDS: dict[str, tuple[Callable[[list[str]], int], str]] = {
 # ----------------------------------------------------------------------- shared argument helpers
 
 
-def known_sequences() -> list[str]:
-    """Names of the sequences in ``config/sequences.yaml`` (file order); [] if unreadable."""
+def known_sequences(file: str = "sequences.yaml") -> list[str]:
+    """Names of the sequences in ``config/<file>`` (file order); [] if unreadable."""
     import yaml
 
     from soft_gripper_ros.paths import config_path
 
     try:
-        with open(config_path("sequences.yaml"), encoding="utf-8") as f:
+        with open(config_path(file), encoding="utf-8") as f:
             data = yaml.safe_load(f)
         return [str(name) for name in data["sequences"]]
     except (OSError, yaml.YAMLError, KeyError, TypeError):
         return []
 
 
-def add_sequence_argument(parser: argparse.ArgumentParser, default: list[str]) -> None:
-    """``--sequence NAME`` (repeatable), checked against config/sequences.yaml.
+def add_sequence_argument(
+    parser: argparse.ArgumentParser, default: list[str], file: str = "sequences.yaml"
+) -> None:
+    """``--sequence NAME`` (repeatable), checked against ``config/<file>``.
 
     An unknown name is a usage error (exit 2) that lists the valid ones; ``--help`` lists them.
     """
-    names = known_sequences()
+    names = known_sequences(file)
     parser.add_argument(
         "--sequence",
         action="append",
@@ -139,7 +141,7 @@ def add_sequence_argument(parser: argparse.ArgumentParser, default: list[str]) -
         choices=names or None,
         help=(
             f"sequence to run (repeatable; default: {', '.join(default)}); one of: "
-            f"{', '.join(names) if names else '(config/sequences.yaml not readable)'}"
+            f"{', '.join(names) if names else f'(config/{file} not readable)'}"
         ),
     )
 

@@ -28,6 +28,7 @@ BENCH_NODES = ["valve_bank", "egripper_plant", "bench_sensors", "grasp_controlle
 
 
 def bench_topics(bench: dict[str, Any] | None = None) -> list[str]:
+    # (bench: a bench config; default config/bench.yaml, the E-Gripper)
     """Every user-facing topic the bench publishes (what the demo records), from the
     participants' port declarations: their outputs, and their external inputs (the participant
     republishes the users' commands it applies); internal couplings (``/_bench/...``) excluded."""
@@ -50,6 +51,7 @@ def bench_processes(
     max_sim_time_s: float = 0.0,
     overrides: dict[str, dict[str, Any]] | None = None,
     one_process: bool = False,
+    gripper_name: str = "egripper",
 ) -> list[ProcessSpec]:
     """The process list of a bench run (used by the demo, the benchmark and the tests).
 
@@ -62,13 +64,19 @@ def bench_processes(
 
     :param one_process: every node in one ``bench_all`` process on one executor (composition)
         instead of one process per node.
+    :param gripper_name: which gripper's bench (:data:`GRIPPERS`).
     """
     import yaml
 
-    bench = load_bench_config()
+    from soft_gripper_ros.sim.participants.grippers import gripper
+
+    spec = gripper(gripper_name)
+    bench = load_bench_config(spec.bench_config)
     with open(config_path("nodes.yaml"), encoding="utf-8") as f:
         params = yaml.safe_load(f)
-    participants = [p for p in PARTICIPANTS if record or p != "recorder"]
+    nodes = list(spec.node_names)
+    roles = dict(spec.roles)
+    participants = nodes + (["recorder"] if record else [])
     run = {
         "sim_clock": {
             "participants": participants,
@@ -76,15 +84,20 @@ def bench_processes(
             "real_time_factor": float(real_time_factor),
             "max_sim_time_s": float(max_sim_time_s),
         },
-        "bench_sensors": {"seed": int(seed)},
-        "grasp_controller": (
+        spec.node_name("controller"): (
             {"autostart": list(sequences), "stop_when_done": True} if sequences else {}
         ),
         "recorder": {"output": str(out_dir / "bag"), "topics": bench_topics(bench)},
     }
+    for role in ("sensors", "camera"):
+        if role in roles:
+            run[roles[role]] = {"seed": int(seed)}
+    if spec.bench_config != "bench.yaml":
+        for node in nodes:
+            run.setdefault(node, {})["bench_config"] = spec.bench_config
     if one_process:
         run["bench_all"] = {
-            "roles": ["valve_bank", "plant", "sensors", "controller"],
+            "roles": nodes,
             "mode": "graph",
             "with_clock": True,
             "with_recorder": bool(record),
@@ -98,7 +111,7 @@ def bench_processes(
     args = ["--ros-args", "--params-file", str(params_path)]
     if one_process:
         return [ProcessSpec("bench_all", "bench_all", args)]
-    names = ["sim_clock", *BENCH_NODES]
+    names = ["sim_clock", *nodes]
     if record:
         names.append("recorder")
     return [ProcessSpec(n, n, args) for n in names]
@@ -195,7 +208,15 @@ def main(argv: list[str] | None = None) -> int:
     from soft_gripper_ros.cli import add_sequence_argument, non_negative_float, positive_float
     from soft_gripper_ros.plot import plot_bag
     from soft_gripper_ros.report import format_table, summary_rows, write_json
+    from soft_gripper_ros.sim.config import load_bench_config
+    from soft_gripper_ros.sim.participants.grippers import GRIPPERS, gripper
 
+    pre = argparse.ArgumentParser(add_help=False)
+    pre.add_argument("--gripper", choices=sorted(GRIPPERS), default="egripper")
+    known, _ = pre.parse_known_args(argv)
+    spec = gripper(known.gripper)
+    seq_file = str(load_bench_config(spec.bench_config)["controller"]["sequences"])
+    seq_file = Path(seq_file).name
     ap = argparse.ArgumentParser(
         prog="soft-gripper demo",
         description=__doc__,
@@ -212,7 +233,13 @@ def main(argv: list[str] | None = None) -> int:
         default=0.0,
         help="1.0 = wall-clock pace, 0 = as fast as possible (default)",
     )
-    add_sequence_argument(ap, DEFAULT_SEQUENCES)
+    ap.add_argument(
+        "--gripper",
+        choices=sorted(GRIPPERS),
+        default="egripper",
+        help="which bench: " + "; ".join(f"{n}: {g.description}" for n, g in GRIPPERS.items()),
+    )
+    add_sequence_argument(ap, list(spec.default_sequences), seq_file)
     ap.add_argument("--seed", type=int, default=1, help="sensor noise seed")
     ap.add_argument("--timeout", type=positive_float, default=900.0, help="wall-clock limit [s]")
     ap.add_argument(
@@ -226,7 +253,7 @@ def main(argv: list[str] | None = None) -> int:
             ap.error(f"{opt} {path}: {'not a directory' if opt == '--out' else 'is a directory'}")
     out = a.out or Path("out") / datetime.now().strftime("demo_%Y%m%d_%H%M%S")
     out.mkdir(parents=True, exist_ok=True)
-    sequences = a.sequence or DEFAULT_SEQUENCES
+    sequences = a.sequence or list(spec.default_sequences)
     t0 = time.monotonic()
     with Launcher(out / "logs") as launcher:
         print(
@@ -234,7 +261,12 @@ def main(argv: list[str] | None = None) -> int:
             flush=True,
         )
         specs = bench_processes(
-            out, sequences, a.real_time_factor, a.seed, one_process=a.one_process
+            out,
+            sequences,
+            a.real_time_factor,
+            a.seed,
+            one_process=a.one_process,
+            gripper_name=a.gripper,
         )
         clock = clock_process(specs)
         for spec in specs:
@@ -271,14 +303,23 @@ def main(argv: list[str] | None = None) -> int:
     wall = time.monotonic() - t0
     bag = out / "bag"
     results = read_results(bag)
-    rows = summary_rows(results)
-    print(f"\nE-Gripper bench (001_48d883bd2c40a80c.txt), {wall:.1f} s wall, bag {bag}\n")
-    print(format_table(rows))
     json_path = a.json or out / "summary.json"
+    if a.gripper == "dea":
+        from soft_gripper_ros.dea_report import summary_rows as dea_rows
+
+        rows = dea_rows(results)
+        title = "DEA bench (000_8ebb97c6a9db4847.txt)"
+    else:
+        rows = summary_rows(results)
+        title = "E-Gripper bench (001_48d883bd2c40a80c.txt)"
+    print(f"\n{title}, {wall:.1f} s wall, bag {bag}\n")
+    print(format_table(rows))
     write_json(rows, json_path)
-    plot_path = a.plot or out / "demo.png"
-    plot_bag(bag, plot_path)
-    print(f"\nsummary rows: {json_path}\nplot: {plot_path}")
+    print(f"\nsummary rows: {json_path}")
+    if a.gripper == "egripper":
+        plot_path = a.plot or out / "demo.png"
+        plot_bag(bag, plot_path)
+        print(f"plot: {plot_path}")
     return 0
 
 

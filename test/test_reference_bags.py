@@ -91,7 +91,11 @@ def test_replaying_the_valve_commands_reproduces_the_states(tmp_path: Path) -> N
             },
             # no controller in the loop: record everything but its status and results
             "recorder": {
-                "topics": [t for t in bench_topics() if t not in ("/grasp/status", "/grasp/result")]
+                "topics": [
+                    t
+                    for t in bench_topics()
+                    if t not in ("/grasp/status", "/grasp/result", "/grasp/command")
+                ]
             },
             "player": {
                 "bag": str(ref),
