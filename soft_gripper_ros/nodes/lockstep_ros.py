@@ -266,9 +266,7 @@ class LockstepParticipant:
                 self._try_run()
 
         if external == "drop":
-            sub = self._node.create_subscription(
-                msg_type, topic, counted_with_info, LOCKSTEP_QOS, raw=raw
-            )
+            sub = self._node.create_subscription(msg_type, topic, counted_with_info, qos, raw=raw)
             external = False
         elif external:
             # two subscriptions: the counted one matches the participants' transient-local
@@ -329,8 +327,8 @@ class LockstepParticipant:
                 g = bytes(bytearray(endpoint.endpoint_gid))[: len(gid)]
                 self._gid_node[g] = endpoint.node_name
             node = self._gid_node.get(gid)
-            if node is None:
-                return None
+            if node is None or not self._participant_nodes:
+                return None  # not in the graph yet, or before tick 0 (participants unknown)
             known = node in self._participant_nodes
             if self._participant_nodes:
                 self._gid_is_participant[gid] = known

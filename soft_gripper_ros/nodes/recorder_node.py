@@ -29,7 +29,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from soft_gripper_ros.bag.qos import make_qos_profile
 from soft_gripper_ros.bag.recorder import RecorderCore
-from soft_gripper_ros.nodes.lockstep_ros import EXTERNAL_SUFFIX, LOCKSTEP_QOS, LockstepParticipant
+from soft_gripper_ros.nodes.lockstep_ros import EXTERNAL_SUFFIX, LockstepParticipant
 from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read, participant_param
 from soft_gripper_ros.nodes.runner import run_node
 
@@ -181,11 +181,10 @@ class RecorderNode(Node):
             self._classes[name] = cls
             qos = subscription_qos(infos)
             if self.lock is not None and not self._started():
-                # lockstep: only the participants' (counted, transient-local) messages; a
-                # user's command reaches the bag as the applying participant republishes it
-                # (stamped with the tick it takes effect from), never twice, and a volatile
-                # user publisher seen first cannot make this subscription volatile
-                self.lock.subscribe(cls, name, LOCKSTEP_QOS, raw=True, external="drop")
+                # lockstep: only the participants' (counted) messages; a user's command reaches
+                # the bag as the applying participant republishes it (stamped with the tick it
+                # takes effect from), never twice
+                self.lock.subscribe(cls, name, qos, raw=True, external="drop")
                 self._subs[name] = True
             else:
                 self._subs[name] = self.create_subscription(
