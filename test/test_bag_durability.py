@@ -341,11 +341,14 @@ PUBLISHER = textwrap.dedent(
     """
     import rclpy
     from rclpy.executors import ExternalShutdownException
+    from rclpy.qos import DurabilityPolicy, QoSProfile
     from std_msgs.msg import String
 
     rclpy.init()
     node = rclpy.create_node("chatter_publisher")
-    pub = node.create_publisher(String, "/chatter", 10)
+    # transient local, as every bench participant publishes (the lockstep recorder takes them)
+    qos = QoSProfile(depth=1000, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    pub = node.create_publisher(String, "/chatter", qos)
     count = [0]
 
     def tick():

@@ -57,6 +57,8 @@ def _spin_until(ctx, nodes, predicate, timeout_s=180.0):
     ex = SingleThreadedExecutor(context=ctx)
     for n in nodes:
         ex.add_node(n)
+        for side in getattr(n, "message_info_nodes", ()):  # users' command subscriptions
+            ex.add_node(side)
     deadline = time.monotonic() + timeout_s
     try:
         while not predicate() and time.monotonic() < deadline:

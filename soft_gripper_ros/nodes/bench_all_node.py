@@ -146,6 +146,8 @@ def _nodes_mode(p: dict, nodes: list) -> int:
     ex = SingleThreadedExecutor()
     for n in nodes:
         ex.add_node(n)
+        for side in getattr(n, "message_info_nodes", ()):  # users' command subscriptions
+            ex.add_node(side)
     try:
         while rclpy.ok():
             ex.spin_once(timeout_sec=0.1)

@@ -76,6 +76,19 @@ class ParticipantNode(Node):
         )
         self._decode: dict[str, Callable[[Any], Any]] = {}
         self._specs = {s.topic: s for s in participant.inputs()}
+        self.message_info_nodes: list[Node] = []
+        """Nodes whose callbacks take MessageInfo (run_node spins them on a
+        SingleThreadedExecutor; this node runs on the EventsExecutor)."""
+        if any(s.external for s in participant.inputs()):
+            ext = Node(
+                f"{self.get_name()}_users",
+                namespace=self.get_namespace(),
+                context=self.context,
+                start_parameter_services=False,
+                enable_rosout=False,
+            )
+            self.lock.external_node = ext
+            self.message_info_nodes.append(ext)
         for spec in participant.inputs():
             codec = CODECS[spec.kind]
             topic = self.lock.subscribe(
@@ -110,10 +123,10 @@ class ParticipantNode(Node):
         for svc in participant.services():
             self._make_service(svc.name, svc.kind)
 
-    @property
-    def needs_message_info(self) -> bool:
-        """True when an input takes external messages (the executor must pass MessageInfo)."""
-        return any(s.external for s in self.participant.inputs())
+    def destroy_node(self) -> None:
+        for n in self.message_info_nodes:
+            n.destroy_node()
+        super().destroy_node()
 
     def _make_service(self, name: str, kind: str) -> None:
         from rclpy.qos import QoSProfile

@@ -193,6 +193,8 @@ class LockstepParticipant:
         self.name = name
         self._on_tick = on_tick
         self._required = list(required_inputs)
+        self.external_node: Node | None = None
+        """Node that carries the external (MessageInfo) subscriptions; None = ``node``."""
         self.keep_external_suffix = False
         """Deliver external messages as ``<topic>#external`` (the host echoes them)."""
         self._inbox = LockstepInbox()
@@ -269,14 +271,16 @@ class LockstepParticipant:
             sub = self._node.create_subscription(msg_type, topic, counted_with_info, qos, raw=raw)
             external = False
         elif external:
-            # two subscriptions: the counted one matches the participants' transient-local
-            # writers (history survives late matching), the external one is volatile so every
-            # user publisher (``ros2 topic pub`` defaults to volatile) matches; the publisher of
-            # each message (MessageInfo.publisher_gid) decides which one takes it
-            sub = self._node.create_subscription(
-                msg_type, topic, counted_with_info, LOCKSTEP_QOS, raw=raw
-            )
-            self._node.create_subscription(msg_type, topic, external_with_info, qos, raw=raw)
+            # two subscriptions: the counted one is transient-local, so it matches only the
+            # participants' (transient-local) writers, never a volatile ``ros2 topic pub``, and
+            # takes no MessageInfo (the fast EventsExecutor can run it); the external one is
+            # volatile so every user publisher matches, and the publisher of each message
+            # (MessageInfo.publisher_gid) tells users' messages from the participants' it also
+            # receives. It lives on ``external_node`` when one is given (a second node on a
+            # SingleThreadedExecutor: rclpy 9.1's EventsExecutor rejects MessageInfo callbacks).
+            sub = self._node.create_subscription(msg_type, topic, callback, LOCKSTEP_QOS, raw=raw)
+            node = self.external_node or self._node
+            node.create_subscription(msg_type, topic, external_with_info, qos, raw=raw)
         else:
             sub = self._node.create_subscription(msg_type, topic, callback, qos, raw=raw)
         holder["topic"] = sub.topic_name

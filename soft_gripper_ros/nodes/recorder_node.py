@@ -29,7 +29,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from soft_gripper_ros.bag.qos import make_qos_profile
 from soft_gripper_ros.bag.recorder import RecorderCore
-from soft_gripper_ros.nodes.lockstep_ros import EXTERNAL_SUFFIX, LockstepParticipant
+from soft_gripper_ros.nodes.lockstep_ros import EXTERNAL_SUFFIX, LOCKSTEP_QOS, LockstepParticipant
 from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read, participant_param
 from soft_gripper_ros.nodes.runner import run_node
 
@@ -114,10 +114,6 @@ def subscription_qos(infos: list[Any]) -> QoSProfile:
 class RecorderNode(Node):
     """Thin adapter around :class:`RecorderCore`."""
 
-    needs_message_info = True
-    """Its lockstep subscriptions tell participants' messages from users' (run_node: the
-    SingleThreadedExecutor)."""
-
     def __init__(self, **kwargs) -> None:
         super().__init__("recorder", **kwargs)
         p = declare_and_read(self, PARAMS)
@@ -181,10 +177,11 @@ class RecorderNode(Node):
             self._classes[name] = cls
             qos = subscription_qos(infos)
             if self.lock is not None and not self._started():
-                # lockstep: only the participants' (counted) messages; a user's command reaches
-                # the bag as the applying participant republishes it (stamped with the tick it
-                # takes effect from), never twice
-                self.lock.subscribe(cls, name, qos, raw=True, external="drop")
+                # lockstep: the participants' writers are transient local, and so is this
+                # subscription: a user's (volatile) command publisher does not match it; the
+                # command reaches the bag as the applying participant republishes it (stamped
+                # with the tick it takes effect from), once
+                self.lock.subscribe(cls, name, LOCKSTEP_QOS, raw=True)
                 self._subs[name] = True
             else:
                 self._subs[name] = self.create_subscription(

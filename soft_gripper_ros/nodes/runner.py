@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -81,15 +82,34 @@ def run_node(
             executor = "single"
         ex = make_executor(executor)
         ex.add_node(node)
+        extra = list(getattr(node, "message_info_nodes", ()))
+        side = None
+        if extra:
+            # the node's MessageInfo callbacks (users' messages on command topics) on a
+            # SingleThreadedExecutor beside the main one (rclpy 9.1's EventsExecutor raises
+            # SystemError on them); a cheap executor: only those few subscriptions
+            side = SingleThreadedExecutor()
+            for n in extra:
+                side.add_node(n)
         try:
             # spin_once in a loop: rclpy 9.1's EventsExecutor.spin() did not deliver
             # subscriptions across processes here (measured), spin_once does.
+            next_side = 0.0
             while rclpy.ok():
-                ex.spin_once(timeout_sec=0.1)
+                if side is None:
+                    ex.spin_once(timeout_sec=0.1)
+                    continue
+                ex.spin_once(timeout_sec=0.01)
+                now = time.monotonic()
+                if now >= next_side:  # users' messages: looked at every 10 ms of wall time
+                    side.spin_once(timeout_sec=0.0)
+                    next_side = now + 0.01
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:
             ex.shutdown()
+            if side is not None:
+                side.shutdown()
     except Exception as exc:  # noqa: BLE001 - last-resort report with context, then exit 1
         if rclpy.ok():
             print(f"[{getattr(factory, '__name__', 'node')}] fatal: {exc!r}", file=sys.stderr)
