@@ -220,7 +220,10 @@ def test_benchmark_sends_no_packet_off_the_machine(netns: NetnsPair, tmp_path: P
     pytest.importorskip("soft_gripper_ros.benchmark", reason="no benchmark module in this tree")
     before = netns.stats("a")["tx"]
     proc = subprocess.run(
-        netns.prefix("a") + resolve_executable("soft-gripper") + ["benchmark", "--tiny"],
+        netns.prefix("a")
+        + resolve_executable("soft-gripper")
+        # the ROS parts of the benchmark (the plant and bench figures open no context)
+        + ["benchmark", "--tiny", "--only", "loop_rtf_one_process", "--only", "wallclock_rtf"],
         env=_env_without_discovery(),
         capture_output=True,
         text=True,

@@ -1,0 +1,54 @@
+"""``soft-gripper benchmark``: the keys, the verdicts against the targets, a tiny in-process run."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from soft_gripper_ros import benchmark
+
+
+def test_every_issue_key_has_a_target_and_a_verdict() -> None:
+    assert set(benchmark.TARGETS) == {
+        "plant_rtf_9ch",
+        "plant_angle_error_rad",
+        "plant_speedup_vs_lsoda",
+        "plant_rtf_90ch",
+        "bench_rtf",
+        "loop_rtf_one_process",
+        "loop_rtf_multiprocess",
+        "wallclock_rtf",
+        "wallclock_cpu_cores",
+        "demo_wall_s",
+        "recorder_offline_msgs_per_s",
+        "recorder_lost_messages",
+    }
+    assert benchmark.verdict("bench_rtf", 50.0) == "meets"
+    assert benchmark.verdict("bench_rtf", 49.9) == "misses"
+    assert benchmark.verdict("demo_wall_s", 31.0) == "misses"
+    assert benchmark.verdict("wallclock_rtf", 0.985) == "meets"
+    assert benchmark.verdict("wallclock_rtf", 0.97) == "misses"
+    assert benchmark.verdict("bench_rtf", math.nan) == "-"
+    assert benchmark.verdict("bench_rtf", None) == "-"
+
+
+def test_tiny_in_process_figures_and_json(tmp_path) -> None:
+    out = tmp_path / "b.json"
+    code = benchmark.main(
+        [
+            "--tiny",
+            "--only",
+            "bench_rtf",
+            "--only",
+            "recorder_offline_msgs_per_s",
+            "--json",
+            str(out),
+        ]
+    )
+    assert code == 0
+    data = json.loads(out.read_text())
+    assert data["bench_rtf"] > 0 and data["recorder_offline_msgs_per_s"] > 0
+    assert data["tiny"] is True and "errors" not in data
+    assert data["machine"]["cores"] >= 1 and "numpy" in data["machine"]["versions"]
+    table = benchmark.format_table(data)
+    assert "bench_rtf" in table and ("meets" in table or "misses" in table)
