@@ -211,7 +211,7 @@ def main(argv: list[str] | None = None) -> int:
     from soft_gripper_ros.sim.config import load_bench_config
     from soft_gripper_ros.sim.participants.grippers import GRIPPERS, gripper
 
-    pre = argparse.ArgumentParser(add_help=False)
+    pre = argparse.ArgumentParser(prog="soft-gripper demo", add_help=False)
     pre.add_argument("--gripper", choices=sorted(GRIPPERS), default="egripper")
     known, _ = pre.parse_known_args(argv)
     spec = gripper(known.gripper)
