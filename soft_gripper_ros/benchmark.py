@@ -11,7 +11,8 @@ process, no ROS); ``loop_rtf_one_process`` (every node a ROS node in one process
 fast as possible); ``loop_rtf_multiprocess`` (every node its own process, with the recorder);
 ``wallclock_rtf`` and ``wallclock_cpu_cores`` (every node its own process at real_time_factor
 1.0); ``demo_wall_s`` (the README's demo); ``recorder_offline_msgs_per_s``;
-``recorder_lost_messages`` (published minus recorded, every recorded topic, multi-process run).
+``recorder_lost_messages`` (published minus recorded, every recorded topic, multi-process run);
+``dea_bench_rtf`` and ``dea_loop_rtf_multiprocess``: the same targets for the DEA bench.
 """
 
 from __future__ import annotations
@@ -40,6 +41,8 @@ TARGETS: dict[str, tuple[str, float, str]] = {
     "demo_wall_s": ("<=", 30.0, "s"),
     "recorder_offline_msgs_per_s": (">=", 100_000.0, "msg/s"),
     "recorder_lost_messages": ("<=", 0.0, "messages"),
+    "dea_bench_rtf": (">=", 50.0, "x real time"),
+    "dea_loop_rtf_multiprocess": (">=", 3.0, "x real time"),
 }
 """Target per key (issue 6): (comparison, value, unit)."""
 
@@ -151,6 +154,23 @@ def measure(tiny: bool, only: set[str] | None) -> dict[str, Any]:
         res = run("demo_wall_s", loop.demo_wall_s)
         if res:
             out.update(res)
+    if want("dea_bench_rtf"):
+        res = run("dea_bench_rtf", loop.dea_bench_rtf, max_sim_time_s=1.0 if tiny else 600.0)
+        if res:
+            out.update(res)
+    if want("dea_loop_rtf_multiprocess"):
+        res = run(
+            "dea_loop_rtf_multiprocess",
+            loop.loop_run,
+            False,
+            ["cube_grasp"],
+            1.0 if tiny else 10.0,
+            0.0,
+            gripper_name="dea",
+        )
+        if res:
+            out["dea_loop_rtf_multiprocess"] = res["rtf"]
+            out["dea_recorder_lost_messages"] = res["lost"]
     if want("recorder_offline_msgs_per_s"):
         res = run("recorder_offline", loop.recorder_offline, 5_000 if tiny else 200_000)
         if res:

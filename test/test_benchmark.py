@@ -22,6 +22,8 @@ def test_every_issue_key_has_a_target_and_a_verdict() -> None:
         "demo_wall_s",
         "recorder_offline_msgs_per_s",
         "recorder_lost_messages",
+        "dea_bench_rtf",
+        "dea_loop_rtf_multiprocess",
     }
     assert benchmark.verdict("bench_rtf", 50.0) == "meets"
     assert benchmark.verdict("bench_rtf", 49.9) == "misses"

@@ -35,6 +35,19 @@ def bench_rtf(sequences: list[str] | None = None, max_sim_time_s: float = 600.0)
     }
 
 
+def dea_bench_rtf(max_sim_time_s: float = 600.0) -> dict:
+    """In-process DEA bench (no ROS graph) on its demo sequences: simulated s per wall s."""
+    from soft_gripper_ros.sim.gripper_bench import GripperBench
+    from soft_gripper_ros.sim.participants.grippers import BuildOptions, gripper
+
+    spec = gripper("dea")
+    bench = GripperBench("dea", options=BuildOptions(autostart=spec.default_sequences))
+    t0 = time.perf_counter()
+    res = bench.run(max_sim_time_s=max_sim_time_s)
+    wall = time.perf_counter() - t0
+    return {"dea_bench_rtf": res.sim_time_s / wall, "dea_bench_sim_time_s": res.sim_time_s}
+
+
 def _proc_cpu_s(pid: int) -> float:
     """utime + stime of a live process and its waited-for children [s] (Linux /proc)."""
     try:
@@ -53,6 +66,7 @@ def loop_run(
     real_time_factor: float = 0.0,
     record: bool = True,
     timeout_s: float = 900.0,
+    gripper_name: str = "egripper",
 ) -> dict[str, Any]:
     """Run the ROS bench (lockstep) and measure it.
 
@@ -76,6 +90,7 @@ def loop_run(
             max_sim_time_s=max_sim_time_s,
             overrides={"sim_clock": {"summary_file": str(summary)}},
             one_process=one_process,
+            gripper_name=gripper_name,
         )
         clock = clock_process(specs)
         cpu0: dict[int, float] = {}
