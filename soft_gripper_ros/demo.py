@@ -21,11 +21,6 @@ from soft_gripper_ros.paths import config_path
 from soft_gripper_ros.sim.config import load_bench_config
 from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec
 
-PARTICIPANTS = ["valve_bank", "egripper_plant", "bench_sensors", "grasp_controller", "recorder"]
-DEFAULT_SEQUENCES = ["response_time_test", "sphere_grasp_load_test"]
-BENCH_NODES = ["valve_bank", "egripper_plant", "bench_sensors", "grasp_controller"]
-"""The bench's participant executables (one process each), in same-tick order."""
-
 
 def bench_topics(bench: dict[str, Any] | None = None) -> list[str]:
     # (bench: a bench config; default config/bench.yaml, the E-Gripper)

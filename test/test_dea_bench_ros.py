@@ -3,8 +3,6 @@ with the sim clock: the lockstep over real DDS equals the in-process graph bit f
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
@@ -52,20 +50,10 @@ def _nodes(ctx, names=SPEC.node_names, max_ticks=N_TICKS, autostart=("close",)):
 
 
 def _spin_until(ctx, nodes, predicate, timeout_s=180.0):
-    from rclpy.executors import SingleThreadedExecutor
+    # the E-Gripper tests' helper (test/ is on sys.path under pytest), a longer default
+    from test_nodes_inprocess import _spin_until as spin
 
-    ex = SingleThreadedExecutor(context=ctx)
-    for n in nodes:
-        ex.add_node(n)
-        for side in getattr(n, "message_info_nodes", ()):  # users' command subscriptions
-            ex.add_node(side)
-    deadline = time.monotonic() + timeout_s
-    try:
-        while not predicate() and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.05)
-    finally:
-        ex.shutdown()
-    return predicate()
+    return spin(ctx, nodes, predicate, timeout_s)
 
 
 def test_ros_graph_reproduces_the_in_process_graph_exactly(rclpy_context) -> None:

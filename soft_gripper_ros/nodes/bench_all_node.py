@@ -94,13 +94,13 @@ def _graph_mode(p: dict, nodes: list) -> int:
     published: dict[str, int] = {}
     t0 = time.monotonic()
     try:
-        host.graph.observers.append(
-            lambda tick, name, outs: [
-                published.__setitem__(o.topic, published.get(o.topic, 0) + 1)
-                for o in outs
-                if not o.topic.startswith("/_")
-            ]
-        )
+
+        def count(tick, name, outs) -> None:
+            for o in outs:
+                if not o.topic.startswith("/_"):
+                    published[o.topic] = published.get(o.topic, 0) + 1
+
+        host.graph.observers.append(count)
         host.run(
             lambda t: ex.spin_once(timeout_sec=t),
             c["real_time_factor"],

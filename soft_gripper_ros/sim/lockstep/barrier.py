@@ -77,7 +77,6 @@ class TickCoordinator:
         self._stop_requested_at: int | None = None
         self._final = False
         self._dropped: dict[str, int] = {}  # participant -> tick at which it was dropped
-        self._base: dict[str, dict[str, int]] = {p: {} for p in participants}
 
     @property
     def participants(self) -> tuple[str, ...]:
@@ -161,12 +160,6 @@ class TickCoordinator:
         """True once the final tick was sent and every participant acknowledged it."""
         return self._final and self.ready_for_next()
 
-    def _totals(self, participant: str) -> dict[str, int]:
-        out = dict(self._base[participant])
-        for topic, n in self._counts[participant].items():
-            out[topic] = out.get(topic, 0) + n
-        return out
-
     def missing(self) -> list[str]:
         """Participants that have not acknowledged the current tick yet (dropped ones aside)."""
         return [
@@ -182,8 +175,8 @@ class TickCoordinator:
     def expected_counts(self) -> dict[str, int]:
         """Sum over participants of their cumulative counts per topic."""
         total: dict[str, int] = {}
-        for participant in self._counts:
-            for topic, n in self._totals(participant).items():
+        for per_topic in self._counts.values():
+            for topic, n in per_topic.items():
                 total[topic] = total.get(topic, 0) + n
         return total
 

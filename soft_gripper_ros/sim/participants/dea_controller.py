@@ -41,8 +41,6 @@ from soft_gripper_ros.sim.participants.grasp_controller import (
     SET_CLOSED_SERVICE,
     STATUS_TOPIC,
     GraspController,
-    result_to_json,
-    status_entry,
 )
 from soft_gripper_ros.sim.participants.hv_amplifier import (
     ARM_TOPIC,
@@ -120,6 +118,7 @@ class DEAController(Participant):
         self.log: list[tuple[str, str]] = []
         self._local_replies: list[Any] = []
         """Statuses of refused commands / bench faults published at the next tick."""
+        self._logged_terminal: tuple | None = None
         self._handlers: dict[str, Any] = {}
         aux = self.core.aux
         for ch in self.channels:
@@ -216,27 +215,10 @@ class DEAController(Participant):
                 cast = {PortKind.FLAG: bool, PortKind.TEXT: str, PortKind.SCALAR: float}[kind]
                 pubs.append(Published(topic, cast(value)))
         pubs.sort(key=lambda p: p.topic)
-        for row in out.new_results:
-            pubs.append(Published(RESULT_TOPIC, result_to_json(row)))
-            self.log.append(
-                ("info", f"result {row.quantity} {row.condition} = {row.value:.6g} {row.unit}")
-            )
-        done = self.core.autostart_done
-        replies, self._local_replies = [*self._local_replies, *out.replies], []
-        for reply in replies:
-            self.log.append(("warn", reply.message))
-            pubs.append(Published(STATUS_TOPIC, status_entry(reply, time_s, done)))
-        if out.status is not None:
-            pubs.append(Published(STATUS_TOPIC, status_entry(out.status, time_s, done)))
-            if out.status.phase.terminal:
-                self.log.append(
-                    (
-                        "info",
-                        f"{out.status.sequence}: {out.status.phase.value} "
-                        f"({out.status.outcome.value}) {out.status.message}",
-                    )
-                )
-        return pubs
+        return pubs + self._report(out, time_s)
+
+    _report = GraspController._report
+    autostart_done = GraspController.autostart_done
 
     @property
     def wants_stop(self) -> bool:

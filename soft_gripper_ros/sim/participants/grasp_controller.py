@@ -135,6 +135,7 @@ class GraspController(Participant):
         self.last_output: ControllerOutput | None = None
         self.log: list[tuple[str, str]] = []
         self._local_replies: list[Status] = []
+        self._logged_terminal: tuple | None = None
         """(level, line) for the host to log; the host drains it."""
         self._handlers: dict[str, Any] = {}
         for ch in self.channels:
@@ -278,19 +279,27 @@ class GraspController(Participant):
             pubs.append(Published(directional_topic(ch), bool(charge)))
         if out.commands.object_mounted is not None:
             pubs.append(Published(RIG_TOPIC, bool(out.commands.object_mounted)))
+        return pubs + self._report(out, time_s)
+
+    def _report(self, out: ControllerOutput, time_s: float) -> list[Published]:
+        """Result rows, replies to refused commands and the status of one tick (shared with
+        the DEA controller)."""
+        pubs = []
         for row in out.new_results:
             pubs.append(Published(RESULT_TOPIC, result_to_json(row)))
             self.log.append(
                 ("info", f"result {row.quantity} {row.condition} = {row.value:.6g} {row.unit}")
             )
         done = self.core.autostart_done
+        for reply in out.replies:  # the local replies were logged where they were made
+            self.log.append(("warn", reply.message))
         replies, self._local_replies = [*self._local_replies, *out.replies], []
         for reply in replies:
-            self.log.append(("warn", reply.message))
             pubs.append(Published(STATUS_TOPIC, status_entry(reply, time_s, done)))
         if out.status is not None:
             pubs.append(Published(STATUS_TOPIC, status_entry(out.status, time_s, done)))
-            if out.status.phase.terminal:
+            if out.status.phase.terminal and out.status.event_key != self._logged_terminal:
+                self._logged_terminal = out.status.event_key  # once, not every heartbeat
                 self.log.append(
                     (
                         "info",

@@ -127,6 +127,8 @@ class ValveBank(Participant):
         self._safe_state_reason = ""
         self.rejections: list[tuple[int, str, str]] = []
         """(tick, topic, reason) of every rejected command (the node logs them)."""
+        self.log: list[tuple[str, str]] = []
+        """(level, line) for the host to log."""
         self._handlers = {}
         for ch in self.channels:
             self._handlers[setpoint_topic(ch)] = lambda v, ch=ch: self.core.write_setpoint(
@@ -187,7 +189,7 @@ class ValveBank(Participant):
             self.core.write_setpoint(ch, 0.0)
             self.core.write_directional(ch, False)
         self._safe_state_reason = f"participants {list(nodes)} lost: every channel vented"
-        self.rejections.append((-1, "safe state", self._safe_state_reason))
+        self.log.append(("warn", f"safe state: {self._safe_state_reason}"))
         self._force_diag = True
         return []
 
