@@ -32,6 +32,26 @@ def make_executor(kind: str | None = None) -> Any:
     return EventsExecutor()
 
 
+def _install_stop_handlers() -> list[int]:
+    """Replace rclpy's SIGINT/SIGTERM handlers by ones that only record the signal.
+
+    :returns: a list that is non-empty once a stop was requested (truthy: stop).
+    """
+    import signal
+
+    from rclpy.signals import uninstall_signal_handlers
+
+    uninstall_signal_handlers()
+    requested: list[int] = []
+
+    def handler(signum: int, frame: Any) -> None:
+        requested.append(signum)
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, handler)
+    return requested
+
+
 def with_sim_time(args: Sequence[str] | None) -> list[str]:
     """Command-line args with ``use_sim_time:=true`` first, so a later user ``-p`` overrides it."""
     argv = list(sys.argv if args is None else args)
@@ -61,19 +81,22 @@ def run_node(
     # localhost-only discovery unless the user set it (a bare `ros2 run` stays on the machine);
     # the domain is the user's ROS_DOMAIN_ID (or ROS's default): peers must share it
     init_context(args=argv, context=get_default_context(), private_domain=False)
+    # SIGINT/SIGTERM only ask the loop to stop: rclpy's own handlers would shut the context
+    # down under a running callback ("publisher's context is invalid") and before close()
+    stop = _install_stop_handlers()
     node: Node | None = None
     code = 0
     try:
         try:
             node = factory()
         except (ParameterError, ValueError) as exc:
-            if not rclpy.ok():
+            if stop or not rclpy.ok():
                 return 0  # SIGINT/SIGTERM while the node was being built: a clean stop
             name = getattr(factory, "__name__", "node")
             print(f"[{name}] invalid configuration: {exc}", file=sys.stderr, flush=True)
             return 2
         except Exception:
-            if not rclpy.ok():
+            if stop or not rclpy.ok():
                 return 0  # SIGINT/SIGTERM while the node was being built: a clean stop
             raise
         if executor is None and getattr(node, "needs_message_info", False):
@@ -95,7 +118,7 @@ def run_node(
             # spin_once in a loop: rclpy 9.1's EventsExecutor.spin() did not deliver
             # subscriptions across processes here (measured), spin_once does.
             next_side = 0.0
-            while rclpy.ok():
+            while rclpy.ok() and not stop:
                 if side is None:
                     ex.spin_once(timeout_sec=0.1)
                     continue
@@ -111,7 +134,7 @@ def run_node(
             if side is not None:
                 side.shutdown()
     except Exception as exc:  # noqa: BLE001 - last-resort report with context, then exit 1
-        if rclpy.ok():
+        if rclpy.ok() and not stop:
             print(f"[{getattr(factory, '__name__', 'node')}] fatal: {exc!r}", file=sys.stderr)
             code = 1
         # else: a signal shut the context down while a callback ran ("context is invalid"):
