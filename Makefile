@@ -47,6 +47,12 @@ reference-bags: $(STAMP)
 	  $(VENV)/bin/soft-gripper demo --sequence $$s --out out/ref_$$s && \
 	  mkdir -p bags && cp -r out/ref_$$s/bag bags/$$s && cp out/ref_$$s/summary.json bags/$$s/ && cp out/ref_$$s/demo.png bags/$$s/plot.png; \
 	done
+	for s in stiffen_and_hold; do \
+	  rm -rf out/ref_varstiff_$$s bags/varstiff/$$s && \
+	  $(VENV)/bin/soft-gripper demo --gripper varstiff --sequence $$s --out out/ref_varstiff_$$s && \
+	  mkdir -p bags/varstiff && cp -r out/ref_varstiff_$$s/bag bags/varstiff/$$s && \
+	  cp out/ref_varstiff_$$s/summary.json out/ref_varstiff_$$s/params.yaml bags/varstiff/$$s/; \
+	done
 
 clean:
 	rm -rf $(VENV) build install log *.egg-info

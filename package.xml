@@ -23,6 +23,9 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
+  <!-- optional at run time (no PyPI wheel): /tf is published where it imports -->
+  <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>rmw_fastrtps_cpp</exec_depend>
   <!-- launch/bench.launch.py (ros2 launch soft_gripper_ros bench.launch.py) -->
   <exec_depend>launch</exec_depend>

@@ -28,6 +28,23 @@ EXECUTABLES = {
     "dea_plant": "soft_gripper_ros.nodes.dea_nodes:dea_plant_main",
     "bench_camera": "soft_gripper_ros.nodes.dea_nodes:bench_camera_main",
     "dea_controller": "soft_gripper_ros.nodes.dea_nodes:dea_controller_main",
+    # every other gripper participant: the generic host by node name (nodes/gripper_nodes.py)
+    "fault_injector": "soft_gripper_ros.nodes.gripper_nodes:fault_injector_main",
+    "egripper_camera": "soft_gripper_ros.nodes.gripper_nodes:egripper_camera_main",
+    "egripper_shape_view": "soft_gripper_ros.nodes.gripper_nodes:egripper_shape_view_main",
+    "dea_fault_injector": "soft_gripper_ros.nodes.gripper_nodes:dea_fault_injector_main",
+    "dea_shape_view": "soft_gripper_ros.nodes.gripper_nodes:dea_shape_view_main",
+    "varstiff_valve_bank": "soft_gripper_ros.nodes.gripper_nodes:varstiff_valve_bank_main",
+    "vacuum_valve": "soft_gripper_ros.nodes.gripper_nodes:vacuum_valve_main",
+    "varstiff_plant": "soft_gripper_ros.nodes.gripper_nodes:varstiff_plant_main",
+    "varstiff_sensors": "soft_gripper_ros.nodes.gripper_nodes:varstiff_sensors_main",
+    "varstiff_shape_view": "soft_gripper_ros.nodes.gripper_nodes:varstiff_shape_view_main",
+    "varstiff_controller": "soft_gripper_ros.nodes.gripper_nodes:varstiff_controller_main",
+    "cavity_valves": "soft_gripper_ros.nodes.gripper_nodes:cavity_valves_main",
+    "cavity_plant": "soft_gripper_ros.nodes.gripper_nodes:cavity_plant_main",
+    "cavity_sensors": "soft_gripper_ros.nodes.gripper_nodes:cavity_sensors_main",
+    "cavity_shape_view": "soft_gripper_ros.nodes.gripper_nodes:cavity_shape_view_main",
+    "cavity_controller": "soft_gripper_ros.nodes.gripper_nodes:cavity_controller_main",
 }
 
 
@@ -49,6 +66,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
         ("share/" + PACKAGE + "/config", sorted(glob("config/*.yaml"))),
+        ("share/" + PACKAGE + "/config/foxglove", sorted(glob("config/foxglove/*.json"))),
         # ros2 launch soft_gripper_ros bench.launch.py
         ("share/" + PACKAGE + "/launch", sorted(glob("launch/*.launch.py"))),
         *_bag_data_files(),

@@ -66,3 +66,10 @@ controller:
   sequences: dea_sequences.yaml
   cancel_action: vent             # a canceled or failed sequence sets every voltage to 0
   channels: [hv]
+# Optional participants (sim/participants/grippers.py OPTIONAL_ROLES): the fault injector (faults
+# by config below or at run time on /bench/fault, docs/SAFETY.md), the camera and the 3-D view
+# (/<gripper>/shape). List any of faults, camera, shape_view here to leave it out.
+disabled_roles: []
+fault_injection: true             # false = no injector, no device reads /_bench/faults
+fault_seed: 0                     # seed of the faults' random parts (start windows, drops)
+faults: []                        # scheduled faults, e.g. {kind: chamber_leak, target: f0_s1, start_s: 2.0, params: {area_mm2: 0.5}}

@@ -12,7 +12,11 @@ fast as possible); ``loop_rtf_multiprocess`` (every node its own process, with t
 ``wallclock_rtf`` and ``wallclock_cpu_cores`` (every node its own process at real_time_factor
 1.0); ``demo_wall_s`` (the README's demo); ``recorder_offline_msgs_per_s``;
 ``recorder_lost_messages`` (published minus recorded, every recorded topic, multi-process run);
-``dea_bench_rtf`` and ``dea_loop_rtf_multiprocess``: the same targets for the DEA bench.
+``dea_bench_rtf`` and ``dea_loop_rtf_multiprocess``: the same targets for the DEA bench;
+``varstiff_bench_rtf`` and ``varstiff_loop_rtf_multiprocess``: for the variable-stiffness bench
+(its default sequences in process; ``stiffen_and_hold``, every node its own process);
+``cavity_bench_rtf`` and ``cavity_loop_rtf_multiprocess``: for the inclined-cavity bench
+(``pressure_sweep``).
 """
 
 from __future__ import annotations
@@ -43,6 +47,10 @@ TARGETS: dict[str, tuple[str, float, str]] = {
     "recorder_lost_messages": ("<=", 0.0, "messages"),
     "dea_bench_rtf": (">=", 50.0, "x real time"),
     "dea_loop_rtf_multiprocess": (">=", 3.0, "x real time"),
+    "varstiff_bench_rtf": (">=", 50.0, "x real time"),
+    "varstiff_loop_rtf_multiprocess": (">=", 3.0, "x real time"),
+    "cavity_bench_rtf": (">=", 50.0, "x real time"),
+    "cavity_loop_rtf_multiprocess": (">=", 3.0, "x real time"),
 }
 """Target per key (issue 6): (comparison, value, unit)."""
 
@@ -72,6 +80,23 @@ def machine() -> dict[str, Any]:
         "platform": platform.platform(),
         "versions": versions,
         "rmw": os.environ.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp"),
+    }
+
+
+def gripper_bench_rtf(gripper_name: str, max_sim_time_s: float = 600.0) -> dict[str, float]:
+    """In-process bench of ``gripper_name`` (no ROS graph) on its demo sequences: simulated s
+    per wall s (keys ``<gripper>_bench_rtf``, ``<gripper>_bench_sim_time_s``)."""
+    from soft_gripper_ros.sim.gripper_bench import GripperBench
+    from soft_gripper_ros.sim.participants.grippers import BuildOptions, gripper
+
+    spec = gripper(gripper_name)
+    bench = GripperBench(gripper_name, options=BuildOptions(autostart=spec.default_sequences))
+    t0 = time.perf_counter()
+    res = bench.run(max_sim_time_s=max_sim_time_s)
+    wall = time.perf_counter() - t0
+    return {
+        f"{gripper_name}_bench_rtf": res.sim_time_s / wall,
+        f"{gripper_name}_bench_sim_time_s": res.sim_time_s,
     }
 
 
@@ -171,6 +196,26 @@ def measure(tiny: bool, only: set[str] | None) -> dict[str, Any]:
         if res:
             out["dea_loop_rtf_multiprocess"] = res["rtf"]
             out["dea_recorder_lost_messages"] = res["lost"]
+    for name, sequence in (("varstiff", "stiffen_and_hold"), ("cavity", "pressure_sweep")):
+        if want(f"{name}_bench_rtf"):
+            res = run(
+                f"{name}_bench_rtf", gripper_bench_rtf, name, max_sim_time_s=1.0 if tiny else 600.0
+            )
+            if res:
+                out.update(res)
+        if want(f"{name}_loop_rtf_multiprocess"):
+            res = run(
+                f"{name}_loop_rtf_multiprocess",
+                loop.loop_run,
+                False,
+                [sequence],
+                1.0 if tiny else 10.0,
+                0.0,
+                gripper_name=name,
+            )
+            if res:
+                out[f"{name}_loop_rtf_multiprocess"] = res["rtf"]
+                out[f"{name}_recorder_lost_messages"] = res["lost"]
     if want("recorder_offline_msgs_per_s"):
         res = run("recorder_offline", loop.recorder_offline, 5_000 if tiny else 200_000)
         if res:

@@ -6,6 +6,8 @@
   runs; identical numbers).
 * ``soft-gripper calibrate`` -- refit the calibrated parameters, write
   ``config/egripper_calibration.yaml``.
+* ``soft-gripper validate`` -- every quantitative claim of the four seed papers beside the model.
+* ``soft-gripper sweep`` -- grids and optimizers over config parameters (local pool or Dask).
 * ``soft-gripper benchmark`` -- speed figures of the plant, the bench and the ROS loop.
 
 Each subcommand parses its own options (``soft-gripper <command> --help``). Bad input ends with a
@@ -74,6 +76,18 @@ def _calibrate(argv: list[str]) -> int:
     return code
 
 
+def _validate(argv: list[str]) -> int:
+    from soft_gripper_ros.validate import main as validate_main
+
+    return validate_main(argv)
+
+
+def _sweep(argv: list[str]) -> int:
+    from soft_gripper_ros.sweep import main as sweep_main
+
+    return sweep_main(argv)
+
+
 def _bag(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(
         prog="soft-gripper bag", description="Bag tools: repair DIR restores a killed recording."
@@ -103,6 +117,14 @@ COMMANDS: dict[str, tuple[Callable[[list[str]], int], str]] = {
     ),
     "bench": (_bench, "the same bench in one process without ROS (fast; identical numbers)"),
     "calibrate": (_calibrate, "refit the calibrated parameters (config/*_calibration.yaml)"),
+    "validate": (
+        _validate,
+        "every claim of the four papers beside the model: table, JSON, Markdown, plots",
+    ),
+    "sweep": (
+        _sweep,
+        "design sweeps (grid / GA) over config parameters: local process pool or Dask",
+    ),
     "benchmark": (_benchmark, "speed figures: plant, in-process bench, ROS loop, recorder"),
     "bag": (_bag, "bag tools: `bag repair DIR` restores index and metadata of a killed bag"),
 }

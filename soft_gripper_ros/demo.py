@@ -1,4 +1,4 @@
-"""``soft-gripper demo``: the full E-Gripper bench, every node in its own process.
+"""``soft-gripper demo``: a gripper's full bench, every node in its own process.
 
 Starts ``sim_clock``, ``valve_bank``, ``egripper_plant``, ``bench_sensors``, ``grasp_controller``
 and ``recorder`` on a private ROS domain (localhost-only discovery), runs the response-time test
@@ -20,6 +20,20 @@ from typing import Any
 from soft_gripper_ros.paths import config_path
 from soft_gripper_ros.sim.config import load_bench_config
 from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec
+
+
+def gripper_bench_config(spec: Any) -> dict[str, Any]:
+    """A gripper's bench config, validated (the variable-stiffness bench by its own loader,
+    :func:`~soft_gripper_ros.sim.participants.grippers.load_varstiff_bench`)."""
+    if spec.name == "varstiff":
+        from soft_gripper_ros.sim.participants.grippers import load_varstiff_bench
+
+        return load_varstiff_bench(spec.bench_config)
+    if spec.name == "cavity":
+        from soft_gripper_ros.sim.participants.cavity_bench import load_cavity_bench
+
+        return load_cavity_bench(spec.bench_config)
+    return load_bench_config(spec.bench_config)
 
 
 def bench_topics(bench: dict[str, Any] | None = None) -> list[str]:
@@ -66,11 +80,11 @@ def bench_processes(
     from soft_gripper_ros.sim.participants.grippers import gripper
 
     spec = gripper(gripper_name)
-    bench = load_bench_config(spec.bench_config)
+    bench = gripper_bench_config(spec)
     with open(config_path("nodes.yaml"), encoding="utf-8") as f:
         params = yaml.safe_load(f)
-    nodes = list(spec.node_names)
-    roles = dict(spec.roles)
+    nodes = list(spec.active_node_names(bench))
+    roles = dict(spec.active_roles(bench))
     participants = nodes + (["recorder"] if record else [])
     run = {
         "sim_clock": {
@@ -90,6 +104,9 @@ def bench_processes(
     if spec.bench_config != "bench.yaml":
         for node in nodes:
             run.setdefault(node, {})["bench_config"] = spec.bench_config
+    cancel = bench.get("controller", {}).get("cancel_action")
+    if cancel:  # the node parameter's default (hold) would override the bench file's
+        run.setdefault(spec.node_name("controller"), {})["cancel_action"] = str(cancel)
     if one_process:
         run["bench_all"] = {
             "roles": nodes,
@@ -198,19 +215,97 @@ def read_results(bag_dir: Path) -> list[dict[str, Any]]:
         return [json.loads(m.message.data) for m in reader.decoded_messages(["/grasp/result"])]
 
 
+VARSTIFF_GENERAL_LOAD_G = 710.9
+"""002 Sec. 7.3, Fig. 20a: the general gripper holds 710.9 g at 60 kPa (calibration target)."""
+VARSTIFF_VS_LOAD_G = 1313.0
+"""002 Sec. 7.3, Fig. 20b: the variable-stiffness gripper at Pa = 60, Pv = -30 kPa (reported)."""
+
+
+def varstiff_summary_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The variable-stiffness bench's rows beside 002's, in the format of
+    :mod:`soft_gripper_ros.report` (masses in g, angles in deg, stiffness in N m/rad): the load
+    capacities of both grippers (710.9 g: the calibration of ``load.lever_m``, +-10 %; 1313 g:
+    reported), the bending angle and stiffness of ``stiffen_and_hold`` (reported: 002 gives no
+    number for them at 60/-30 kPa); only the rows of the sequences that ran."""
+    import math
+
+    from soft_gripper_ros.models.varstiff import PAPER_002
+
+    def row(quantity, paper, value, unit, tolerance, role):
+        if value is not None and not math.isfinite(value):
+            value = None
+        error = None if paper in (None, 0) or value is None else (value - paper) / paper
+        return {
+            "paper": PAPER_002,
+            "quantity": quantity,
+            "paper_value": paper,
+            "value": value,
+            "unit": unit,
+            "error": error,
+            "tolerance": tolerance,
+            "role": role,
+        }
+
+    def find(quantity, **cond):
+        for r in results:
+            c = r.get("condition") or {}
+            if r.get("quantity") == quantity and all(c.get(k) == v for k, v in cond.items()):
+                v = r.get("value")
+                return None if v is None else float(v)
+        return None
+
+    def scaled(v, k):
+        return None if v is None else v * k
+
+    out = [
+        row(
+            "load capacity, general gripper, 60 kPa (Fig. 20a)",
+            VARSTIFF_GENERAL_LOAD_G,
+            scaled(find("max_load", module_attached=0.0, pa_kpa=60.0, pv_kpa=0.0), 1e3),
+            "g",
+            0.10,
+            "calibration",
+        ),
+        row(
+            "load capacity, variable-stiffness gripper, 60 / -30 kPa (Fig. 20b)",
+            VARSTIFF_VS_LOAD_G,
+            scaled(find("max_load", module_attached=1.0, pa_kpa=60.0, pv_kpa=-30.0), 1e3),
+            "g",
+            None,
+            "reported",
+        ),
+    ]
+    deg = 180.0 / math.pi
+    for quantity, unit, k, cond, label in (
+        ("bending_angle", "deg", deg, {"pv_kpa": 0.0, "pa_kpa": 60.0}, "bending angle at 60 kPa"),
+        ("bending_angle", "deg", deg, {"pv_kpa": -30.0}, "bending angle, jammed at -30 kPa"),
+        ("stiffness", "N m/rad", 1.0, {"pv_kpa": 0.0, "pa_kpa": 60.0}, "stiffness (probe), 60 kPa"),
+        ("stiffness", "N m/rad", 1.0, {"pv_kpa": -30.0}, "stiffness (probe), 60 / -30 kPa"),
+        (
+            "model_stiffness",
+            "N m/rad",
+            1.0,
+            {"pv_kpa": -30.0},
+            "stiffness (002 Eq. (29)), 60 / -30 kPa",
+        ),
+    ):
+        value = find(quantity, module_attached=1.0, **cond)
+        out.append(row(label, None, scaled(value, k), unit, None, "reported"))
+    return [r for r in out if r["value"] is not None]  # the rows of the sequences that ran
+
+
 def main(argv: list[str] | None = None) -> int:
     """``soft-gripper demo``."""
     from soft_gripper_ros.cli import add_sequence_argument, non_negative_float, positive_float
     from soft_gripper_ros.plot import plot_bag
     from soft_gripper_ros.report import format_table, summary_rows, write_json
-    from soft_gripper_ros.sim.config import load_bench_config
     from soft_gripper_ros.sim.participants.grippers import GRIPPERS, gripper
 
     pre = argparse.ArgumentParser(prog="soft-gripper demo", add_help=False)
     pre.add_argument("--gripper", choices=sorted(GRIPPERS), default="egripper")
     known, _ = pre.parse_known_args(argv)
     spec = gripper(known.gripper)
-    seq_file = str(load_bench_config(spec.bench_config)["controller"]["sequences"])
+    seq_file = str(gripper_bench_config(spec)["controller"]["sequences"])
     seq_file = Path(seq_file).name
     ap = argparse.ArgumentParser(
         prog="soft-gripper demo",
@@ -304,6 +399,18 @@ def main(argv: list[str] | None = None) -> int:
 
         rows = dea_rows(results)
         title = "DEA bench (000_8ebb97c6a9db4847.txt)"
+    elif a.gripper == "varstiff":
+        rows = varstiff_summary_rows(results)
+        title = "variable-stiffness bench (002_355e6b7c7f7f9547.txt)"
+    elif a.gripper == "cavity":
+        from soft_gripper_ros.cavity_report import designs_of, points_from_bag
+        from soft_gripper_ros.cavity_report import summary_rows as cavity_rows
+        from soft_gripper_ros.sim.participants.cavity_bench import load_cavity_bench
+
+        cfg = load_cavity_bench()
+        channel_of = {str(x["name"]): str(x["channel"]) for x in cfg["actuators"]}
+        rows = cavity_rows(points_from_bag(channel_of, bag), designs_of(cfg))
+        title = "inclined-cavity bench (003_d32e3da1edaa47ab.txt)"
     else:
         rows = summary_rows(results)
         title = "E-Gripper bench (001_48d883bd2c40a80c.txt)"

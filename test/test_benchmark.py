@@ -24,6 +24,10 @@ def test_every_issue_key_has_a_target_and_a_verdict() -> None:
         "recorder_lost_messages",
         "dea_bench_rtf",
         "dea_loop_rtf_multiprocess",
+        "varstiff_bench_rtf",
+        "varstiff_loop_rtf_multiprocess",
+        "cavity_bench_rtf",
+        "cavity_loop_rtf_multiprocess",
     }
     assert benchmark.verdict("bench_rtf", 50.0) == "meets"
     assert benchmark.verdict("bench_rtf", 49.9) == "misses"

@@ -305,3 +305,178 @@ def test_empty_marker_set_and_shape_errors() -> None:
 def test_invalid_camera_config(data: dict[str, object], pattern: str) -> None:
     with pytest.raises(DeviceConfigError, match=pattern):
         MarkerCameraConfig.from_dict(data)
+
+
+# ------------------------------------------------ the camera participant (sim/participants/camera.py)
+
+MS = 1_000_000
+
+
+def _bench_tick(k: int):
+    from soft_gripper_ros.sim.participants.base import TickInfo
+
+    return TickInfo(k, k * 10 * MS, 0 if k == 0 else 10 * MS)
+
+
+@pytest.fixture(scope="module")
+def egripper_camera_run():
+    """Valve bank + E-Gripper plant + its camera (noise-free), 100 kPa on every chamber."""
+    from soft_gripper_ros.sim.config import load_bench_config, read_yaml
+    from soft_gripper_ros.sim.lockstep.graph import Graph
+    from soft_gripper_ros.sim.participants.camera import build_egripper_camera
+    from soft_gripper_ros.sim.participants.grippers import build_participant
+
+    cfg = load_bench_config("bench.yaml")
+    cam = read_yaml("egripper_camera.yaml")["camera"]
+    cam["device"] = {**cam["device"], "pixel_noise_sigma_px": 0.0}
+    camera = build_egripper_camera({**cfg, "camera": cam})
+    graph = Graph(
+        [build_participant("valve_bank", cfg), build_participant("plant", cfg), camera],
+        10 * MS,
+        names=["valve_bank", "egripper_plant", "bench_camera"],
+    )
+    for ch in ("p1", "p2", "p3"):
+        graph.inject(f"/valves/{ch}/set_pressure", 100e3)
+        graph.inject(f"/valves/{ch}/directional", True)
+    got: dict[str, list] = {}
+    for k in range(45):
+        for pubs in graph.step().values():
+            for p in pubs:
+                got.setdefault(p.topic, []).append((k, p.value))
+    return camera, got
+
+
+def test_egripper_camera_images_the_plants_15_markers(egripper_camera_run) -> None:
+    """001 Sect. 4.1: the segment angles of finger 0 from its 15 marks, frames at the markers'
+    own instants (25 Hz), published latency_s (20 ms) after them."""
+    camera, got = egripper_camera_run
+    (markers_in,) = camera.inputs()
+    assert (markers_in.topic, markers_in.timing.value) == ("/egripper/markers", "next_tick")
+    joints = {v.stamp_ns: v for _, v in got["/egripper/joint_states"]}
+    frames = got["/camera/markers"]
+    bending = [v for _, v in got["/camera/bending"]]
+    assert len(frames) == len(bending) == 11  # stamps 0, 40, ..., 400 ms
+    for (k, pts), bend in zip(frames, bending, strict=True):
+        assert pts.stamp_ns % (40 * MS) == 0
+        assert k * 10 * MS == pts.stamp_ns + 20 * MS  # first tick at stamp + latency
+        assert len(pts.xyz_m) == 45
+        angles = bend.as_dict()
+        truth = joints[pts.stamp_ns].position  # f0_s1, f0_s2, f0_s3 first
+        assert angles["visible.f0"] == 1.0
+        # segments 2 and 3 are measured joint by joint: exact; segment 1's joint 15 is unseen
+        # (extrapolated from joints 11-14: exact while the 5 joints bend equally)
+        assert angles["angle_rad.f0_s2"] == pytest.approx(truth[1], abs=1e-9)
+        assert angles["angle_rad.f0_s3"] == pytest.approx(truth[2], abs=1e-9)
+        assert angles["angle_rad.f0_s1"] == pytest.approx(truth[0], abs=0.02)
+    assert bending[-1].as_dict()["angle_rad.f0_s1"] > 0.3  # the finger did bend
+    image = got["/camera/image"][-1][1]
+    assert (image.width, image.height, image.encoding) == (160, 120, "mono8")
+    drawn = np.frombuffer(image.data, np.uint8).reshape(120, 160) != 24  # not background
+    assert drawn.sum() > 150  # three fingers' polylines and markers
+    assert drawn[:, :80].any() and drawn[:, 80:].any()  # finger 0 on one side, 1 and 2 on the other
+
+
+def test_egripper_camera_refuses_a_rate_above_the_markers() -> None:
+    from soft_gripper_ros.sim.config import load_bench_config, read_yaml
+    from soft_gripper_ros.sim.participants.camera import build_egripper_camera
+
+    cfg = load_bench_config("bench.yaml")
+    cam = read_yaml("egripper_camera.yaml")["camera"]
+    cam["device"] = {**cam["device"], "frame_rate_hz": 30.0}
+    with pytest.raises(ValueError, match=r"frame_rate_hz=30 must be <= 25 Hz"):
+        build_egripper_camera({**cfg, "camera": cam})
+
+
+def _dea_camera(fault_input: bool = False, **extra):
+    from soft_gripper_ros.sim.config import load_bench_config
+    from soft_gripper_ros.sim.participants.camera import BenchCamera
+
+    cfg = {**load_bench_config("dea_bench.yaml")["camera"], **extra}
+    return BenchCamera(cfg, 0.01, 100, fault_input)
+
+
+def _dea_frames(camera, faults=None, ticks: int = 500):
+    """Camera outputs over ``ticks`` of a slowly bending finger; ``faults``: value per tick."""
+    from soft_gripper_ros.sim.participants.ports import Points, TickInputs
+
+    out: dict[str, list] = {}
+    for k in range(ticks):
+        th = 0.3 * math.sin(0.01 * k)
+        pts = []
+        for a in (0.0, 2.0944, 4.1888):
+            r = np.array([0.0115 * math.cos(a), 0.0115 * math.sin(a), 0.0])
+            pts += [r, r + [-0.005 * th * math.cos(a), -0.005 * th * math.sin(a), -0.035]]
+            pts += [r + [-0.03 * th * math.cos(a), -0.03 * th * math.sin(a), -0.06]]
+        values = [("/_bench/markers", Points.of(k * 10 * MS, "palm", pts))]
+        if faults is not None:
+            values.append(("/_bench/faults", faults(k)))
+        for p in camera.step(_bench_tick(k), TickInputs(values)):
+            out.setdefault(p.topic, []).append(p.value)
+    return out
+
+
+def _drop(p: float, seed: int = 11, target: str = "bench_camera"):
+    from soft_gripper_ros.sim.participants.faults import Fault, FaultSet
+
+    return FaultSet((Fault("camera_frame_drop", target, 1.0, None, (("probability", p),), seed),))
+
+
+def test_camera_frame_drop_fault_drops_frames_by_the_faults_seed() -> None:
+    from soft_gripper_ros.sim.participants.faults import NO_FAULTS, Fault, FaultSet
+
+    plain = _dea_frames(_dea_camera())
+    assert [s.topic for s in _dea_camera().inputs()] == ["/_bench/markers"]
+    assert [s.topic for s in _dea_camera(True).inputs()] == ["/_bench/markers", "/_bench/faults"]
+    # an injector with no active fault (and other devices' faults): the same frames
+    other = FaultSet((Fault("hv_overcurrent", "hv", 0.0, None, (("conductance_us", 10.0),), 5),))
+    quiet = _dea_frames(_dea_camera(True), faults=lambda k: NO_FAULTS if k % 2 else other)
+    for topic in ("/camera/markers", "/camera/bending", "/camera/image"):
+        assert quiet[topic] == plain[topic]
+    # p = 0.5 from 1 s on: about half the later frames lost; the kept ones are the frames the
+    # camera would have published (the pixel noise does not depend on the drops)
+    half = _drop(0.5)
+    cam = _dea_camera(True)
+    dropped = _dea_frames(cam, faults=lambda k: half if k >= 100 else NO_FAULTS)
+    by_stamp = {m.stamp_ns: m for m in plain["/camera/markers"]}
+    kept = dropped["/camera/markers"]
+    assert all(by_stamp[m.stamp_ns] == m for m in kept)
+    early = [m for m in plain["/camera/markers"] if m.stamp_ns < 1_000_000_000]
+    assert [m for m in kept if m.stamp_ns < 1_000_000_000] == early
+    late = len(plain["/camera/markers"]) - len(early)  # 120 frames under the fault
+    lost = late - (len(kept) - len(early))
+    assert cam.dropped == lost
+    assert abs(lost - 0.5 * late) < 4 * math.sqrt(late * 0.25)  # binomial, 4 sigma
+    # the decisions are the fault's generator's: default_rng(seed), one draw per frame taken
+    draws = np.random.default_rng(11).random(late) < 0.5
+    assert lost == int(draws.sum())
+    assert len(dropped["/camera/image"]) == len(kept) == len(dropped["/camera/bending"])
+    # the diagnostics name the fault at once and count the drops
+    reported = [dict(d.status[0].values) for d in dropped["/diagnostics"]]
+    assert reported[0]["drop_probability"] == "0" and reported[-1]["drop_probability"] == "0.5"
+    assert 0 < int(reported[-1]["frames_dropped"]) <= lost
+    # another seed, other frames; p = 1: nothing while it lasts
+    other_seed = _dea_frames(_dea_camera(True), faults=lambda k: _drop(0.5, seed=12))
+    assert other_seed["/camera/markers"] != kept
+    gone = _dea_frames(_dea_camera(True), faults=lambda k: _drop(1.0), ticks=50)
+    assert "/camera/markers" not in gone
+
+
+def test_camera_drop_faults_reads_only_its_kind() -> None:
+    from soft_gripper_ros.sim.participants.camera import camera_drop_faults
+    from soft_gripper_ros.sim.participants.faults import Fault, FaultSet
+
+    assert camera_drop_faults(None) == ()
+    valve = Fault("valve_stuck", "p1", 0.0, None, (("state", "open"),), 3)
+    both = FaultSet((*_drop(0.2).faults, valve))
+    assert [f.kind for f in camera_drop_faults(both)] == ["camera_frame_drop"]
+
+
+def test_camera_section_unknown_key_is_named() -> None:
+    from soft_gripper_ros.fields import ConfigError
+
+    with pytest.raises(
+        ConfigError, match=r"camera.frame_rate=30 is an unknown key; allowed: chains"
+    ):
+        _dea_camera(frame_rate=30)
+    with pytest.raises(ConfigError, match=r"camera.markers_timing='later' must be one of"):
+        _dea_camera(markers_timing="later")

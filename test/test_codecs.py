@@ -18,6 +18,8 @@ from soft_gripper_ros.sim.participants.ports import (
     PortKind,
     PressureSample,
     RangeSample,
+    Shape,
+    Shapes,
     StatusEntry,
     wire,
 )
@@ -40,6 +42,29 @@ SAMPLES = {
     ),
     PortKind.STATUS: StatusEntry(2, "grasp_controller", "failed", "hw", (("phase", "failed"),)),
     PortKind.IMAGE: ImageFrame(70, "camera", 2, 3, "mono8", 3, bytes(range(6))),
+    PortKind.SHAPES: Shapes(
+        80,
+        "palm",
+        (
+            Shape(
+                "finger/f0",
+                0,
+                "line_strip",
+                scale_m=(0.004, 0.0, 0.0),
+                rgba=(0.1, 0.7, 1.0 / 3.0, 1.0),
+                points_m=((0.0, 0.0, 0.0), (0.01, 0.02, 1.0 / 3.0)),
+            ),
+            Shape(
+                "object",
+                0,
+                "sphere",
+                (0.0, 0.0, 0.1),
+                (0.0, 0.0, 0.3, 0.9),  # normalised on construction
+                (0.18, 0.18, 0.18),
+                (0.9, 0.5, 0.2, 0.6),
+            ),
+        ),
+    ),
 }
 
 
@@ -57,3 +82,22 @@ def test_range_keeps_rep117_infinities() -> None:
     v = RangeSample(0, "l", math.inf, 0.05, 0.35, 0.01)
     back = codec.decode(deserialize_message(serialize_message(codec.encode(v)), codec.msg_type))
     assert back.range_m == math.inf
+
+
+def test_shapes_message_clears_then_adds_in_the_frame() -> None:
+    """The array starts with DELETEALL (a vanished shape is not left behind in the viewer);
+    every marker is stamped in the array's frame; colours are float32 on the wire."""
+    from visualization_msgs.msg import Marker
+
+    value = SAMPLES[PortKind.SHAPES]
+    msg = CODECS[PortKind.SHAPES].encode(value)
+    assert [m.action for m in msg.markers] == [Marker.DELETEALL, Marker.ADD, Marker.ADD]
+    assert {m.header.frame_id for m in msg.markers} == {"palm"}
+    assert [m.type for m in msg.markers[1:]] == [Marker.LINE_STRIP, Marker.SPHERE]
+    assert wire(value).shapes[0].rgba[2] != 1.0 / 3.0  # float32, not the float64 third
+    q = value.shapes[1].orientation
+    assert math.isclose(sum(c * c for c in q), 1.0, rel_tol=1e-15)
+    with pytest.raises(ValueError, match="shape type='arrow'"):
+        Shape("x", 0, "arrow")
+    with pytest.raises(ValueError, match="rgba"):
+        Shape("x", 0, "cube", rgba=(1.5, 0.0, 0.0, 1.0))

@@ -47,8 +47,9 @@ def test_package_xml_is_format_3_ament_python() -> None:
         "mcap-ros2-support",
     ):
         assert needed in deps, needed
-    # declared but unused before issue 7 (test_rosdep_keys.py checks every key against rosdep)
-    assert not deps & {"visualization_msgs", "trajectory_msgs"}
+    # declared but unused before issue 7; visualization_msgs is used since the 3-D view
+    # (test_rosdep_keys.py checks declared == imported)
+    assert "trajectory_msgs" not in deps
     assert (ROOT / "resource" / "soft_gripper_ros").is_file()
 
 
@@ -128,3 +129,18 @@ def test_installed_executable_starts(colcon_like_install: Path) -> None:
     )
     assert out.returncode == 0, out.stderr[-2000:]
     assert "demo" in out.stdout
+
+
+def test_every_participant_node_is_an_executable_whose_entry_point_resolves() -> None:
+    """Each gripper participant (nodes/roles.py EXECUTABLES, from grippers.GRIPPERS) has a
+    console script in setup.py, and its ``module:function`` imports (gripper_nodes resolves
+    node names through a module ``__getattr__``)."""
+    import importlib
+
+    from soft_gripper_ros.nodes.roles import EXECUTABLES as PARTICIPANTS
+
+    missing = sorted(set(PARTICIPANTS) - set(EXECUTABLES))
+    assert not missing, f"participant nodes without a console script in setup.py: {missing}"
+    for name, target in EXECUTABLES.items():
+        module, func = target.split(":")
+        assert callable(getattr(importlib.import_module(module), func)), name

@@ -1,26 +1,30 @@
 """The calibrated bench against 001_48d883bd2c40a80c.txt (in process, the demo's code path).
 
-Calibration targets (Table 2's E-Gripper row; 35 N at 150 kPa) must hold within the 10 % the
-issue states. The predictions the paper gives (first contact ~43 kPa, quasi-linear force) are
-printed by ``soft-gripper demo``; here only their physically required properties are asserted:
-the force grows with pressure once the sphere is enveloped, and contact happens inside the
-working range.
+Calibration targets (Table 2's E-Gripper row; 35 N at 150 kPa; the 43 kPa grip onset) must hold
+within the 10 % the issue states, the force-linearity prediction its R^2 >= 0.98; the rows that
+miss are strict xfails here and the ``KNOWN_MISSES`` of ``soft-gripper validate``
+(soft_gripper_ros/validate.py), which this module checks against each other: every claimed row
+holds or is a documented miss. The rows are the ones ``soft-gripper validate`` prints
+(:func:`soft_gripper_ros.validate.egripper_rows`). The other papers' predictions fail the suite
+from their own modules: test_dea_calibration.py (000: 1-layer 325 %; 350 % strict xfail),
+test_varstiff.py (002: GA vs Table 1, ±0.05 mm), test_cavity.py (003: 0 deg at 8 kPa, ±10 %).
 """
 
 from __future__ import annotations
 
 import pytest
 
-from soft_gripper_ros.report import checks, summary_rows
-from soft_gripper_ros.sim.bench import Bench, result_dicts
+from soft_gripper_ros.report import checks
+from soft_gripper_ros.validate import KNOWN_MISSES, egripper_rows, verdict
 
 
 @pytest.fixture(scope="module")
 def rows() -> list[dict]:
-    bench = Bench(autostart=["response_time_test", "sphere_grasp_load_test"])
-    res = bench.run(max_sim_time_s=120.0)
-    assert bench.controller.autostart_done, "sequences did not finish"
-    return summary_rows(result_dicts(res.results))
+    out = egripper_rows()
+    assert not any(r["quantity"].startswith("bench sequences finished") for r in out), (
+        "sequences did not finish"
+    )
+    return out
 
 
 _TABLE2_MISS = pytest.mark.xfail(
@@ -65,3 +69,33 @@ def test_force_grows_with_pressure_once_enveloped(rows) -> None:
     assert len(above) >= 3
     assert all(b >= a - 0.5 for a, b in zip(above, above[1:], strict=False)), above
     assert set(checks(rows)) >= {r["quantity"] for r in rows if r["role"] != "reported"}
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known miss (config/egripper_calibration.yaml fit.workspace_height): the seat height "
+    "cannot bring the grip onset to 43 kPa (57-77 kPa over [0, 45] mm); strict: passes again -> "
+    "this marker and validate.KNOWN_MISSES['grip onset'] must go",
+)
+def test_grip_onset_within_10_percent_of_43_kpa(rows) -> None:
+    row = next(r for r in rows if r["quantity"] == "grip onset")
+    assert row["role"] == "calibration"
+    assert row["error"] is not None and abs(row["error"]) <= row["tolerance"], row
+
+
+def test_force_linearity_prediction(rows) -> None:
+    row = next(r for r in rows if r["quantity"].startswith("gripping force linearity"))
+    assert row["role"] == "prediction"
+    assert verdict(row) == "PASS", row
+
+
+def test_every_claimed_row_holds_or_is_a_documented_miss(rows) -> None:
+    claimed = [r for r in rows if r["role"] != "reported"]
+    assert len(claimed) >= 8
+    unexplained = [r for r in claimed if verdict(r) != "PASS" and r["quantity"] not in KNOWN_MISSES]
+    assert not unexplained, unexplained
+    # and a documented miss that passes again must leave KNOWN_MISSES
+    fixed = [
+        r["quantity"] for r in claimed if r["quantity"] in KNOWN_MISSES and verdict(r) == "PASS"
+    ]
+    assert not fixed, f"no longer misses, remove them from validate.KNOWN_MISSES: {fixed}"

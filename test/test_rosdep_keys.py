@@ -38,6 +38,12 @@ PYTHON_MODULE_KEYS = {
 }
 """Non-ROS modules the package imports -> the rosdep key that installs them."""
 
+PIP_ONLY_MODULES = {
+    "distributed": "soft-gripper sweep --scheduler only (requirements.txt): rosdep has no key "
+    "for dask/distributed; imported lazily, the nodes never need it",
+}
+"""Imported by an optional command only, installed from PyPI (requirements.txt), no rosdep key."""
+
 RUNTIME_ONLY = {"rmw_fastrtps_cpp"}
 """Declared though never imported: the middleware the nodes run on (domain.DEFAULT_RMW)."""
 
@@ -88,7 +94,7 @@ def test_every_imported_module_is_declared_and_every_ros_dependency_is_used() ->
     deps = _dependencies()
     imported = _imported_top_level_modules()
     undeclared = []
-    for mod in sorted(imported):
+    for mod in sorted(imported - set(PIP_ONLY_MODULES)):
         key = mod if mod in packages else PYTHON_MODULE_KEYS.get(mod)
         if key is None:
             undeclared.append(f"{mod} (no rosdep key known: add it to PYTHON_MODULE_KEYS)")
@@ -103,5 +109,5 @@ def test_every_imported_module_is_declared_and_every_ros_dependency_is_used() ->
 def test_no_pip_key_for_mcap_itself() -> None:
     """The keys issue 7 found broken stay out."""
     deps = _dependencies()
-    for bad in ("python3-mcap-pip", "python3-mcap-ros2-support-pip", "visualization_msgs"):
+    for bad in ("python3-mcap-pip", "python3-mcap-ros2-support-pip"):
         assert bad not in deps, bad

@@ -213,6 +213,32 @@ class GraspSequencer:
         )
         return self._status
 
+    def abort(self, cause: str, now_s: float) -> Status:
+        """A bench fault the controller detected (``control/supervision.py``): every channel
+        vented and every drive set to 0 whatever ``cancel_action`` says (the safe state; the
+        commands go out with the next :meth:`step`), and a running sequence ends FAILED with
+        outcome ERROR and the message ``bench fault: <cause>``.
+
+        :returns: the sequencer's new status if a sequence was running, else a FAILED/ERROR
+            status for the caller to publish (the last sequence's own status is kept).
+        """
+        for ch in CHANNELS:
+            self._setpoint_pa[ch] = 0.0
+            self._charge[ch] = False
+        for key in self._aux:
+            if key.startswith("voltage_v/"):
+                self._aux[key] = 0.0
+        message = f"bench fault: {cause}; every channel vented"
+        if not self.running:
+            return Status(
+                sequence=self._status.sequence,
+                phase=Phase.FAILED,
+                outcome=Outcome.ERROR,
+                message=message,
+            )
+        self._finish(Phase.FAILED, Outcome.ERROR, message, now_s)
+        return self._status
+
     def step(self, m: Measurements) -> tuple[ValveCommands, Status]:
         """Advance the state machine by one tick.
 

@@ -64,6 +64,11 @@ DEFAULT_MAX_PRESSURE_KPA: dict[str, float] = {
 (001_48d883bd2c40a80c.txt Sec. 4.3.1 and Conclusion 3); the loading cylinder's line is a
 plain 6 bar pneumatic line (typical proportional valve range 0-600 kPa)."""
 
+GENERIC_MAX_PRESSURE_KPA = 600.0
+"""Largest setpoint [kPa gauge] of another bench's channel (``channels=``) that has neither an
+entry in :data:`DEFAULT_MAX_PRESSURE_KPA` nor in ``max_pressure_kpa``: the 0-600 kPa range of
+the bench's proportional valves (the loading line's)."""
+
 MAX_DURATION_S = 3600.0
 """Largest duration/timeout accepted anywhere [s]."""
 
@@ -452,6 +457,19 @@ class SequenceError(ConfigError):
     """A sequence file or definition does not follow the schema."""
 
 
+def _channel_names(channels: Any) -> tuple[str, ...]:
+    """``channels=`` of :func:`parse_sequences` checked: a non-empty sequence of distinct
+    names."""
+    names = tuple(channels) if isinstance(channels, list | tuple) else ()
+    if not names or not all(isinstance(c, str) and _NAME.match(c) for c in names):
+        raise SequenceError.at(
+            "", "channels", channels, "must be a non-empty list of channel names ([A-Za-z_]\\w*)"
+        )
+    if len(set(names)) != len(names):
+        raise SequenceError.at("", "channels", channels, "must not repeat a channel")
+    return names
+
+
 # --------------------------------------------------------------------------- step records
 
 
@@ -798,9 +816,18 @@ class _Parser:
         self,
         max_pressure_kpa: Mapping[str, float],
         extensions: tuple[StepExtension, ...] = (),
+        channels: tuple[str, ...] | None = None,
     ):
         self.max_kpa = dict(max_pressure_kpa)
         self.specs: dict[str, tuple[Field, ...]] = dict(STEP_SPECS)
+        if channels is not None:  # another bench's valve channels replace the E-Gripper's
+            self.specs = {
+                kind: tuple(
+                    dataclasses.replace(f, choices=channels) if f.choices == CHANNELS else f
+                    for f in fields_
+                )
+                for kind, fields_ in self.specs.items()
+            }
         self.extra: dict[str, StepExtension] = {}
         for ext in extensions:
             for kind, fields_ in ext.specs.items():
@@ -1096,28 +1123,37 @@ def parse_sequences(
     *,
     file: str = "sequences",
     extensions: tuple[StepExtension, ...] = (),
+    channels: tuple[str, ...] | None = None,
 ) -> dict[str, Sequence]:
     """Validate a parsed YAML document and build the sequences.
 
     :param data: the document: ``{"sequences": {name: {"description": str, "steps": [...]}}}``.
     :param max_pressure_kpa: largest setpoint per channel [kPa gauge]; default
-        :data:`DEFAULT_MAX_PRESSURE_KPA`.
+        :data:`DEFAULT_MAX_PRESSURE_KPA` (with ``channels``: that table's value for its
+        channels, :data:`GENERIC_MAX_PRESSURE_KPA` for the others).
     :param file: where the document came from, for error messages.
     :param extensions: extra step kinds (another bench's, :class:`StepExtension`).
+    :param channels: the bench's valve channel names (another bench's); every ``channels``
+        field of the step kinds then takes these instead of the E-Gripper's
+        :data:`~soft_gripper_ros.control.types.CHANNELS`. None (default) = the E-Gripper's.
     :returns: the sequences by name, in file order.
     :raises SequenceError: on any schema violation, in the one format of
         :mod:`soft_gripper_ros.fields`: ``<file>: sequences.<name>.steps[<i>].<key>=<value>
         must be ... (<unit>): <description>`` (a step inside a repeat:
         ``steps[<i>](<variable>=<value>).steps[<j>]``).
     """
-    limits = dict(DEFAULT_MAX_PRESSURE_KPA)
+    if channels is not None:
+        channels = _channel_names(channels)
+        known = channels
+        limits = {ch: DEFAULT_MAX_PRESSURE_KPA.get(ch, GENERIC_MAX_PRESSURE_KPA) for ch in channels}
+    else:
+        known = CHANNELS
+        limits = dict(DEFAULT_MAX_PRESSURE_KPA)
     if max_pressure_kpa is not None:
         for ch, v in max_pressure_kpa.items():
             where = f"max_pressure_kpa[{ch!r}]"
-            if ch not in CHANNELS:
-                raise SequenceError.at(
-                    "", where, v, f"must be keyed by a channel of {list(CHANNELS)}"
-                )
+            if ch not in known:
+                raise SequenceError.at("", where, v, f"must be keyed by a channel of {list(known)}")
             limits[ch] = _LIMIT.check(v, file="", path=where, error=SequenceError)
     document = validate_section(_DOCUMENT_FIELDS, data, file=file, error=SequenceError)
     seqs = document["sequences"]
@@ -1125,7 +1161,7 @@ def parse_sequences(
         raise SequenceError.at(
             file, "sequences", seqs, "must be a non-empty mapping of name -> sequence"
         )
-    parser = _Parser(limits, tuple(extensions))
+    parser = _Parser(limits, tuple(extensions), channels)
     out: dict[str, Sequence] = {}
     for name, body in seqs.items():
         path = join_path("sequences", str(name))
@@ -1147,12 +1183,14 @@ def load_sequences(
     path: str | Path,
     max_pressure_kpa: Mapping[str, float] | None = None,
     extensions: tuple[StepExtension, ...] = (),
+    channels: tuple[str, ...] | None = None,
 ) -> dict[str, Sequence]:
     """Read and validate a sequences YAML file (see the module docstring for the layout).
 
     :param path: the YAML file.
     :param max_pressure_kpa: largest setpoint per channel [kPa gauge], see :func:`parse_sequences`.
     :param extensions: extra step kinds, see :func:`parse_sequences`.
+    :param channels: the bench's valve channels, see :func:`parse_sequences`.
     :returns: the sequences by name.
     :raises SequenceError: when the file cannot be read or parsed, or violates the schema.
     """
@@ -1166,4 +1204,6 @@ def load_sequences(
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise SequenceError.at(str(path), "", NO_VALUE, f"is not valid YAML: {exc}") from None
-    return parse_sequences(data, max_pressure_kpa, file=str(path), extensions=tuple(extensions))
+    return parse_sequences(
+        data, max_pressure_kpa, file=str(path), extensions=tuple(extensions), channels=channels
+    )

@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
-from typing import Any, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -307,9 +307,8 @@ class FirstOrderLag:
         self._state = None
 
 
-@dataclass(frozen=True)
-class _Reading:
-    """Outcome of the range check of one quantised measurement."""
+class _Reading(NamedTuple):
+    """Outcome of the range check of one quantised measurement (a tuple: built every sample)."""
 
     value: float
     valid: bool
@@ -386,20 +385,21 @@ class _ScalarSensor:
 
     def _advance(self, dt_s: float, true_value: float) -> None:
         """Filter, and take a sample if a grid instant was reached (see module docstring)."""
-        crossed = self._clock.advance(dt_s)
+        clock = self._clock
+        crossed = clock.advance(dt_s)
         filtered = self._lag.update(dt_s, float(true_value))
         if crossed == 0:
-            if self._sample.new:
-                self._sample = Sample(
-                    self._sample.stamp_s, self._sample.value, self._sample.valid, False
-                )
+            sample = self._sample
+            if sample.new:
+                self._sample = Sample(sample.stamp_s, sample.value, sample.valid, False)
             return
-        z = float(self._rng.standard_normal(crossed)[-1])
+        # one draw per grid instant crossed (the stream stays the device's), the last one used;
+        # a scalar draw is the same number as a 1-element array draw
+        rng = self._rng
+        z = rng.standard_normal() if crossed == 1 else float(rng.standard_normal(crossed)[-1])
         measured = quantise(filtered + self._offset + self._noise_sigma * z, self._resolution)
-        reading = self._classify(measured)
-        self._sample = Sample(self._clock.time_s, reading.value, reading.valid, True)
-        self._level = reading.level
-        self._message = reading.message
+        value, valid, self._level, self._message = self._classify(measured)
+        self._sample = Sample(clock._time_s + clock._compensation_s, value, valid, True)  # noqa: SLF001
         self._sample_count += 1
 
     def _classify(self, measured: float) -> _Reading:
@@ -623,10 +623,27 @@ class LaserDisplacementSensor(_ScalarSensor):
         :returns: ``(target - origin) . beam_direction`` [m] (nan if the target is not finite).
         :raises ValueError: if the target does not have 3 entries.
         """
+        return float(np.dot(self._relative(target_position_m), self.config.beam_direction))
+
+    @staticmethod
+    def _target(target_position_m: Sequence[float] | NDArray[np.float64]) -> NDArray[np.float64]:
+        """The target as a (3,) float64 array (a (3,) float64 array passes as it is)."""
+        if (
+            type(target_position_m) is np.ndarray
+            and target_position_m.dtype == np.float64
+            and target_position_m.shape == (3,)
+        ):
+            return target_position_m
         target = np.asarray(target_position_m, dtype=np.float64).reshape(-1)
         if target.shape != (3,):
             raise ValueError(f"target_position_m shape={target.shape} must be (3,)")
-        return float(np.dot(target - self.config.origin_m, self.config.beam_direction))
+        return target
+
+    def _relative(
+        self, target_position_m: Sequence[float] | NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """``target - origin`` [m], (3,)."""
+        return self._target(target_position_m) - self.config.origin_m
 
     def step(self, dt_s: float, target_position_m: Sequence[float] | NDArray[np.float64]) -> None:
         """Advance the sensor.
@@ -634,13 +651,15 @@ class LaserDisplacementSensor(_ScalarSensor):
         :param dt_s: time step [s], >= 0.
         :param target_position_m: true target point at the end of the step, palm frame [m], (3,).
         """
-        distance = self.true_distance_m(target_position_m)
+        config = self.config
+        relative = self._relative(target_position_m)
+        distance = float(np.dot(relative, config.beam_direction))  # = true_distance_m
         self._no_return = False
-        limit = self.config.max_lateral_offset_m
+        limit = config.max_lateral_offset_m
         if limit is not None and math.isfinite(distance):
-            target = np.asarray(target_position_m, dtype=np.float64).reshape(3)
-            lateral = target - self.config.origin_m - distance * self.config.beam_direction
-            self._no_return = bool(np.linalg.norm(lateral) > limit)
+            lateral = relative - distance * config.beam_direction
+            # = np.linalg.norm(lateral): sqrt of lateral . lateral
+            self._no_return = bool(math.sqrt(float(lateral.dot(lateral))) > limit)
         self._advance(dt_s, distance)
 
     def _classify(self, measured: float) -> _Reading:

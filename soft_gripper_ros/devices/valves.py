@@ -500,6 +500,32 @@ class ValveChannel:
         self.directional = SolenoidDirectionalValve(self.params.directional)
         self._line_pressure_pa = P_ATM_PA
         self._status = DeviceStatus(OK, "ok", {"channel": name})
+        self.stuck: str | None = None
+        """Injected fault: ``"open"`` / ``"closed"`` (the valve ignores its commands), or None."""
+        self.supply_limit_gauge_pa: float | None = None
+        """Injected fault: the supply dropped to this gauge pressure [Pa] (None: as configured)."""
+
+    def set_fault(self, stuck: str | None = None, supply_gauge_pa: float | None = None) -> None:
+        """Injected faults (``sim/participants/faults.py``), held until the next call.
+
+        :param stuck: ``"open"``: the chambers are driven at the supply pressure whatever the
+            commands (pilot at supply, directional valve charging); ``"closed"``: the outlet is
+            blocked (charge path area 0: no flow in or out); None: normal.
+        :param supply_gauge_pa: supply pressure after a drop [Pa gauge], >= 0 (never above the
+            configured supply); None: as configured.
+        :raises ValveConfigError: for another ``stuck`` value or a negative/non-finite supply.
+        """
+        if stuck not in (None, "open", "closed"):
+            raise ValveConfigError(f"stuck={stuck!r} must be one of (None, 'open', 'closed')")
+        if supply_gauge_pa is not None:
+            _check("supply_gauge_pa", supply_gauge_pa, 0.0, math.inf)
+        self.stuck = stuck
+        self.supply_limit_gauge_pa = None if supply_gauge_pa is None else float(supply_gauge_pa)
+
+    @property
+    def fault_key(self) -> tuple[str | None, float | None]:
+        """The injected faults as a hashable value (drive caches key on it)."""
+        return (self.stuck, self.supply_limit_gauge_pa)
 
     def _record(self, rejection: str | None) -> bool:
         if rejection is None:
@@ -545,17 +571,27 @@ class ValveChannel:
         its switching delay), the supply, the ISO 6358 conductances, band and hose volume."""
         pp = self.params.proportional
         dp = self.params.directional
+        supply_gauge = pp.supply_pressure_gauge_pa
+        if self.supply_limit_gauge_pa is not None:
+            supply_gauge = min(supply_gauge, self.supply_limit_gauge_pa)
+        set_pa = P_ATM_PA + self.proportional.reference_gauge_pa
+        charge = self.directional.charge_active
+        charge_area = dp.flow_area_m2
+        if self.stuck == "open":
+            set_pa, charge = P_ATM_PA + supply_gauge, True
+        elif self.stuck == "closed":
+            charge, charge_area = True, 0.0  # outlet blocked: the chambers neither fill nor vent
         return ValveDrive(
-            set_pressure_pa=P_ATM_PA + self.proportional.reference_gauge_pa,
-            charge=self.directional.charge_active,
-            supply_pressure_pa=P_ATM_PA + pp.supply_pressure_gauge_pa,
+            set_pressure_pa=set_pa,
+            charge=charge,
+            supply_pressure_pa=P_ATM_PA + supply_gauge,
             main_conductance_m3_s_pa=pp.main_conductance_m3_s_pa,
             relief_conductance_m3_s_pa=pp.relief_conductance_m3_s_pa,
             critical_ratio=pp.critical_ratio,
             proportional_band_pa=pp.proportional_band_pa,
             relief_offset_pa=pp.deadband_pa,
             hose_volume_m3=pp.hose_volume_m3,
-            charge_area_m2=dp.flow_area_m2,
+            charge_area_m2=charge_area,
             exhaust_area_m2=dp.exhaust_area_m2,
         )
 
@@ -583,4 +619,10 @@ class ValveChannel:
                 "charge": str(r.charge_active),
             }
         )
+        if self.stuck is not None or self.supply_limit_gauge_pa is not None:
+            # what the bench shows: the outlet no longer follows the setpoint
+            if self.stuck is not None:
+                values["stuck"] = self.stuck
+            if self.supply_limit_gauge_pa is not None:
+                values["supply_gauge_pa"] = f"{self.supply_limit_gauge_pa:.1f}"
         return replace(self._status, values=values)

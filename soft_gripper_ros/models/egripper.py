@@ -672,6 +672,8 @@ class EGripperPlant:
         self._port_high = np.full(2 * N_CHAMBERS, P_ATM_PA)
         self._port_area = np.zeros(2 * N_CHAMBERS)
         self._p_pair = np.empty(2 * N_CHAMBERS)
+        self._leak_area_m2 = np.zeros(N_CHAMBERS)
+        self._leaking = False
         self.reset()
 
     def pressure_stiffness_per_s(self) -> NDArray[np.float64]:
@@ -733,6 +735,7 @@ class EGripperPlant:
         self._x = x
         self._port_high[:] = P_ATM_PA
         self._port_area[:] = 0.0
+        self.set_leak_area_m2(np.zeros(N_CHAMBERS))
         self.set_drives([ValveDrive.closed()] * N_CHANNELS)
         self._outputs: PlantOutputs | None = None
         # (state array, joint torque (45,), mechanics rate) of the last outputs() evaluation
@@ -774,6 +777,41 @@ class EGripperPlant:
             self._port_area[N_CHAMBERS:] = np.where(
                 snk_a > 0.0, 1.0 / np.sqrt(1.0 / np.maximum(snk_a, 1e-300) ** 2 + inv_inlet2), 0.0
             )
+
+    def set_leak_area_m2(self, areas_m2: Sequence[float] | NDArray[np.float64]) -> None:
+        """Leak orifices from the chambers to atmosphere (an injected fault: a pierced wall, a
+        loose fitting), effective areas [m^2] per chamber (10, chamber order; 0 = tight), held
+        until the next call. Each chamber then also exchanges 001 Eq. (21)-(22) orifice flow
+        with atmosphere through its leak, in parallel with its valve path, so its pressure
+        decays towards atmosphere whenever the valve does not make up the loss.
+
+        A leak is bounded by the chamber's own inlet (a larger hole is a burst chamber, not a
+        leak): the inlet already bounds the pressure eigenvalue the constructor checks against
+        the substep, and the leak's path adds at most as much again to it.
+
+        :raises ModelError: wrong shape, non-finite, negative, or above the chamber's inlet.
+        """
+        a = np.asarray(areas_m2, dtype=np.float64)
+        if a.shape != (N_CHAMBERS,) or not np.all(np.isfinite(a)) or np.any(a < 0.0):
+            raise ModelError(
+                f"leak areas={a.tolist()} must be {N_CHAMBERS} finite values >= 0 m^2 "
+                f"(chambers {CHAMBER_NAMES})"
+            )
+        over = np.nonzero(a > self._inlet_area_m2)[0]
+        if over.size:
+            i = int(over[0])
+            raise ModelError(
+                f"leak area of {CHAMBER_NAMES[i]}={a[i]:.4g} m^2 must be in [0, "
+                f"{self._inlet_area_m2[i]:.4g}] m^2 (the chamber's effective inlet area)"
+            )
+        self._leak_area_m2 = a.copy()
+        self._leaking = bool(np.any(a > 0.0))
+        self._kernel_dirty = True
+
+    @property
+    def leak_area_m2(self) -> NDArray[np.float64]:
+        """Leak orifice area per chamber [m^2] (10,), a copy."""
+        return self._leak_area_m2.copy()
 
     def set_drives(self, drives: Sequence[ValveDrive] | Mapping[str, ValveDrive]) -> None:
         """Valve drives, one per channel (:data:`CHANNEL_NAMES` order, or a mapping by name;
@@ -855,7 +893,7 @@ class EGripperPlant:
             )
             out[self._i_hose] = 0.0
             # flow[:10] = source -> chamber (+ in); flow[10:] = sink -> chamber (+ in)
-            return flow[:N_CHAMBERS] + flow[N_CHAMBERS:]
+            return self._with_leaks(p, flow[:N_CHAMBERS] + flow[N_CHAMBERS:])
         d = self._drive_arrays
         hose = x[self._i_hose]
         upstream = np.where(self._drive_from_hose, hose[CHAMBER_CHANNEL_INDEX], P_ATM_PA)
@@ -879,7 +917,21 @@ class EGripperPlant:
             minlength=N_CHANNELS,
         )
         out[self._i_hose] = self._krt * (main - relief - to_chambers) / d["volume"]
-        return flow
+        return self._with_leaks(p, flow)
+
+    def _with_leaks(self, p: NDArray[np.float64], flow: NDArray[np.float64]) -> NDArray:
+        """``flow`` plus each leaking chamber's orifice flow from atmosphere (001 Eq. (21)-(22);
+        negative while the chamber is above atmosphere). No leak: ``flow`` unchanged."""
+        if not self._leaking:
+            return flow
+        leak = _orifice_kernel(
+            np.full(N_CHAMBERS, P_ATM_PA),
+            p,
+            self._leak_area_m2,
+            laminar_ratio=self._laminar_ratio,
+            phi_laminar=self._phi_laminar,
+        )
+        return flow + np.where(self._leak_area_m2 > 0.0, leak, 0.0)
 
     # ---- dynamics ----------------------------------------------------------------------
 

@@ -171,9 +171,10 @@ def rhs(
     :param drive: (4, 11) valve drives (``regulator.drive_vector`` rows, channel order).
     :param ports: (10, 4) legacy ports [src_p, src_area, snk_p, snk_area] (series areas
         already formed), used when ``fp[F_MODE_PORTS]`` is 1.
-    :param chamber: (10, 7) per chamber: fixed volume, dV/dtheta, path area (drive mode),
+    :param chamber: (10, 8) per chamber: fixed volume, dV/dtheta, path area (drive mode),
         from-hose flag, channel index, effective inlet area, chambers on its channel
-        (:func:`apply_drive` fills the path columns from ``drive``).
+        (:func:`apply_drive` fills the path columns from ``drive``), leak area to atmosphere
+        (an injected fault; 0 = tight, the flow term is then skipped).
     :param joint: (45, 3) per joint: inertia, damping, dV/dtheta of its chamber.
     :param work: scratch array (>= 4000).
     """
@@ -205,6 +206,8 @@ def rhs(
             flow[c] = _orifice(ports[c, 0], pc, ports[c, 1], lam, phi_lam) + _orifice(
                 ports[c, 2], pc, ports[c, 3], lam, phi_lam
             )
+            if chamber[c, 7] > 0.0:
+                flow[c] += _orifice(_PATM, pc, chamber[c, 7], lam, phi_lam)
         for k in range(N_HOSE):
             out[i_hose + k] = 0.0
     else:
@@ -215,6 +218,8 @@ def rhs(
                 to_hose[k] += q
             else:
                 q = _orifice(_PATM, x[c], chamber[c, 2], lam, phi_lam)
+            if chamber[c, 7] > 0.0:  # leak to atmosphere (EGripperPlant.set_leak_area_m2)
+                q += _orifice(_PATM, x[c], chamber[c, 7], lam, phi_lam)
             flow[c] = q
         for k in range(N_HOSE):
             ph = x[i_hose + k]
@@ -753,7 +758,7 @@ class KernelModel:
         fp[F_MARGIN] = params.contact_margin_m
         from soft_gripper_ros.models.egripper import CHANNEL_MEMBERS
 
-        chamber = np.zeros((N_CH, 7))
+        chamber = np.zeros((N_CH, 8))
         chamber[:, 0] = plant._volume_fixed_m3
         chamber[:, 1] = plant._dvdtheta_m3
         chamber[:, 4] = CHAMBER_CHANNEL_INDEX
@@ -817,8 +822,9 @@ class KernelModel:
         self.fp[F_TAB_N] = n_pieces
 
     def refresh(self, plant) -> None:  # noqa: ANN001
-        """Copy the plant's current valve state (drives or ports) and rig set-up."""
+        """Copy the plant's current valve state (drives or ports), leaks and rig set-up."""
         self.fp[F_MOUNTED] = 1.0 if plant._mechanics.object_mounted else 0.0
+        self.chamber[:, 7] = plant._leak_area_m2
         if plant._mode == "ports":
             self.fp[F_MODE_PORTS] = 1.0
             self.ports[:, 0] = plant._port_high[:N_CH]

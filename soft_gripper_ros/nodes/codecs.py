@@ -14,11 +14,13 @@ from typing import Any
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Pose, PoseArray, PoseStamped, WrenchStamped
+from geometry_msgs.msg import Point, Pose, PoseArray, PoseStamped, WrenchStamped
 from sensor_msgs.msg import FluidPressure, Image, JointState, Range
 from std_msgs.msg import Bool, Float64, Float64MultiArray, MultiArrayDimension, String
+from visualization_msgs.msg import Marker, MarkerArray
 
 from soft_gripper_ros.sim.participants.ports import (
+    SHAPE_TYPES,
     Diagnostics,
     ForceSample,
     ImageFrame,
@@ -28,6 +30,8 @@ from soft_gripper_ros.sim.participants.ports import (
     PortKind,
     PressureSample,
     RangeSample,
+    Shape,
+    Shapes,
     StatusEntry,
 )
 
@@ -214,6 +218,51 @@ def _dec_image(m: Image) -> ImageFrame:
     )
 
 
+_SHAPE_NAMES = {number: name for name, number in SHAPE_TYPES.items()}
+
+
+def _enc_shapes(v: Shapes) -> MarkerArray:
+    stamp = stamp_msg(v.stamp_ns)
+    clear = Marker(action=Marker.DELETEALL)
+    clear.header.stamp = stamp
+    clear.header.frame_id = v.frame_id
+    markers = [clear]
+    for s in v.shapes:
+        m = Marker(ns=s.ns, id=int(s.id), type=SHAPE_TYPES[s.type], action=Marker.ADD)
+        m.header.stamp = stamp
+        m.header.frame_id = v.frame_id
+        m.pose.position.x, m.pose.position.y, m.pose.position.z = s.position_m
+        q = m.pose.orientation
+        q.x, q.y, q.z, q.w = s.orientation
+        m.scale.x, m.scale.y, m.scale.z = s.scale_m
+        m.color.r, m.color.g, m.color.b, m.color.a = s.rgba
+        m.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in s.points_m]
+        markers.append(m)
+    return MarkerArray(markers=markers)
+
+
+def _dec_shapes(m: MarkerArray) -> Shapes:
+    stamp, frame, shapes = 0, "", []
+    for k in m.markers:
+        stamp, frame = stamp_ns(k.header.stamp), k.header.frame_id
+        if k.action != Marker.ADD:
+            continue
+        q = k.pose.orientation
+        shapes.append(
+            Shape(
+                k.ns,
+                int(k.id),
+                _SHAPE_NAMES[int(k.type)],
+                (k.pose.position.x, k.pose.position.y, k.pose.position.z),
+                (q.x, q.y, q.z, q.w),
+                (k.scale.x, k.scale.y, k.scale.z),
+                (float(k.color.r), float(k.color.g), float(k.color.b), float(k.color.a)),
+                tuple((p.x, p.y, p.z) for p in k.points),
+            )
+        )
+    return Shapes(stamp, frame, tuple(shapes))
+
+
 @dataclass(frozen=True)
 class Codec:
     """A port kind's message class with its encoder and decoder."""
@@ -237,5 +286,6 @@ CODECS: dict[PortKind, Codec] = {
     PortKind.DIAGNOSTICS: Codec(DiagnosticArray, _enc_diag, _dec_diag),
     PortKind.STATUS: Codec(DiagnosticStatus, _enc_status, _dec_status),
     PortKind.IMAGE: Codec(Image, _enc_image, _dec_image),
+    PortKind.SHAPES: Codec(MarkerArray, _enc_shapes, _dec_shapes),
 }
 """Codec of every port kind."""

@@ -73,6 +73,7 @@ class ParticipantNode(Node):
             required_inputs=required,
             stop_check=lambda: participant.wants_stop,
             on_lost=self._on_lost,
+            on_clock_lost=self._on_clock_lost,
         )
         self._decode: dict[str, Callable[[Any], Any]] = {}
         self._specs = {s.topic: s for s in participant.inputs()}
@@ -129,12 +130,13 @@ class ParticipantNode(Node):
         super().destroy_node()
 
     def _make_service(self, name: str, kind: str) -> None:
-        from rclpy.qos import QoSProfile
+        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
         from std_srvs.srv import SetBool, Trigger
 
         srv_type = SetBool if kind == "set_bool" else Trigger
-        # a deep request queue: a burst of calls is answered, not dropped (depth 10 by default)
-        qos = QoSProfile(depth=1000)
+        # keep every request: a burst of calls is answered, none dropped (keep-last 10 by
+        # default, and a keep-last 1000 queue dropped the oldest of 2,000 calls in a burst)
+        qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 
         def handler(request: Any, response: Any) -> Any:
             reply = self.participant.call_service(name, getattr(request, "data", None))
@@ -168,7 +170,9 @@ class ParticipantNode(Node):
     def _on_tick(self, tick: Tick, delivered: list[tuple[str, Any]]) -> None:
         if tick.final:
             return  # the run ended at the previous tick: nothing steps any more
-        dt = tick.stamp_ns - self._prev_ns if tick.index > 0 else 0
+        # dt = 0 on the first step of an admission: tick 0, or the tick the participant rejoined
+        # at (from its initial state, or from its safe state after it hung)
+        dt = tick.stamp_ns - self._prev_ns if tick.index > self.lock.first_tick_index else 0
         self._prev_ns = tick.stamp_ns
         self._queued.clear()
         counted: list[tuple[str, Any]] = []
@@ -203,6 +207,14 @@ class ParticipantNode(Node):
             f"sim_clock dropped participants {nodes} (stopped acknowledging): safe state"
         )
         for pub in self.participant.on_participants_lost(nodes):
+            self._port_pubs[pub.topic].publish(self._encode[pub.topic](pub.value))
+        self._drain_log()
+
+    def _on_clock_lost(self, silent_s: float) -> None:
+        """The clock watchdog fired (the lockstep said so on /diagnostics): the participant goes
+        to its safe state through the hook the clock's drops use, ``sim_clock`` as the lost
+        participant, and publishes what it returns."""
+        for pub in self.participant.on_participants_lost(["sim_clock"]):
             self._port_pubs[pub.topic].publish(self._encode[pub.topic](pub.value))
         self._drain_log()
 

@@ -15,6 +15,22 @@ types keep the bench readable by every tool):
   ``hardware_id`` = tick index (-1 = ready), ``values`` = the participant's cumulative counts
   ``{topic: count}``.
 
+  Acks may carry ``@same_tick`` (the participant's same-tick input topics, with its ready
+  ack), ``@rebased`` (the index of the rebase it applied) and ``@instance`` (an id of the
+  process: a restarted node has a new one).
+* Other messages of the clock on ``/sim/tick`` (``name``): ``rebase`` (before tick
+  ``hardware_id``: ``@rejoin`` = ``participant:instance`` of the rejoiners, the counts through
+  the previous tick; every participant rebases its inbox and acks with ``@rebased``),
+  ``dropped`` (sent at once when the clock drops a participant during a tick, so consumers
+  blocked on its same-tick output are released within that tick) and ``heartbeat`` (sent while
+  no tick goes out, e.g. paused or waiting: the participants' clock watchdog sees the clock is
+  alive). Every one carries ``@dropped``.
+
+Watchdog of the clock (:class:`LockstepParticipant`, parameter ``clock_timeout_s``): after the
+first tick and before the final one, no message of the clock for ``clock_timeout_s`` of wall
+time calls ``on_clock_lost`` (the host puts its participant in its safe state and says so on
+``/diagnostics``); the next message of the clock calls ``on_clock_back``.
+
 QoS: every counted data topic is RELIABLE + TRANSIENT_LOCAL with a deep history
 (:data:`LOCKSTEP_QOS`): the strongest offer, so any subscriber (best-effort sensor QoS,
 volatile, latched) matches, and a reader that matched a writer late still gets its history (no
@@ -24,10 +40,12 @@ subscribed RELIABLE + VOLATILE (:data:`COMMAND_QOS`), which matches every publis
 
 from __future__ import annotations
 
+import os
+import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -88,23 +106,83 @@ DROPPED_KEY = "@dropped"
 """Key of the tick message's entry naming the node names of participants the clock dropped."""
 
 
+REJOIN_KEY = "@rejoin"
+"""Key of a rebase message's entry: ``participant:instance`` of each rejoiner, comma-separated."""
+
+SAME_TICK_KEY = "@same_tick"
+"""Key of an ack's entry: the participant's same-tick input topics, comma-separated."""
+
+REBASED_KEY = "@rebased"
+"""Key of an ack's entry: the index of the rebase the participant applied."""
+
+INSTANCE_KEY = "@instance"
+"""Key of an ack's entry: an id of the participant's process (new after a restart)."""
+
+OUT_KEY = "@out"
+"""Key of the clock's messages: the participant names of every dropped participant (optional
+ones included); a participant that finds its own name there was dropped while it hung."""
+
+INSTANCES_KEY = "@instances"
+"""Key of tick 0's entry: ``participant:instance`` of every participant it was issued to."""
+
+TICK_KIND, REBASE_KIND, DROPPED_KIND, HEARTBEAT_KIND = "tick", "rebase", "dropped", "heartbeat"
+"""``name`` of the clock's messages on ``/sim/tick``."""
+
+
 def tick_to_msg(
-    tick: Tick, node_names: Sequence[str] = (), dropped: Sequence[str] = ()
+    tick: Tick,
+    node_names: Sequence[str] = (),
+    dropped: Sequence[str] = (),
+    instances: dict[str, str] | None = None,
+    out: Sequence[str] = (),
 ) -> DiagnosticStatus:
-    """The ``/sim/tick`` message of a tick (with the participants' node names)."""
+    """The ``/sim/tick`` message of a tick (with the participants' node names), or of a rebase
+    (``tick.rebase``; ``instances``: the participants' process ids; ``out``: the names of every
+    dropped participant)."""
     values = encode_counts(dict(tick.expected_counts))
     values.append(KeyValue(key=NODES_KEY, value=",".join(sorted(node_names))))
     if dropped:
         values.append(KeyValue(key=DROPPED_KEY, value=",".join(sorted(dropped))))
+    if out:
+        values.append(KeyValue(key=OUT_KEY, value=",".join(sorted(out))))
     if tick.final:
         values.append(KeyValue(key=FINAL_KEY, value="1"))
+    ids = instances or {}
+    if tick.rebase is not None:
+        rejoin = ",".join(f"{p}:{ids.get(p, '')}" for p in tick.rebase)
+        values.append(KeyValue(key=REJOIN_KEY, value=rejoin))
+    elif tick.index == 0 and ids:
+        # who tick 0 is for: a process started later (its transient-local history holds this
+        # message) waits for a rebase instead of stepping a tick the clock will not count
+        everyone = ",".join(f"{p}:{i}" for p, i in sorted(ids.items()))
+        values.append(KeyValue(key=INSTANCES_KEY, value=everyone))
     return DiagnosticStatus(
         level=DiagnosticStatus.OK,
-        name="tick",
+        name=REBASE_KIND if tick.rebase is not None else TICK_KIND,
         hardware_id=str(tick.index),
         message=str(tick.stamp_ns),
         values=values,
     )
+
+
+def notice_msg(
+    kind: str, index: int, dropped: Sequence[str], text: str, out: Sequence[str] = ()
+) -> DiagnosticStatus:
+    """A ``dropped`` or ``heartbeat`` message of the clock (no counts, not a tick)."""
+    values = [KeyValue(key=DROPPED_KEY, value=",".join(sorted(dropped)))] if dropped else []
+    if out:
+        values.append(KeyValue(key=OUT_KEY, value=",".join(sorted(out))))
+    return DiagnosticStatus(
+        level=DiagnosticStatus.OK, name=kind, hardware_id=str(index), message=text, values=values
+    )
+
+
+def msg_value(msg: DiagnosticStatus, key: str) -> str | None:
+    """The value of key ``key`` in a lockstep message (None when absent)."""
+    for kv in msg.values:
+        if kv.key == key:
+            return kv.value
+    return None
 
 
 def msg_dropped(msg: DiagnosticStatus) -> set[str]:
@@ -131,9 +209,13 @@ STOP_KEY = "@stop"
 
 
 def msg_to_tick(msg: DiagnosticStatus) -> Tick:
-    """Inverse of :func:`tick_to_msg`."""
+    """Inverse of :func:`tick_to_msg` (a rebase's ``rebase`` holds the rejoiners'
+    ``participant:instance`` entries)."""
     final = any(kv.key == FINAL_KEY and kv.value == "1" for kv in msg.values)
-    return Tick(int(msg.hardware_id), int(msg.message), decode_counts(msg.values), final)
+    rebase = None
+    if msg.name == REBASE_KIND:
+        rebase = tuple(n for n in (msg_value(msg, REJOIN_KEY) or "").split(",") if n)
+    return Tick(int(msg.hardware_id), int(msg.message), decode_counts(msg.values), final, rebase)
 
 
 def ack_requests_stop(msg: DiagnosticStatus) -> bool:
@@ -162,6 +244,28 @@ class CountedPublisher:
 
 OnTick = Callable[[Tick, list[tuple[str, Any]]], None]
 
+REBASE_WAIT_S = 2.0
+"""Wall seconds a participant waits, at a rebase, for messages the counts say were published
+(a writer that died after acknowledging them may never deliver them) before rebasing anyway."""
+
+
+def _clock_timeout_param():
+    from soft_gripper_ros.nodes.params import ParamSpec
+
+    return ParamSpec(
+        "clock_timeout_s",
+        3.0,
+        "Wall seconds without any message of sim_clock (ticks, or its heartbeat every "
+        "0.25 s while no tick goes out) after the first tick and before the final one, before "
+        "this participant goes to its safe state and says so on /diagnostics; 0 = no watchdog.",
+        low=0.0,
+        high=3600.0,
+    )
+
+
+CLOCK_TIMEOUT_PARAM = _clock_timeout_param()
+"""The ``clock_timeout_s`` parameter of every lockstep participant (default 3 s)."""
+
 
 class LockstepParticipant:
     """Makes a node a lockstep participant.
@@ -172,6 +276,13 @@ class LockstepParticipant:
         it applies the inputs, steps and publishes through :meth:`publisher` publishers.
     :param required_inputs: topics that must have a publisher before this participant is ready.
     :param ready_check: an extra condition for readiness (e.g. the recorder has subscribed).
+    :param stop_check: true once the participant asks the clock to end the run.
+    :param on_lost: called with the node names of participants the clock dropped (safe state).
+    :param on_clock_lost: called with the wall seconds without any message of the clock, once,
+        when the clock watchdog fires (``clock_timeout_s``); ``on_clock_back`` when the clock's
+        messages come back.
+    :param clock_timeout_s: the watchdog's time; None = the node's ``clock_timeout_s``
+        parameter (declared here when the node has none), 0 = no watchdog.
     """
 
     def __init__(
@@ -183,11 +294,35 @@ class LockstepParticipant:
         ready_check: Callable[[], bool] | None = None,
         stop_check: Callable[[], bool] | None = None,
         on_lost: Callable[[list[str]], None] | None = None,
+        on_clock_lost: Callable[[float], None] | None = None,
+        on_clock_back: Callable[[], None] | None = None,
+        clock_timeout_s: float | None = None,
     ) -> None:
         self._node = node
         self._stop_check = stop_check
         self._on_lost = on_lost
+        self._on_clock_lost = on_clock_lost
+        self._on_clock_back = on_clock_back
+        if clock_timeout_s is None:
+            if not node.has_parameter(CLOCK_TIMEOUT_PARAM.name):
+                from soft_gripper_ros.nodes.params import declare_and_read
+
+                declare_and_read(node, [CLOCK_TIMEOUT_PARAM])
+            clock_timeout_s = float(node.get_parameter(CLOCK_TIMEOUT_PARAM.name).value)
+        self.clock_timeout_s = float(clock_timeout_s)
+        self._last_clock_wall: float | None = None
+        self.clock_lost = False
+        """True while the clock watchdog has fired and no message of the clock came since."""
+        self._instance = f"{os.getpid()}-{time.monotonic_ns()}"
+        self._admitted = False  # stepped tick 0, or re-admitted by a rebase naming it
+        self.first_tick_index = 0
+        """The first tick this participant steps in its current admission (0, or the tick it
+        rejoined at): its step has dt = 0 there."""
+        self._pending_rebase: Tick | None = None
+        self._rebase_since = 0.0
+        self._released: dict[str, set[str]] = {}  # same-tick topic -> its lost writers
         self._dropped_nodes: set[str] = set()
+        self._clock_dropped: set[str] = set()  # as the clock's last message said
         self._same_tick: set[str] = set()
         self._ready_check = ready_check
         self.name = name
@@ -195,6 +330,8 @@ class LockstepParticipant:
         self._required = list(required_inputs)
         self.external_node: Node | None = None
         """Node that carries the external (MessageInfo) subscriptions; None = ``node``."""
+        self.external_callbacks = 0
+        """Callbacks of the external subscriptions so far (the runner drains them per turn)."""
         self.keep_external_suffix = False
         """Deliver external messages as ``<topic>#external`` (the host echoes them)."""
         self._inbox = LockstepInbox()
@@ -203,9 +340,14 @@ class LockstepParticipant:
         self._last_index = READY_TICK
         self._ack_pub = node.create_publisher(DiagnosticStatus, ACK_TOPIC, SYNC_QOS)
         node.create_subscription(DiagnosticStatus, TICK_TOPIC, self._on_tick_msg, SYNC_QOS)
+        self._diag_pub = CountedPublisher(
+            node.create_publisher(DiagnosticArray, "/diagnostics", LOCKSTEP_QOS), self._counter
+        )
         steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._steady = steady
         self._ready_timer = node.create_timer(0.1, self._send_ready, clock=steady)
         self._wait_report_timer = node.create_timer(5.0, self._report_waiting, clock=steady)
+        self._watchdog_timer = node.create_timer(0.1, self._watchdog, clock=steady)
         self._ticks_seen = 0
         self._finished = False
         self._gid_is_participant: dict[bytes, bool] = {}
@@ -248,7 +390,7 @@ class LockstepParticipant:
 
         def callback(msg: Any) -> None:
             self._inbox.push(holder["topic"], msg)
-            if self._pending is not None:
+            if self._pending is not None or self._pending_rebase is not None:
                 self._try_run()
 
         def counted_with_info(msg: Any, info: dict) -> None:
@@ -256,15 +398,16 @@ class LockstepParticipant:
             if self._from_participant(name, info) is False:
                 return  # a user's transient-local publisher: taken by the external subscription
             self._inbox.push(name, msg)
-            if self._pending is not None:
+            if self._pending is not None or self._pending_rebase is not None:
                 self._try_run()
 
         def external_with_info(msg: Any, info: dict) -> None:
+            self.external_callbacks += 1
             name = holder["topic"]
             if self._from_participant(name, info) is True:
                 return  # a participant's message: taken (counted) by the counted subscription
             self._inbox.push(name + EXTERNAL_SUFFIX, msg)
-            if self._pending is not None:
+            if self._pending is not None or self._pending_rebase is not None:
                 self._try_run()
 
         if external == "drop":
@@ -317,7 +460,7 @@ class LockstepParticipant:
                 f"{self.name!r}; external topics: {sorted(set(self._external_topics.values()))}"
             )
         self._inbox.push(resolved + EXTERNAL_SUFFIX, msg)
-        if self._pending is not None:
+        if self._pending is not None or self._pending_rebase is not None:
             self._try_run()
 
     def _from_participant(self, topic: str, info: dict) -> bool | None:
@@ -350,16 +493,21 @@ class LockstepParticipant:
         return all(self._node.count_publishers(t) > 0 for t in self._required)
 
     def _send_ready(self) -> None:
-        if self._last_index != READY_TICK:
+        if self._admitted:
             self._ready_timer.cancel()
             return
         if self._inputs_matched():
             self._send_ack(READY_TICK)
 
-    def _send_ack(self, index: int) -> None:
+    def _send_ack(self, index: int, rebased: int | None = None) -> None:
         values = encode_counts(self._counter.snapshot())
         if index >= 0 and self._stop_check is not None and self._stop_check():
             values.append(KeyValue(key=STOP_KEY, value="1"))
+        if index == READY_TICK:
+            values.append(KeyValue(key=SAME_TICK_KEY, value=",".join(sorted(self._same_tick))))
+        if rebased is not None:
+            values.append(KeyValue(key=REBASED_KEY, value=str(rebased)))
+        values.append(KeyValue(key=INSTANCE_KEY, value=self._instance))
         self._ack_pub.publish(
             DiagnosticStatus(
                 level=DiagnosticStatus.OK,
@@ -371,17 +519,26 @@ class LockstepParticipant:
         )
 
     def _handle_dropped(self, dropped: set[str]) -> None:
-        """The clock dropped participants: stop waiting for same-tick inputs only they
-        publish, and tell the node (safe state)."""
+        """The clock's set of dropped participants changed: stop waiting for same-tick inputs
+        only lost participants publish (the input is missing from then on), wait for them again
+        once their producer rejoined, and tell the node about new losses (safe state)."""
         new = sorted(dropped - self._dropped_nodes)
         self._dropped_nodes = set(dropped)
         for topic in list(self._same_tick):
             writers = {i.node_name for i in self._node.get_publishers_info_by_topic(topic)}
             if not writers or writers <= self._dropped_nodes:
                 self._same_tick.discard(topic)
+                self._released[topic] = writers & self._dropped_nodes or set(new)
                 self._node.get_logger().error(
                     f"same-tick input {topic} lost its publisher ({sorted(writers)} dropped by "
-                    "sim_clock): going on without it"
+                    "sim_clock): stepping without it"
+                )
+        for topic, lost in list(self._released.items()):
+            if not lost & self._dropped_nodes:
+                del self._released[topic]
+                self._same_tick.add(topic)
+                self._node.get_logger().info(
+                    f"same-tick input {topic}: its publisher {sorted(lost)} rejoined"
                 )
         if new and self._on_lost is not None:
             self._on_lost(new)
@@ -390,7 +547,12 @@ class LockstepParticipant:
         expected = dict(tick.expected_counts)
         if not tick.final:
             for topic in self._same_tick:
-                expected[topic] = tick.index + 1
+                # one message per tick from the producer: this tick's on top of the counts
+                # through the previous one (the counts survive a producer's rejoin); a topic
+                # absent from the counts has no producer among the participants (an optional
+                # input, e.g. /_bench/faults without the fault injector): nothing to wait for
+                if topic in expected:
+                    expected[topic] += 1
         return expected
 
     @property
@@ -398,19 +560,176 @@ class LockstepParticipant:
         """True once the run's final tick was processed."""
         return self._finished
 
+    @property
+    def admitted(self) -> bool:
+        """True once the participant stepped tick 0 or was re-admitted by a rebase."""
+        return self._admitted
+
+    def publish_diagnostics(self, level: int, message: str, values: dict[str, str]) -> None:
+        """A ``/diagnostics`` status of this participant's lockstep (counted)."""
+        msg = DiagnosticArray()
+        msg.header.stamp = self._node.get_clock().now().to_msg()
+        msg.status.append(
+            DiagnosticStatus(
+                level=level,
+                name=f"{self._node.get_name()}/lockstep",
+                message=message,
+                hardware_id=self._node.get_name(),
+                values=[KeyValue(key=k, value=v) for k, v in values.items()],
+            )
+        )
+        self._diag_pub.publish(msg)
+
+    def _clock_alive(self) -> None:
+        self._last_clock_wall = time.monotonic()
+        if self.clock_lost:
+            self.clock_lost = False
+            text = f"sim_clock is back after tick {self._last_index}: stepping again"
+            self._node.get_logger().warning(text)
+            self.publish_diagnostics(
+                DiagnosticStatus.OK, text, {"cause": "clock back", "tick": str(self._last_index)}
+            )
+            if self._on_clock_back is not None:
+                self._on_clock_back()
+
+    def _watchdog(self) -> None:
+        """Wall-time watchdog of the clock (between the first tick and the final one)."""
+        now = time.monotonic()
+        reb = self._pending_rebase
+        if reb is not None and now - self._rebase_since > REBASE_WAIT_S:
+            # inputs that a dead writer acknowledged but never delivered: rebase without them
+            self._apply_rebase(reb, force=True)
+        if (
+            not self.clock_timeout_s
+            or self._last_clock_wall is None
+            or not self._admitted
+            or self._finished
+            or self.clock_lost
+        ):
+            return
+        silent = now - self._last_clock_wall
+        if silent < self.clock_timeout_s:
+            return
+        self.clock_lost = True
+        text = (
+            f"no message from sim_clock for {silent:.2f} s (clock_timeout_s "
+            f"{self.clock_timeout_s:g}) after tick {self._last_index}: "
+            + ("safe state" if self._on_clock_lost is not None else "waiting")
+        )
+        self._node.get_logger().error(text)
+        self.publish_diagnostics(
+            DiagnosticStatus.ERROR,
+            text,
+            {
+                "cause": "clock lost",
+                "lost": "sim_clock",
+                "silent_s": f"{silent:.3f}",
+                "clock_timeout_s": f"{self.clock_timeout_s:g}",
+                "tick": str(self._last_index),
+            },
+        )
+        if self._on_clock_lost is not None:
+            self._on_clock_lost(silent)
+
     def _on_tick_msg(self, msg: DiagnosticStatus) -> None:
-        if not self._participant_nodes:
+        kind = msg.name or TICK_KIND
+        if kind in (TICK_KIND, REBASE_KIND) and not self._participant_nodes:
             self._participant_nodes = msg_node_names(msg)
-        dropped = msg_dropped(msg)
-        if dropped != self._dropped_nodes:
-            self._handle_dropped(dropped)
+        if self._ticks_seen or self._admitted:
+            self._clock_alive()
+        self._clock_dropped = msg_dropped(msg) - {self._node.get_name()}
+        if self._admitted and self.name in (msg_value(msg, OUT_KEY) or "").split(","):
+            self._dropped_while_hung(msg)
+            return
+        if self._admitted and self._clock_dropped != self._dropped_nodes:
+            self._handle_dropped(self._clock_dropped)
+        if kind == HEARTBEAT_KIND:
+            return
+        if kind == DROPPED_KIND:
+            self._try_run()  # a same-tick input may have been released
+            return
         tick = msg_to_tick(msg)
+        if tick.rebase is not None:
+            self._on_rebase_msg(tick)
+            return
         if tick.index <= self._last_index:
             return  # transient-local history replay of an old tick
+        if not self._admitted and (tick.index != 0 or not self._tick0_is_mine(msg)):
+            return  # a run in progress (or its history): wait to be re-admitted by a rebase
+        if self._pending_rebase is not None:
+            self._apply_rebase(self._pending_rebase, force=True)
         self._pending = tick
         self._try_run()
 
+    def _dropped_while_hung(self, msg: DiagnosticStatus) -> None:
+        """The clock dropped this participant (it hung past the timeout) and it runs again:
+        safe state (its own loss, through ``on_lost``), then rejoin like a restarted process
+        (counts from 0, the inbox reset at the rebase) from the state it is in."""
+        me = self._node.get_name()
+        text = (
+            f"dropped by sim_clock at tick {msg.hardware_id} (no acknowledgement in time) after "
+            f"tick {self._last_index}: safe state, rejoining"
+        )
+        self._node.get_logger().error(text)
+        self.publish_diagnostics(
+            DiagnosticStatus.ERROR, text, {"cause": "dropped", "tick": str(self._last_index)}
+        )
+        if self._on_lost is not None:
+            self._on_lost([me])
+        self._admitted = False
+        self._pending = None
+        self._pending_rebase = None
+        self._counter.reset()
+        self._instance = f"{os.getpid()}-{time.monotonic_ns()}"
+        self._ready_timer.reset()
+
+    def _tick0_is_mine(self, msg: DiagnosticStatus) -> bool:
+        issued = msg_value(msg, INSTANCES_KEY)
+        return issued is None or f"{self.name}:{self._instance}" in issued.split(",")
+
+    def _on_rebase_msg(self, tick: Tick) -> None:
+        me = f"{self.name}:{self._instance}"
+        if not self._admitted:
+            if me not in (tick.rebase or ()):
+                return  # not this process's rejoin (an old one replayed from the history)
+            changes = self._inbox.rebase(tick.expected_counts, reset=True)
+            self._admitted = True
+            if self._clock_dropped != self._dropped_nodes:
+                self._handle_dropped(self._clock_dropped)  # e.g. a producer still lost
+            self._last_index = tick.index - 1
+            self.first_tick_index = tick.index
+            self._last_clock_wall = time.monotonic()
+            start = "its safe state" if self._ticks_seen else "the initial state"
+            self._node.get_logger().warning(
+                f"rejoined the lockstep at tick {tick.index}: stepping again from {start} "
+                f"({len(changes)} input topics rebased)"
+            )
+            self._send_ack(self._last_index, rebased=tick.index)
+            return
+        if tick.index <= self._last_index:
+            return
+        self._pending_rebase = tick
+        self._rebase_since = time.monotonic()
+        self._apply_rebase(tick)
+
+    def _apply_rebase(self, tick: Tick, force: bool = False) -> None:
+        """Rebase the inbox on the counts through ``tick.index - 1`` once every message they
+        count arrived (``force``: after ``REBASE_WAIT_S``, without the missing ones)."""
+        if not force and not self._inbox.ready(tick.expected_counts):
+            return
+        self._pending_rebase = None
+        changes = self._inbox.rebase(tick.expected_counts)
+        if changes:
+            self._node.get_logger().warning(
+                f"rebase before tick {tick.index} (participants {list(tick.rebase or ())} "
+                f"rejoin): inbox adjusted {changes} (+ skipped, - dropped)"
+            )
+        self._send_ack(self._last_index, rebased=tick.index)
+
     def _try_run(self) -> None:
+        if self._pending_rebase is not None:
+            self._apply_rebase(self._pending_rebase)
+            return
         tick = self._pending
         if tick is None:
             return
@@ -424,9 +743,11 @@ class LockstepParticipant:
                 (t[: -len(EXTERNAL_SUFFIX)] if t.endswith(EXTERNAL_SUFFIX) else t, m)
                 for t, m in delivered
             ]
+        self._admitted = True
         self._on_tick(tick, delivered)
         self._last_index = tick.index
         self._ticks_seen += 1
+        self._last_clock_wall = time.monotonic()
         if tick.final:
             self._finished = True
         self._send_ack(tick.index)

@@ -6,7 +6,8 @@ participant :func:`~soft_gripper_ros.sim.participants.grippers.build_participant
 role from the node's ``bench_config``; ``bench_all`` hosts several roles in one process.
 Parameters (read-only, validated at start-up: name, value and range in the error):
 
-* every role: ``participant_name``, ``bench_config``;
+* every role: ``participant_name``, ``bench_config``, ``diagnostics_period_s`` (default: the
+  bench file's), ``clock_timeout_s`` (the clock watchdog, :mod:`.lockstep_ros`);
 * ``bench_sensors``: ``seed``;
 * ``grasp_controller``: ``sequences_file``, ``cancel_action``, ``autostart``,
   ``status_period_s``, ``stop_when_done``.
@@ -23,6 +24,7 @@ from rclpy.node import Node
 from soft_gripper_ros.nodes.host import ParticipantNode
 from soft_gripper_ros.nodes.params import (
     BENCH_CONFIG_PARAM,
+    DIAGNOSTICS_PERIOD_PARAM,
     ParamSpec,
     declare_and_read,
     participant_param,
@@ -90,6 +92,11 @@ def role_factory(role: str, node_name: str, bench_config: str = "bench.yaml"):
             specs += CONTROLLER_PARAMS
         p = declare_and_read(node, specs)
         bench = load_bench_config(p["bench_config"])
+        # the node's diagnostics_period_s (config/nodes.yaml) overrides the bench file's value
+        period = replace(
+            DIAGNOSTICS_PERIOD_PARAM, default=float(bench.get("diagnostics_period_s", 1.0))
+        )
+        bench = {**bench, "diagnostics_period_s": declare_and_read(node, [period])[period.name]}
         options = BuildOptions(
             seed=p.get("seed"),
             autostart=tuple(p.get("autostart", ())),
@@ -128,7 +135,7 @@ def executable_main(executable: str, args: Sequence[str] | None = None) -> int:
 
     factory.__name__ = executable
     # run_node picks the SingleThreadedExecutor for nodes with external inputs (MessageInfo)
-    return run_node(factory, args)
+    return run_node(factory, args, fast_exit=True)
 
 
 def _main(role: str, args: Sequence[str] | None) -> int:
@@ -156,4 +163,8 @@ def controller_main(args: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
+    # python -m soft_gripper_ros.nodes.roles <executable> [--ros-args ...] (the launcher's
+    # fallback for a role whose console script is not installed)
+    if len(sys.argv) > 1 and sys.argv[1] in EXECUTABLES:
+        sys.exit(executable_main(sys.argv[1], [sys.argv[1], *sys.argv[2:]]))
     sys.exit(controller_main())

@@ -47,9 +47,29 @@ def _install_stop_handlers() -> list[int]:
     def handler(signum: int, frame: Any) -> None:
         requested.append(signum)
 
+    handler.records_stop = True  # type: ignore[attr-defined]
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, handler)
     return requested
+
+
+def _keep_recording_stops(requested: list[int]) -> None:
+    """A node that installed its own SIGINT/SIGTERM handler (the recorder: it never interrupts
+    a write) keeps it, chained after recording the signal, so an exception its handler causes
+    in a running callback is still known as the requested stop (exit 0, not 1)."""
+    import signal
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        inner = signal.getsignal(sig)
+        if getattr(inner, "records_stop", False) or not callable(inner):
+            continue
+
+        def chained(signum: int, frame: Any, inner: Any = inner) -> None:
+            requested.append(signum)
+            inner(signum, frame)
+
+        chained.records_stop = True  # type: ignore[attr-defined]
+        signal.signal(sig, chained)
 
 
 def with_sim_time(args: Sequence[str] | None) -> list[str]:
@@ -58,11 +78,27 @@ def with_sim_time(args: Sequence[str] | None) -> list[str]:
     return [argv[0] if argv else "node", "--ros-args", "-p", "use_sim_time:=true", *argv[1:]]
 
 
+SIDE_BATCH = 200
+"""At most this many users' messages taken per turn of the side executor (every 10 ms)."""
+
+
+def _drain(side: Any, lock: Any) -> None:
+    """Run the side executor's ready callbacks (users' messages) until none is left, at most
+    :data:`SIDE_BATCH`: a flood is taken as it arrives, so the per-tick policy (latest wins)
+    sees the newest messages, not a backlog (one callback per turn took 100 messages/s)."""
+    for _ in range(SIDE_BATCH):
+        before = getattr(lock, "external_callbacks", None)
+        side.spin_once(timeout_sec=0.0)
+        if before is None or lock.external_callbacks == before:
+            return
+
+
 def run_node(
     factory: Callable[..., Node],
     args: Sequence[str] | None = None,
     use_sim_time: bool = True,
     executor: str | None = None,
+    fast_exit: bool = False,
 ) -> int:
     """Create the node, spin it until shutdown, close it cleanly.
 
@@ -70,6 +106,10 @@ def run_node(
     :param args: command-line arguments (``sys.argv`` when None).
     :param use_sim_time: default ``use_sim_time`` to true (overridable with ``-p``).
     :param executor: ``events`` or ``single`` (default: $SOFT_GRIPPER_EXECUTOR or events).
+    :param fast_exit: end the process here (``os._exit``) once the node is closed and the
+        context shut down, with the exit code: a console script's interpreter teardown took
+        0.3-0.8 s per node (numba/llvmlite finalizers in the plant), so a SIGTERM of the whole
+        graph on 2 cores took over 2 s. Only for a node process's ``main``.
     :returns: the process exit code.
     """
     from rclpy.utilities import get_default_context
@@ -99,6 +139,7 @@ def run_node(
             if stop or not rclpy.ok():
                 return 0  # SIGINT/SIGTERM while the node was being built: a clean stop
             raise
+        _keep_recording_stops(stop)
         if executor is None and getattr(node, "needs_message_info", False):
             # rclpy 9.1's EventsExecutor raises SystemError on callbacks taking MessageInfo,
             # which the external-input subscriptions need
@@ -107,6 +148,7 @@ def run_node(
         ex.add_node(node)
         extra = list(getattr(node, "message_info_nodes", ()))
         side = None
+        lock = getattr(node, "lock", None)
         if extra:
             # the node's MessageInfo callbacks (users' messages on command topics) on a
             # SingleThreadedExecutor beside the main one (rclpy 9.1's EventsExecutor raises
@@ -125,7 +167,7 @@ def run_node(
                 ex.spin_once(timeout_sec=0.01)
                 now = time.monotonic()
                 if now >= next_side:  # users' messages: looked at every 10 ms of wall time
-                    side.spin_once(timeout_sec=0.0)
+                    _drain(side, lock)
                     next_side = now + 0.01
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
@@ -147,4 +189,8 @@ def run_node(
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
+    if fast_exit:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
     return code

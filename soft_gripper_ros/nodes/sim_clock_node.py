@@ -4,7 +4,9 @@ Parameters (all read-only): ``participants`` (names that must acknowledge every 
 ``tick_period_s``, ``real_time_factor`` (1.0 = wall-clock pace, 0 = as fast as possible),
 ``start_paused``, ``max_sim_time_s`` (0 = run until stopped), ``startup_grace_s``,
 ``stall_warn_s`` (wall seconds without progress before the clock warns which participants a
-tick is waiting for).
+tick is waiting for), ``participant_timeout_s`` / ``ack_timeout_s`` (when a participant that
+keeps a tick waiting is dropped: as fast as possible / wall-clock pace), ``rejoin_settle_s``,
+``heartbeat_period_s``. Timeouts, watchdogs and rejoining: ``docs/RELIABILITY_NODES.md``.
 Service ``/sim/pause`` (``std_srvs/SetBool``: true pauses, false resumes).
 """
 
@@ -23,10 +25,17 @@ from std_srvs.srv import SetBool
 from soft_gripper_ros.nodes.convert import stamp_msg
 from soft_gripper_ros.nodes.lockstep_ros import (
     ACK_TOPIC,
+    DROPPED_KIND,
+    HEARTBEAT_KIND,
+    INSTANCE_KEY,
+    REBASED_KEY,
+    SAME_TICK_KEY,
     SYNC_QOS,
     TICK_TOPIC,
     ack_requests_stop,
     decode_counts,
+    msg_value,
+    notice_msg,
     tick_to_msg,
 )
 from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
@@ -85,6 +94,34 @@ PARAMS = [
         high=3600.0,
     ),
     ParamSpec(
+        "ack_timeout_s",
+        1.0,
+        "Wall-clock mode (real_time_factor > 0): wall seconds a participant may take to "
+        "acknowledge a tick before sim_clock drops it (the watchdog; the machine stalls "
+        "40-80 ms several times a second: keep a margin of several tick periods); "
+        "0 = use participant_timeout_s.",
+        low=0.0,
+        high=3600.0,
+    ),
+    ParamSpec(
+        "rejoin_settle_s",
+        0.5,
+        "Wall seconds a restarted participant must have been 'ready' (its subscriptions "
+        "matched, their transient-local history received) before sim_clock re-admits it at "
+        "the next tick boundary.",
+        low=0.0,
+        high=60.0,
+    ),
+    ParamSpec(
+        "heartbeat_period_s",
+        0.25,
+        "While no tick goes out (paused, waiting for a participant), sim_clock sends a "
+        "heartbeat on /sim/tick this often (wall), so the participants' clock watchdog "
+        "(clock_timeout_s) does not fire while the clock is alive.",
+        low=0.01,
+        high=60.0,
+    ),
+    ParamSpec(
         "optional_participants",
         ["recorder", "player"],
         "Participants whose loss is not a bench fault: dropped after participant_timeout_s "
@@ -125,6 +162,19 @@ class SimClockNode(Node):
         self._exit_when_finished = bool(p["exit_when_finished"])
         self._summary_file = str(p["summary_file"])
         self._timeout_s = float(p["participant_timeout_s"])
+        self._first_step_timeout_s = self._timeout_s  # a rejoiner's first tick (compiles)
+        self._exempt_through = 1  # ticks 0 and 1: kernels compile
+        if self._rtf > 0 and p["ack_timeout_s"] > 0:
+            self._timeout_s = float(p["ack_timeout_s"])  # the wall-clock watchdog
+        self._timeout_name = (
+            "ack_timeout_s" if self._rtf > 0 and p["ack_timeout_s"] > 0 else "participant_timeout_s"
+        )
+        self._settle_s = float(p["rejoin_settle_s"])
+        self._heartbeat_s = float(p["heartbeat_period_s"])
+        self._last_sent_wall = time.monotonic()
+        self._candidate_since: dict[str, float] = {}
+        self._instances: dict[str, str] = {}
+        self._rebase_wall = 0.0
         self._optional = set(p["optional_participants"])
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", SYNC_QOS)
         self._tick0_wall: float | None = None
@@ -172,59 +222,199 @@ class SimClockNode(Node):
     def _on_ack(self, msg: DiagnosticStatus) -> None:
         if msg.message:
             self._node_names[msg.name] = msg.message
+        same_tick = msg_value(msg, SAME_TICK_KEY)
+        rebased = msg_value(msg, REBASED_KEY)
+        instance = msg_value(msg, INSTANCE_KEY)
+        index = int(msg.hardware_id)
         try:
-            self._coord.on_ack(
+            event = self._coord.on_ack(
                 msg.name,
-                int(msg.hardware_id),
+                index,
                 decode_counts(msg.values),
                 stop=ack_requests_stop(msg),
+                same_tick=None if same_tick is None else [t for t in same_tick.split(",") if t],
+                rebased=None if rebased is None else int(rebased),
             )
         except LockstepError as exc:
             self.get_logger().error(str(exc))
             return
+        if instance:
+            self._instances[msg.name] = instance
+        if event is not None:
+            self._candidate_since.setdefault(msg.name, time.monotonic())
+        if event == "restarted":
+            k = self._coord.current_index
+            self._publish_diag(
+                DiagnosticStatus.ERROR,
+                msg.name,
+                f"participant {msg.name} restarted (ready again at tick {k}): dropped from the "
+                "lockstep; it rejoins at the next tick boundary",
+                {"participant": msg.name, "tick": str(k), "cause": "restarted"},
+            )
+            self.get_logger().error(f"{msg.name} restarted at tick {k}: dropped, rejoining")
+            self._announce_dropped()
+        elif event == "rejoin":
+            self.get_logger().warning(
+                f"{msg.name} is ready again: re-admitted at a tick boundary after "
+                f"{self._settle_s:g} s (rejoin_settle_s)"
+            )
+        if rebased is not None and self._coord.rebase_pending is None and self._rebase_wall:
+            self._rebase_done()
         self._maybe_advance()
 
+    def _publish_diag(self, level: int, name: str, text: str, values: dict[str, str]) -> None:
+        """One status on /diagnostics (counted: the recorder expects it like a participant's)."""
+        msg = DiagnosticArray()
+        msg.header.stamp = stamp_msg(self.sim_time_ns)
+        msg.status.append(
+            DiagnosticStatus(
+                level=level,
+                name=f"sim_clock/{name}",
+                message=text,
+                hardware_id=self._node_names.get(name, name),
+                values=[KeyValue(key=k, value=v) for k, v in values.items()],
+            )
+        )
+        self._diag_pub.publish(msg)
+        self._coord.add_own("/diagnostics")
+
+    def _announce_dropped(self) -> None:
+        """Tell the participants now (not with the next tick): consumers blocked on a dropped
+        participant's same-tick output are released and finish the current tick."""
+        self._tick_pub.publish(
+            notice_msg(
+                DROPPED_KIND,
+                self._coord.current_index,
+                self._dropped_nodes(),
+                f"dropped {sorted(self._coord.dropped)}",
+                self._out(),
+            )
+        )
+        self._last_sent_wall = time.monotonic()
+
     def _drop_stalled(self, now: float) -> None:
-        """Drop participants that kept the current tick waiting over ``participant_timeout_s``."""
-        # ticks 0 and 1 are exempt: a participant's first step may compile its kernels
+        """Drop the participants that kept the current tick waiting over the timeout
+        (``participant_timeout_s``, or ``ack_timeout_s`` at wall-clock pace); only the roots:
+        a participant blocked on a stalled one's same-tick output is released instead."""
+        # ticks 0 and 1 are exempt: a participant's first step may compile its kernels; a
+        # rebase and the tick after it wait participant_timeout_s (if longer than ack_timeout_s)
         if not self._timeout_s or self._coord.current_index < 2 or self._coord.finished:
             return
         waited = now - self._last_progress_wall
-        if waited < self._timeout_s:
+        timeout = self._timeout_s
+        if (
+            self._coord.rebase_pending is not None
+            or self._coord.current_index <= self._exempt_through
+        ):
+            # the rejoiner replays its transient-local history, then compiles in its first step
+            if not self._first_step_timeout_s:
+                return
+            timeout = max(timeout, self._first_step_timeout_s)
+        if waited < timeout:
+            return
+        if self._coord.rebase_pending is not None:
+            self._give_up_rebase(now)
             return
         missing = self._coord.missing()
         if not missing:
             return
+        roots = self._coord.stalled_roots()
         k = self._coord.current_index
-        for name in missing:
+        for name in roots:
             self._coord.drop(name)
-        msg = DiagnosticArray()
-        msg.header.stamp = stamp_msg(self.sim_time_ns)
-        for name in missing:
-            msg.status.append(
-                DiagnosticStatus(
-                    level=DiagnosticStatus.ERROR,
-                    name=f"sim_clock/{name}",
-                    message=(
-                        f"participant {name} did not acknowledge tick {k} within "
-                        f"{self._timeout_s:g} s (wall): dropped from the lockstep"
-                    ),
-                    hardware_id=self._node_names.get(name, name),
-                    values=[
-                        KeyValue(key="participant", value=name),
-                        KeyValue(key="tick", value=str(k)),
-                        KeyValue(key="waited_s", value=f"{waited:.3f}"),
-                        KeyValue(key="participant_timeout_s", value=f"{self._timeout_s:g}"),
-                    ],
-                )
+            optional = name in self._optional
+            self._publish_diag(
+                DiagnosticStatus.WARN if optional else DiagnosticStatus.ERROR,
+                name,
+                f"participant {name} did not acknowledge tick {k} within {timeout:g} s "
+                f"(wall, {self._timeout_name}): dropped from the lockstep"
+                + ("; optional, the bench goes on" if optional else "; the bench goes safe"),
+                {
+                    "participant": name,
+                    "tick": str(k),
+                    "waited_s": f"{waited:.3f}",
+                    self._timeout_name: f"{timeout:g}",
+                    "cause": "no acknowledgement",
+                },
             )
-        self._diag_pub.publish(msg)
+        blocked = sorted(set(missing) - set(roots))
         self.get_logger().error(
-            f"dropped {missing}: no ack for tick {k} in {waited:.1f} s (participant_timeout_s "
-            f"{self._timeout_s:g}); the bench goes on without them"
+            f"dropped {roots}: no ack for tick {k} in {waited:.1f} s ({self._timeout_name} "
+            f"{timeout:g}); the bench goes on without them"
+            + (
+                f" ({blocked} were waiting for their same-tick outputs: released)"
+                if blocked
+                else ""
+            )
         )
+        self._announce_dropped()
         self._last_progress_wall = now
         self._maybe_advance()
+
+    def _maybe_rejoin(self, now: float) -> bool:
+        """Start a rebase for the rejoin candidates that settled; True when one was sent."""
+        if self._coord.current_index < 0 or self._coord.stop_requested_at is not None:
+            return False
+        ready = [
+            p
+            for p in self._coord.rejoin_candidates
+            if now - self._candidate_since.get(p, now) >= self._settle_s
+        ]
+        if not ready:
+            return False
+        reb = self._coord.begin_rebase(ready)
+        self._rebase_wall = now
+        self._last_progress_wall = now
+        self._tick_pub.publish(
+            tick_to_msg(
+                reb,
+                self._node_names.values(),
+                self._dropped_nodes(),
+                self._instances,
+                self._out(),
+            )
+        )
+        self._last_sent_wall = now
+        self.get_logger().info(f"rebase before tick {reb.index}: re-admitting {ready}")
+        return True
+
+    def _rebase_done(self) -> None:
+        k = self._coord.current_index + 1
+        self._exempt_through = k
+        for name in list(self._candidate_since):
+            if name not in self._coord.dropped:
+                del self._candidate_since[name]
+                self._publish_diag(
+                    DiagnosticStatus.OK,
+                    name,
+                    f"participant {name} rejoined the lockstep at tick {k} (from its initial "
+                    "state)",
+                    {"participant": name, "tick": str(k), "cause": "rejoined"},
+                )
+                self.get_logger().warning(f"{name} rejoined at tick {k}")
+        self._rebase_wall = 0.0
+
+    def _give_up_rebase(self, now: float) -> None:
+        """A rebase not acknowledged within the timeout: drop who did not answer."""
+        reb = self._coord.rebase_pending
+        assert reb is not None
+        late = self._coord.rebase_missing()
+        self.get_logger().error(f"rebase before tick {reb.index} not acknowledged by {late}")
+        for name in late:
+            self._coord.abandon_rebase(name)
+            self._candidate_since.pop(name, None)
+        self._last_progress_wall = now
+        if self._coord.rebase_pending is None:
+            self._rebase_done()
+        self._announce_dropped()
+        self._maybe_advance()
+
+    def _out(self) -> list[str]:
+        """Names of every dropped participant (optional ones included) that is not being
+        re-admitted by the rebase in progress."""
+        reb = self._coord.rebase_pending
+        rejoining = set(reb.rebase or ()) if reb is not None else set()
+        return sorted(set(self._coord.dropped) - rejoining)
 
     def _dropped_nodes(self) -> list[str]:
         """Node names of the dropped participants whose loss is a bench fault."""
@@ -234,6 +424,19 @@ class SimClockNode(Node):
         self._maybe_advance()
         now = time.monotonic()
         self._drop_stalled(now)
+        if now - self._last_sent_wall >= self._heartbeat_s and not self._coord.finished:
+            missing = self._coord.missing() or self._coord.rebase_missing()
+            state = "paused" if self._paused else f"waiting for {missing}"
+            self._tick_pub.publish(
+                notice_msg(
+                    HEARTBEAT_KIND,
+                    self._coord.current_index,
+                    self._dropped_nodes(),
+                    state,
+                    self._out(),
+                )
+            )
+            self._last_sent_wall = now
         if now - self._last_progress_wall > self._stall_warn_s and now - self._warned_at > 5.0:
             self._warned_at = now
             missing = self._coord.missing()
@@ -250,6 +453,8 @@ class SimClockNode(Node):
         if self._paused or not self._coord.ready_for_next():
             return
         now = time.monotonic()
+        if self._coord.rejoin_candidates and self._maybe_rejoin(now):
+            return
         if self._coord.current_index < 0:
             if self._all_ready_wall is None:
                 self._all_ready_wall = now
@@ -275,7 +480,16 @@ class SimClockNode(Node):
             self._tick0_wall = now
         self._last_progress_wall = now
         self._clock_pub.publish(ClockMsg(clock=stamp_msg(tick.stamp_ns)))
-        self._tick_pub.publish(tick_to_msg(tick, self._node_names.values(), self._dropped_nodes()))
+        self._tick_pub.publish(
+            tick_to_msg(
+                tick,
+                self._node_names.values(),
+                self._dropped_nodes(),
+                self._instances if tick.index == 0 else None,
+                self._out(),
+            )
+        )
+        self._last_sent_wall = now
 
     def _on_finished(self) -> None:
         if self._finish_reported:
@@ -312,7 +526,7 @@ class SimClockNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Console script ``sim_clock``."""
-    return run_node(SimClockNode, args)
+    return run_node(SimClockNode, args, fast_exit=True)
 
 
 if __name__ == "__main__":

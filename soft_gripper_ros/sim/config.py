@@ -93,8 +93,28 @@ BENCH_FIELDS: tuple[Field, ...] = (
     Field("plant", REQUIRED, "plant participant settings", type=dict),
     Field("sensors", REQUIRED, "bench sensors: seed and one section per device", type=dict),
     Field("controller", REQUIRED, "grasp controller settings", type=dict),
+    Field("camera_config", "egripper_camera.yaml", "bench camera section file", type=str),
+    Field("shape_view", None, "3-D view overrides (period_s, ...)", type=dict, optional=True),
 )
 """Top-level keys of a bench file (config/bench.yaml)."""
+
+COMMON_BENCH_FIELDS: tuple[Field, ...] = (
+    Field("fault_injection", True, "run the fault injector (faults role)", type=bool),
+    Field("fault_seed", 0, "seed of the faults' random parts", type=int, low=0, high=2**62),
+    Field("faults", [], "scheduled faults (sim/participants/faults.py)", type=list),
+    Field(
+        "disabled_roles",
+        [],
+        "optional roles left out: faults, camera, shape_view",
+        type=list,
+        item=str,
+        unique=True,
+    ),
+)
+"""Keys every gripper's bench file may have (checked in detail by the fault injector and
+grippers.disabled_roles)."""
+
+BENCH_FIELDS = BENCH_FIELDS + COMMON_BENCH_FIELDS
 
 REQUIRED_SECTIONS: tuple[str, ...] = tuple(f.name for f in BENCH_FIELDS if f.default is REQUIRED)
 """Top-level keys every bench file must have."""
@@ -111,6 +131,7 @@ CONTROLLER_FIELDS: tuple[Field, ...] = (
     Field("sequences", REQUIRED, "sequence definitions (config/ or next to this file)", type=str),
     Field("cancel_action", "hold", "what `cancel` does", choices=("hold", "vent")),
     Field("status_period_s", None, "status heartbeat period", optional=True, **PERIOD),
+    Field("supervision", {}, "bench-fault detection (control/supervision.py)", type=dict),
 )
 """Keys of the ``controller:`` section."""
 
@@ -141,6 +162,8 @@ DEA_BENCH_FIELDS: tuple[Field, ...] = (
     Field("objects", REQUIRED, "test objects by name (sim/participants/dea_plant.py)", type=dict),
     Field("camera", REQUIRED, "bench camera (sim/participants/camera.py)", type=dict),
     Field("controller", REQUIRED, "grasp controller settings", type=dict),
+    Field("shape_view", None, "3-D view overrides (period_s, ...)", type=dict, optional=True),
+    *COMMON_BENCH_FIELDS,
 )
 """Top-level keys of a DEA bench file (config/dea_bench.yaml, ``gripper: dea``)."""
 
@@ -206,19 +229,12 @@ DEA_PLANT_FIELDS: tuple[Field, ...] = (
 )
 """Keys of the ``plant:`` section of a DEA bench."""
 
-DEA_CAMERA_FIELDS: tuple[Field, ...] = (
-    Field("seed", 0, "pixel-noise seed", type=int, low=0, high=2**62),
-    Field(
-        "latency_s", 0.0, "frame instant -> publication", type=float, unit="s", low=0.0, high=10.0
-    ),
-    Field("image", {}, "rendered frames: width, height [px]", type=dict),
-    Field(
-        "polyline_markers", 3, "consecutive markers drawn as one finger", type=int, low=1, high=1000
-    ),
-    Field("device", {}, "MarkerCameraConfig fields", type=dict),
-    Field("chains", [], "measured marker chains", type=object),
-)
-"""Keys of the ``camera:`` section (any bench with a camera)."""
+
+def _camera_fields() -> tuple[Field, ...]:
+    from soft_gripper_ros.sim.participants.camera import CAMERA_FIELDS
+
+    return CAMERA_FIELDS
+
 
 DEA_CONTROLLER_FIELDS: tuple[Field, ...] = (
     *CONTROLLER_FIELDS,
@@ -256,7 +272,7 @@ def validate_dea_bench(data: Mapping[str, Any], file: str) -> None:
     HighVoltageAmplifierConfig.from_dict(amp["device"], file=file, path="amplifier.device")
     validate_section(DEA_PLANT_FIELDS, top["plant"], file=file, path="plant", error=ConfigError)
     cam = validate_section(
-        DEA_CAMERA_FIELDS, top["camera"], file=file, path="camera", error=ConfigError
+        _camera_fields(), top["camera"], file=file, path="camera", error=ConfigError
     )
     MarkerCameraConfig.from_dict(cam["device"], file=file, path="camera.device")
     validate_section(
@@ -283,6 +299,14 @@ def validate_bench(data: Mapping[str, Any], file: str) -> None:
     """
     if isinstance(data, Mapping) and data.get("gripper") == "dea":
         validate_dea_bench(data, file)
+        return
+    if isinstance(data, Mapping) and data.get("gripper") not in (None, "egripper"):
+        from soft_gripper_ros.sim.participants.grippers import gripper
+
+        spec = gripper(str(data.get("gripper")))
+        if spec.validate is None:
+            raise ConfigError(f"{file}: gripper={spec.name!r} has no bench-file validator")
+        spec.validate(data, file)
         return
     top = validate_section(BENCH_FIELDS, data, file=file, error=ConfigError)
     chambers = next(f for f in BENCH_FIELDS if f.name == "chamber_channels")

@@ -55,8 +55,9 @@ class GripperBench:
         self.config.setdefault("gripper", gripper_name)
         self.tick_ns = int(round(float(self.config["tick_period_s"]) * 1e9))
         parts = build_bench(self.config, options or BuildOptions())
-        self.parts: dict[str, Participant] = dict(zip(self.spec.node_names, parts, strict=True))
-        self.graph = Graph(parts, self.tick_ns, names=self.spec.node_names)
+        names = self.spec.active_node_names(self.config)
+        self.parts: dict[str, Participant] = dict(zip(names, parts, strict=True))
+        self.graph = Graph(parts, self.tick_ns, names=names)
         self.recorded: dict[str, list[tuple[int, Any]]] = defaultdict(list)
         self._record = set(record_topics)
         if self._record:

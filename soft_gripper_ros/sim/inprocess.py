@@ -17,7 +17,8 @@ import numpy as np
 
 from soft_gripper_ros.control.outcomes import ResultRow, Status
 from soft_gripper_ros.sim.lockstep.graph import Graph
-from soft_gripper_ros.sim.participants.grippers import BuildOptions, build_bench
+from soft_gripper_ros.sim.participants.base import Participant
+from soft_gripper_ros.sim.participants.grippers import BuildOptions, build_bench, gripper_of
 
 
 @dataclass
@@ -62,6 +63,8 @@ class Bench:
         calibration varies), e.g. ``{"segments": {"s1": {"inertia_kg_m2": 1e-5}}}``.
     :param autostart: sequences to run from tick 0.
     :param seed: sensor noise seed (default: the config's).
+    :param views: also build the camera and the 3-D view (they do not act on the physics:
+        calibration and sweeps leave them out).
     """
 
     def __init__(
@@ -70,17 +73,29 @@ class Bench:
         model_overrides: dict[str, Any] | None = None,
         autostart: Sequence[str] = (),
         seed: int | None = None,
+        views: bool = False,
     ) -> None:
         from soft_gripper_ros.sim.config import load_bench_config
 
         self.config = config if config is not None else load_bench_config()
         cfg = self.config
         self.tick_ns = int(round(float(cfg["tick_period_s"]) * 1e9))
+        roles = [
+            r
+            for r, _ in gripper_of(cfg).active_roles(cfg)
+            if views or r not in ("camera", "shape_view")
+        ]
         parts = build_bench(
             cfg,
             BuildOptions(seed=seed, autostart=tuple(autostart), model_overrides=model_overrides),
+            roles,
         )
-        self.valves, self.plant, self.sensors, self.controller = parts
+        self.parts: dict[str, Participant] = dict(zip(roles, parts, strict=True))
+        self.faults = self.parts.get("faults")
+        self.valves = self.parts["valve_bank"]
+        self.plant = self.parts["plant"]
+        self.sensors = self.parts["sensors"]
+        self.controller = self.parts["controller"]
         self.graph = Graph(parts, self.tick_ns)
 
     @property

@@ -51,6 +51,12 @@ def resolve_executable(name: str) -> list[str]:
     found = shutil.which(name)
     if found:
         return [found]
+    from soft_gripper_ros.nodes.roles import EXECUTABLES
+
+    if name in EXECUTABLES:
+        # a participant role without its console script (added to a gripper since the last
+        # `pip install -e .`): the same main through the roles module
+        return [sys.executable, "-m", "soft_gripper_ros.nodes.roles", name]
     raise LaunchError(
         f"executable {name!r} not found next to {sys.executable} or on PATH: run `make venv` "
         "(pip install -e .) or source your ROS 2 workspace"

@@ -90,6 +90,9 @@ class SensorsParticipant:
             make_generator(seed, TENSION_SENSOR),
         )
         self.truth = SensorTruth.at_rest()
+        # (channel or laser, sample key, device), built once for the per-tick loop
+        self._pressure_keys = tuple((ch, f"pressure/{ch}", d) for ch, d in self.transducers.items())
+        self._laser_keys = tuple((n, f"laser/{n}", d) for n, d in self.lasers.items())
 
     def step(self, dt_s: float) -> dict[str, Sample]:
         """Advance every device by ``dt_s`` on the current truth.
@@ -97,18 +100,20 @@ class SensorsParticipant:
         :returns: the new samples: keys ``pressure/<ch>``, ``laser/<name>``, ``tension``.
         """
         out: dict[str, Sample] = {}
-        for ch, dev in self.transducers.items():
-            dev.step(dt_s, self.truth.line_pressure_pa.get(ch, P_ATM_PA))
+        truth = self.truth
+        line = truth.line_pressure_pa
+        for ch, key, dev in self._pressure_keys:
+            dev.step(dt_s, line.get(ch, P_ATM_PA))
             s = dev.read()
             if s.new:
-                out[f"pressure/{ch}"] = s
-        targets = {"fingertip": self.truth.fingertip_m, "object": self.truth.object_top_m}
-        for name, dev in self.lasers.items():
+                out[key] = s
+        targets = {"fingertip": truth.fingertip_m, "object": truth.object_top_m}
+        for name, key, dev in self._laser_keys:
             dev.step(dt_s, targets[name])
             s = dev.read()
             if s.new:
-                out[f"laser/{name}"] = s
-        self.tension.step(dt_s, self.truth.pull_force_n)
+                out[key] = s
+        self.tension.step(dt_s, truth.pull_force_n)
         s = self.tension.read()
         if s.new:
             out[TENSION_SENSOR] = s

@@ -20,6 +20,20 @@ A topic that no participant publishes (a user's ``ros2 topic pub``) has no expec
 messages are delivered at the next tick as they arrive (external input is not deterministic by
 nature; pause the clock to inject it at a known tick).
 
+Dead, hung and restarted participants (``docs/RELIABILITY_NODES.md``):
+
+* :meth:`TickCoordinator.stalled_roots` names the participants that keep a tick waiting by
+  themselves: a participant blocked on the same-tick input of another missing participant (the
+  sensors on a dead plant's truth) is not a cause; the clock drops only the roots and tells the
+  others at once, so the blocked consumers are released (the input is marked missing) and ack.
+* A participant that acks 'ready' again after it stepped (a restarted process: its counts
+  start at 0) is dropped as restarted and becomes a rejoin candidate, as is a dropped
+  participant that acks 'ready'. The clock re-admits candidates at a tick boundary with a
+  **rebase** (:meth:`TickCoordinator.begin_rebase`): every participant sets its inbox so that
+  what it received equals the expected counts of the boundary (:meth:`LockstepInbox.rebase`;
+  the rejoiner discards its transient-local history), the clock keeps the rejoiner's old
+  counts as an offset so the expected counts stay cumulative, and the next tick goes to all.
+
 All stamps are integer nanoseconds of simulated time.
 """
 
@@ -27,7 +41,7 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 READY_TICK = -1
@@ -53,6 +67,10 @@ class Tick:
     final: bool = False
     """The run's last tick: participants take the messages through tick k-1 (the recorder writes
     them) but do not step or publish. The clock sends it after a participant asked to stop."""
+    rebase: tuple[str, ...] | None = None
+    """Not a tick but a rebase before tick ``index`` (:meth:`TickCoordinator.begin_rebase`): the
+    participants named here rejoin; every participant rebases its inbox on ``expected_counts``
+    (the counts through tick ``index - 1``) and acks with ``rebased=index``."""
 
 
 class TickCoordinator:
@@ -77,6 +95,13 @@ class TickCoordinator:
         self._stop_requested_at: int | None = None
         self._final = False
         self._dropped: dict[str, int] = {}  # participant -> tick at which it was dropped
+        self._offsets: dict[str, dict[str, int]] = {p: {} for p in participants}
+        """Counts of earlier lives of a participant (before it rejoined)."""
+        self._same_tick: dict[str, frozenset[str]] = {p: frozenset() for p in participants}
+        self._own: dict[str, int] = {}  # the coordinator's own counted messages (diagnostics)
+        self._candidates: list[str] = []  # dropped participants that acked 'ready' again
+        self._rebase: Tick | None = None
+        self._rebased: set[str] = set()
 
     @property
     def participants(self) -> tuple[str, ...]:
@@ -91,9 +116,109 @@ class TickCoordinator:
     def drop(self, participant: str) -> None:
         """Stop waiting for ``participant`` (it stopped acknowledging). Its published counts so
         far stay in the expected counts (its messages were delivered); the run goes on without
-        it (a restarted participant is not re-admitted in this version)."""
+        it until it rejoins (:meth:`begin_rebase`)."""
         if participant in self._counts and participant not in self._dropped:
             self._dropped[participant] = self._current
+            self._rebased.discard(participant)
+
+    def stalled_roots(self) -> list[str]:
+        """The missing participants that keep the current tick waiting by themselves.
+
+        A missing participant whose same-tick input (declared in its ready ack) is published by
+        another missing participant is blocked by that one and is not a root: it steps once the
+        producer is dropped and its input is released. When every missing participant is
+        blocked (impossible for an acyclic same-tick graph) all of them are returned.
+        """
+        missing = self.missing()
+        producers: dict[str, set[str]] = {}
+        for p in missing:
+            for topic in (*self._counts[p], *self._offsets[p]):
+                producers.setdefault(topic, set()).add(p)
+        roots = [
+            p for p in missing if not any(producers.get(t, set()) - {p} for t in self._same_tick[p])
+        ]
+        return roots or missing
+
+    def add_own(self, topic: str, n: int = 1) -> None:
+        """Count ``n`` messages the coordinator itself published on a counted topic (its
+        ``/diagnostics``): participants that subscribe the topic expect them like any other."""
+        self._own[topic] = self._own.get(topic, 0) + n
+
+    @property
+    def rejoin_candidates(self) -> list[str]:
+        """Dropped participants that acknowledged 'ready' again (a restarted node)."""
+        return [p for p in self._candidates if p in self._dropped]
+
+    @property
+    def rebase_pending(self) -> Tick | None:
+        """The rebase in progress (sent, not yet acknowledged by all), else None."""
+        return self._rebase
+
+    def begin_rebase(self, rejoining: Sequence[str]) -> Tick:
+        """Start re-admitting ``rejoining`` at the boundary before the next tick.
+
+        Call when :meth:`ready_for_next` holds. Every live participant and every rejoiner must
+        ack the returned rebase (``rebased=index``); then :meth:`ready_for_next` holds again and
+        :meth:`next_tick` goes to all of them, the rejoiners counted from 0 again on top of
+        their earlier counts (an offset).
+
+        :raises LockstepError: when the current tick is not acknowledged, a rebase is already
+            in progress, the run is at its final tick, or a name is not a rejoin candidate.
+        """
+        if self._rebase is not None:
+            raise LockstepError(f"a rebase before tick {self._rebase.index} is in progress")
+        missing = self.missing()
+        if missing or self._final:
+            raise LockstepError(
+                f"cannot rebase at tick {self._current}: "
+                + (f"not acknowledged by {missing}" if missing else "final tick sent")
+            )
+        bad = [p for p in rejoining if p not in self.rejoin_candidates]
+        if bad or not rejoining:
+            raise LockstepError(
+                f"rejoining={list(rejoining)}: must be rejoin candidates {self.rejoin_candidates}"
+            )
+        index = self._current + 1
+        self._rebased = set()
+        self._rebase = Tick(
+            index, index * self._period_ns, self.expected_counts(), rebase=tuple(rejoining)
+        )
+        return self._rebase
+
+    def rebase_missing(self) -> list[str]:
+        """Participants (live ones and rejoiners) that have not acked the rebase yet."""
+        if self._rebase is None:
+            return []
+        want = [p for p in self._participants if p not in self._dropped]
+        want += list(self._rebase.rebase or ())
+        return [p for p in want if p not in self._rebased]
+
+    def abandon_rebase(self, participant: str) -> None:
+        """``participant`` did not ack the rebase in time: a rejoiner stays dropped (no longer
+        a candidate), a live participant is dropped; the rebase finishes without it."""
+        reb = self._rebase
+        if reb is None:
+            return
+        if participant in (reb.rebase or ()):
+            self._candidates = [c for c in self._candidates if c != participant]
+            self._rebase = replace(reb, rebase=tuple(p for p in reb.rebase if p != participant))
+        else:
+            self.drop(participant)
+        if not self.rebase_missing():
+            self._finish_rebase()
+
+    def _finish_rebase(self) -> None:
+        assert self._rebase is not None
+        for p in self._rebase.rebase or ():
+            offset = self._offsets[p]
+            for topic, n in self._counts[p].items():
+                offset[topic] = offset.get(topic, 0) + n
+            self._counts[p] = {}
+            self._acked[p] = self._current
+            self._dropped.pop(p, None)
+            self._candidates = [c for c in self._candidates if c != p]
+        self._rebase = None
+        self._rebased = set()
 
     @property
     def current_index(self) -> int:
@@ -111,7 +236,9 @@ class TickCoordinator:
         tick_index: int,
         counts: Mapping[str, int],
         stop: bool = False,
-    ) -> None:
+        same_tick: Iterable[str] | None = None,
+        rebased: int | None = None,
+    ) -> str | None:
         """Record an acknowledgement.
 
         Acks from unknown participants or for stale ticks are ignored (a participant repeats its
@@ -122,18 +249,42 @@ class TickCoordinator:
         :param counts: its cumulative published-message count per counted topic.
         :param stop: the participant asks to end the run after this tick (the next tick is then
             the final one, see :attr:`Tick.final`).
+        :param same_tick: the participant's same-tick input topics (sent with its ready ack;
+            :meth:`stalled_roots` uses them).
+        :param rebased: the index of the rebase the participant applied (its rebase ack).
+        :returns: ``"restarted"`` when a participant that had stepped acks 'ready' again (it
+            is dropped now and becomes a rejoin candidate), ``"rejoin"`` when a dropped
+            participant acks 'ready' (a rejoin candidate), else None.
         """
         if participant not in self._counts:
-            return
+            return None
+        if same_tick is not None:
+            self._same_tick[participant] = frozenset(same_tick)
+        if rebased is not None:
+            reb = self._rebase
+            if reb is not None and rebased == reb.index:
+                if participant not in self._dropped or participant in (reb.rebase or ()):
+                    self._rebased.add(participant)
+                    if not self.rebase_missing():
+                        self._finish_rebase()
+            return None
         if participant in self._dropped:
-            return  # dropped for good this run (rejoining is not supported yet)
+            if tick_index == READY_TICK and participant not in self._candidates:
+                self._candidates.append(participant)
+                return "rejoin"
+            return None  # a dropped participant is ignored until it rejoins
+        if tick_index == READY_TICK and self._acked[participant] >= 0:
+            # it stepped before and is 'ready' again: a restarted process (counts from 0)
+            self.drop(participant)
+            self._candidates.append(participant)
+            return "restarted"
         if tick_index > self._current:
             raise LockstepError(
                 f"ack from {participant} for tick {tick_index} but only tick {self._current} "
                 "was sent: is a second sim_clock running on this ROS_DOMAIN_ID?"
             )
         if tick_index < self._acked[participant]:
-            return
+            return None
         previous = self._counts[participant]
         for topic, n in counts.items():
             if n < previous.get(topic, 0):
@@ -144,6 +295,7 @@ class TickCoordinator:
         self._acked[participant] = tick_index
         if stop and tick_index >= 0 and self._stop_requested_at is None:
             self._stop_requested_at = tick_index
+        return None
 
     def request_stop(self) -> None:
         """End the run after the current tick (the next tick is the final one)."""
@@ -169,15 +321,18 @@ class TickCoordinator:
         ]
 
     def ready_for_next(self) -> bool:
-        """True when every participant acknowledged the current tick (or is ready, before 0)."""
-        return not self.missing()
+        """True when every participant acknowledged the current tick (or is ready, before 0)
+        and no rebase is in progress."""
+        return self._rebase is None and not self.missing()
 
     def expected_counts(self) -> dict[str, int]:
-        """Sum over participants of their cumulative counts per topic."""
-        total: dict[str, int] = {}
-        for per_topic in self._counts.values():
-            for topic, n in per_topic.items():
-                total[topic] = total.get(topic, 0) + n
+        """Sum over participants (every life of each) and the coordinator of their cumulative
+        counts per topic."""
+        total: dict[str, int] = dict(self._own)
+        for group in (self._offsets, self._counts):
+            for per_topic in group.values():
+                for topic, n in per_topic.items():
+                    total[topic] = total.get(topic, 0) + n
         return total
 
     def next_tick(self) -> Tick:
@@ -189,6 +344,8 @@ class TickCoordinator:
         missing = self.missing()
         if missing:
             raise LockstepError(f"tick {self._current} not acknowledged by {missing}")
+        if self._rebase is not None:
+            raise LockstepError(f"rebase not acknowledged by {self.rebase_missing()}")
         if self._final:
             raise LockstepError(f"tick {self._current} was the final tick of the run")
         self._current += 1
@@ -267,6 +424,39 @@ class LockstepInbox:
             self._delivered[topic] += max(0, n)
         return out
 
+    def rebase(self, expected: Mapping[str, int], reset: bool = False) -> dict[str, int]:
+        """Make what was received equal ``expected`` (a rebase at a tick boundary).
+
+        ``reset`` (a rejoining participant): every buffered message of a counted topic is
+        discarded (its transient-local history replay) and the counts start at ``expected``.
+        Otherwise, per counted topic: messages beyond ``expected`` (published by a participant
+        after its last acknowledgement, before it died) are dropped from the end of the
+        buffer; a shortfall (messages that will never arrive) is skipped. Topics without an
+        expected count (external) are left alone.
+
+        :returns: ``{topic: adjustment}`` for the topics that changed (+ skipped, - dropped).
+        """
+        changes: dict[str, int] = {}
+        for topic, queue in self._queues.items():
+            want = expected.get(topic)
+            if want is None:
+                continue
+            if reset:
+                if queue or self._delivered[topic] != want:
+                    changes[topic] = want - self.received(topic)
+                queue.clear()
+                self._delivered[topic] = want
+                continue
+            diff = want - self.received(topic)
+            if diff == 0:
+                continue
+            changes[topic] = diff
+            while diff < 0 and queue:
+                queue.pop()
+                diff += 1
+            self._delivered[topic] += diff
+        return changes
+
 
 class PublishCounter:
     """Cumulative published-message counts per topic, for a participant's acknowledgement."""
@@ -285,3 +475,7 @@ class PublishCounter:
     def snapshot(self) -> dict[str, int]:
         """A copy of the counts."""
         return dict(self._counts)
+
+    def reset(self) -> None:
+        """Every count back to 0 (the topics stay declared)."""
+        self._counts = dict.fromkeys(self._counts, 0)

@@ -51,6 +51,8 @@ def _order(participants: Sequence[Participant], names: Sequence[str]) -> list[in
             if spec.timing is not Timing.SAME_TICK:
                 continue
             makers = [j for j in producer.get(spec.topic, []) if j != i]
+            if not makers and spec.optional:
+                continue  # e.g. /_bench/faults without the injector: nothing arrives
             if not makers:
                 raise GraphError(
                     f"{names[i]}: same-tick input {spec.topic} has no producer in the graph "

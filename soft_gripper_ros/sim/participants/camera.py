@@ -30,6 +30,22 @@ Angle methods (how the papers derive the bending from the photographs):
 * ``segments`` (001, E-Gripper: 15 joint markers): the three segment angles of
   :func:`~soft_gripper_ros.devices.camera.segment_angles_from_markers`, names
   ``angle_rad.<chain>_s1 .. _s3``.
+
+Markers published for the next tick (``markers_timing: next_tick``, e.g. the E-Gripper plant's
+``/egripper/markers``, 15 joint markers per finger every ``plant.markers_period_s``): the camera
+then runs its clock on the markers' own stamps (it images each delivered set at the instant it
+describes, one tick after it was published), so a frame's stamp is the state's time and its
+publication comes at least one tick after it; between two sets it takes no frame.
+
+Frame drops (a fault, :mod:`~soft_gripper_ros.sim.participants.faults`): built with
+``fault_input=True`` (the bench has a fault injector) the camera reads ``/_bench/faults`` (same
+tick, the active :class:`~soft_gripper_ros.sim.participants.faults.FaultSet`); while a
+``camera_frame_drop`` fault with ``probability`` p is active, every frame taken is lost (no
+image, marker or bending message) when a draw of that fault's own generator
+(``default_rng(fault.seed)``, as every device draws its fault decisions) is below p (always
+for p = 1). :func:`camera_drop_faults` is the one place that reads the fault value. The pixel
+noise is drawn whatever is dropped, so the frames kept are those of a run without the fault;
+without the input the camera is unchanged bit for bit.
 """
 
 from __future__ import annotations
@@ -37,7 +53,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -48,8 +64,10 @@ from soft_gripper_ros.devices.camera import (
     joint_angles_from_markers,
     segment_angles_from_markers,
 )
+from soft_gripper_ros.fields import Field, validate_section
 from soft_gripper_ros.sim.participants.base import Participant, TickInfo
 from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, diagnostics
+from soft_gripper_ros.sim.participants.faults import FAULTS_TOPIC, Fault, FaultSet, fault_input
 from soft_gripper_ros.sim.participants.ports import (
     ImageFrame,
     LabelledArray,
@@ -62,7 +80,31 @@ from soft_gripper_ros.sim.participants.ports import (
 )
 
 MARKERS_TOPIC = "/_bench/markers"
+CAMERA_DROP = "camera_frame_drop"
+"""The fault kind that makes the camera lose frames (sim/participants/faults.py)."""
 METHODS = ("distal_link", "segments")
+
+CAMERA_FIELDS: tuple[Field, ...] = (
+    Field("seed", 0, "pixel-noise seed", type=int, low=0, high=2**62),
+    Field(
+        "latency_s", 0.0, "frame instant -> publication", type=float, unit="s", low=0.0, high=10.0
+    ),
+    Field("image", {}, "rendered frames: width, height [px]", type=dict),
+    Field(
+        "polyline_markers", 3, "consecutive markers drawn as one finger", type=int, low=1, high=1000
+    ),
+    Field("device", {}, "MarkerCameraConfig fields", type=dict),
+    Field("chains", [], "measured marker chains", type=object),
+    Field("markers_topic", MARKERS_TOPIC, "Points topic of the imaged markers", type=str),
+    Field(
+        "markers_timing",
+        "same_tick",
+        "its producer's timing (next_tick: frames at the markers' stamps)",
+        choices=tuple(t.value for t in Timing),
+    ),
+)
+"""Keys of a ``camera:`` section (any bench with a camera). The first six are those of the DEA
+bench; ``sim/config.py`` validates the DEA bench's ``camera:`` with it."""
 
 
 @dataclass(frozen=True)
@@ -131,16 +173,24 @@ class BenchCamera(Participant):
         config: Mapping[str, Any],
         tick_period_s: float = 0.01,
         diagnostics_every_ticks: int = 100,
+        fault_input: bool = False,
     ) -> None:
+        config = validate_section(CAMERA_FIELDS, config, file="camera", path="camera")
         self.device_config = MarkerCameraConfig.from_dict(
             dict(config.get("device", {})), path="camera.device"
         )
-        self.dev = MarkerCamera(
-            self.device_config, np.random.default_rng(int(config.get("seed", 0)))
-        )
+        seed = int(config.get("seed", 0))
+        self.dev = MarkerCamera(self.device_config, np.random.default_rng(seed))
         self.latency_ns = int(round(float(config.get("latency_s", 0.0)) * 1e9))
-        if self.latency_ns < 0:
-            raise ValueError(f"camera.latency_s={config.get('latency_s')} must be >= 0 s")
+        if not str(config["markers_topic"]).startswith("/"):
+            raise ValueError(f"camera.markers_topic={config['markers_topic']!r} must start with /")
+        self.markers_topic = str(config["markers_topic"])
+        self.markers_timing = Timing(config["markers_timing"])
+        self._device_ns = 0  # next-tick markers: the stamp the device clock has reached
+        self._fault_input = bool(fault_input)
+        self._drop_faults: tuple[Fault, ...] = ()
+        self._fault_rng: dict[Fault, np.random.Generator] = {}
+        self.dropped = 0
         image = dict(config.get("image", {}))
         self.image_w = int(image.get("width", 160))
         self.image_h = int(image.get("height", 120))
@@ -156,16 +206,19 @@ class BenchCamera(Participant):
 
     # -- ports ------------------------------------------------------------------------------
     def inputs(self) -> list[PortSpec]:
-        return [
+        ports = [
             PortSpec(
-                MARKERS_TOPIC,
+                self.markers_topic,
                 PortKind.POINTS,
                 "m",
                 "markers, palm frame",
-                timing=Timing.SAME_TICK,
+                timing=self.markers_timing,
                 required=True,
             )
         ]
+        if self._fault_input:
+            ports.append(fault_input())
+        return ports
 
     def outputs(self) -> list[PortSpec]:
         return [
@@ -239,15 +292,55 @@ class BenchCamera(Participant):
         return img.tobytes()
 
     # -- tick -------------------------------------------------------------------------------
+    def _advance(self, tick: TickInfo, inputs: TickInputs) -> int | None:
+        """Step the device; the stamp [ns] of a frame taken now, or None."""
+        markers = inputs.latest(self.markers_topic)
+        if self.markers_timing is Timing.SAME_TICK:
+            xyz = np.asarray(markers.xyz_m if markers is not None else (), dtype=np.float64)
+            self.dev.step(tick.dt_s, xyz.reshape(-1, 3))
+            frame = self.dev.read()
+            return int(round(frame.stamp_s * 1e9)) if frame.new else None
+        if markers is None or int(markers.stamp_ns) < self._device_ns:
+            return None  # no new set this tick: the camera waits for the next one
+        dt_ns = int(markers.stamp_ns) - self._device_ns
+        self._device_ns = int(markers.stamp_ns)
+        xyz = np.asarray(markers.xyz_m, dtype=np.float64).reshape(-1, 3)
+        self.dev.step(dt_ns * 1e-9, xyz)
+        return self._device_ns if self.dev.read().new else None
+
+    def _drop_frame(self) -> bool:
+        """Whether the frame just taken is lost (module doc): one draw per active fault."""
+        lost = False
+        for fault in self._drop_faults:
+            p = float(fault.param("probability"))
+            if p >= 1.0:
+                lost = True
+                continue
+            rng = self._fault_rng.get(fault)
+            if rng is None:
+                rng = self._fault_rng[fault] = np.random.default_rng(fault.seed)
+            lost |= bool(rng.random() < p)
+        self.dropped += int(lost)
+        return lost
+
+    def _read_faults(self, inputs: TickInputs) -> None:
+        if not self._fault_input:
+            return
+        faults = camera_drop_faults(inputs.latest(FAULTS_TOPIC))
+        if faults != self._drop_faults:
+            self._force_diag = True
+            self._fault_rng = {f: r for f, r in self._fault_rng.items() if f in faults}
+        self._drop_faults = faults
+
     def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
-        markers = inputs.latest(MARKERS_TOPIC)
-        xyz = np.asarray(markers.xyz_m if markers is not None else (), dtype=np.float64)
-        self.dev.step(tick.dt_s, xyz.reshape(-1, 3))
+        self._read_faults(inputs)
+        stamp = self._advance(tick, inputs)
         frame = self.dev.read()
         out: list[Published] = []
-        if frame.new:
+        if stamp is not None and self._drop_faults and self._drop_frame():
+            stamp = None
+        if stamp is not None:
             self.frames += 1
-            stamp = int(round(frame.stamp_s * 1e9))
             bending = self.bending(np.asarray(frame.points_m), np.asarray(frame.visible))
             self.last_bending = bending
             data = self.render(np.asarray(frame.pixels_px), np.asarray(frame.visible))
@@ -276,10 +369,21 @@ class BenchCamera(Participant):
             out.extend(self._queue.popleft()[1])
         if getattr(self, "_force_diag", False) or tick.index % self._diag_every == 0:
             self._force_diag = False
+            status = self.dev.status()
+            if self._fault_input:  # only with an injector: the DEA bags stay as recorded
+                p = max((float(f.param("probability")) for f in self._drop_faults), default=0.0)
+                status = replace(
+                    status,
+                    values={
+                        **status.values,
+                        "frames_dropped": str(self.dropped),
+                        "drop_probability": f"{p:g}",
+                    },
+                )
             out.append(
                 Published(
                     DIAGNOSTICS_TOPIC,
-                    diagnostics(tick.stamp_ns, self.default_name, {"camera": self.dev.status()}),
+                    diagnostics(tick.stamp_ns, self.default_name, {"camera": status}),
                 )
             )
         return out
@@ -288,3 +392,55 @@ class BenchCamera(Participant):
 def chains_from_config(chains: Sequence[Mapping[str, Any]]) -> tuple[Chain, ...]:
     """Validated chains (for config checks)."""
     return tuple(Chain.from_dict(c) for c in chains)
+
+
+def camera_drop_faults(value: FaultSet | None) -> tuple[Fault, ...]:
+    """The active ``camera_frame_drop`` faults in a ``/_bench/faults`` value (None: none).
+
+    The one place that knows the fault injector's payload (any target: a bench has one camera).
+    """
+    if value is None:
+        return ()
+    return value.of(CAMERA_DROP)
+
+
+def build_egripper_camera(
+    cfg: Mapping[str, Any], opt: Any = None, fault_input: bool = False
+) -> BenchCamera:
+    """The E-Gripper bench's camera (001 Sect. 4.1: 15 marks along finger 0, HDTV camera).
+
+    Its section is the bench config's ``camera:`` if present, else the ``camera:`` of the file
+    named by ``camera_config`` (default ``egripper_camera.yaml``). It images the plant's
+    ``/egripper/markers`` (next tick); its frame rate may not exceed their rate
+    (``plant.markers_period_s``): a frame between two marker sets would image a stale state.
+
+    :param cfg: the E-Gripper bench configuration (``config/bench.yaml``).
+    :param opt: BuildOptions; its ``seed`` (if set) replaces the camera's seed.
+    :param fault_input: the bench has a fault injector (``camera_frame_drop``).
+    :raises ValueError: naming the frame rate and the marker period when they do not fit.
+    """
+    from soft_gripper_ros.sim.config import read_yaml
+
+    section = cfg.get("camera")
+    if section is None:
+        section = read_yaml(str(cfg.get("camera_config", "egripper_camera.yaml")))["camera"]
+    cam = dict(section)
+    seed = getattr(opt, "seed", None)
+    if seed is not None:
+        cam["seed"] = int(seed)
+    tick_s = float(cfg["tick_period_s"])
+    camera = BenchCamera(
+        cam,
+        tick_s,
+        max(1, int(round(float(cfg.get("diagnostics_period_s", 1.0)) / tick_s))),
+        fault_input,
+    )
+    if camera.markers_timing is Timing.NEXT_TICK:
+        period_s = float(cfg.get("plant", {}).get("markers_period_s") or tick_s)
+        rate = camera.device_config.frame_rate_hz
+        if rate * period_s > 1.0 + 1e-9:
+            raise ValueError(
+                f"camera.device.frame_rate_hz={rate:g} must be <= {1.0 / period_s:g} Hz, the rate "
+                f"of {camera.markers_topic} (plant.markers_period_s={period_s:g} s)"
+            )
+    return camera

@@ -26,6 +26,7 @@ from soft_gripper_ros.control import voltage_steps  # noqa: F401 - registers the
 from soft_gripper_ros.control.types import Measurements
 from soft_gripper_ros.sim.controller import ControllerOutput, ControllerParticipant
 from soft_gripper_ros.sim.participants.base import Participant, TickInfo
+from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, RejectionReporter
 from soft_gripper_ros.sim.participants.dea_plant import (
     GRASP_TOPIC,
     JOINT_STATES_TOPIC,
@@ -89,6 +90,12 @@ class DEAController(Participant):
     :param status_period_s: status heartbeat period [s].
     :param stop_when_done: ask the clock to end the run when the autostart list is done.
     :param channels: amplifier channels.
+    :param diagnostics_every_ticks: rate limit of the rejected-command statuses on
+        ``/diagnostics`` [ticks].
+
+    An amplifier trip while a step that does not check it runs (set_voltage, hold, wait, rig)
+    cancels the sequence (FAILED / error naming the tripped channels) and latches like the
+    grasp controller's bench faults (``reset`` on ``/grasp/command`` clears it).
     """
 
     default_name = "dea_controller"
@@ -101,6 +108,7 @@ class DEAController(Participant):
         status_period_s: float = 0.5,
         stop_when_done: bool = False,
         channels: Sequence[str] = voltage_steps.DEFAULT_CHANNELS,
+        diagnostics_every_ticks: int = 100,
     ) -> None:
         self.channels = tuple(channels)
         used = set()
@@ -119,6 +127,11 @@ class DEAController(Participant):
         self._local_replies: list[Any] = []
         """Statuses of refused commands / bench faults published at the next tick."""
         self._logged_terminal: tuple | None = None
+        self.fault_cause = ""
+        """The latched bench fault ('' = none): an amplifier trip while a sequence ran."""
+        self._tick = TickInfo(0, 0, 0)
+        self._tripped: tuple[str, ...] = ()
+        self.reporter = RejectionReporter(self.default_name, diagnostics_every_ticks)
         self._handlers: dict[str, Any] = {}
         aux = self.core.aux
         for ch in self.channels:
@@ -166,6 +179,11 @@ class DEAController(Participant):
             out.append(PortSpec(topic, kind, every_ticks=0))
         out.append(PortSpec(STATUS_TOPIC, PortKind.STATUS, every_ticks=0))
         out.append(PortSpec(RESULT_TOPIC, PortKind.TEXT, "JSON", every_ticks=0))
+        out.append(
+            PortSpec(
+                DIAGNOSTICS_TOPIC, PortKind.DIAGNOSTICS, "", "rejected commands", every_ticks=0
+            )
+        )
         return out
 
     def services(self) -> list[ServiceSpec]:
@@ -178,14 +196,16 @@ class DEAController(Participant):
     call_service = GraspController.call_service
     _on_command = GraspController._on_command
     on_participants_lost = GraspController.on_participants_lost
+    _command_choices = GraspController._command_choices
 
     # -- inputs -----------------------------------------------------------------------------
     def _on_hv_state(self, m: LabelledArray) -> None:
         d = m.as_dict()
         self.core.aux["hv/armed"] = d.get("armed", 0.0) >= 0.5
-        self.core.aux["hv/tripped"] = any(
-            v >= 0.5 for k, v in d.items() if k.startswith("tripped.")
+        self._tripped = tuple(
+            k.split(".", 1)[1] for k, v in d.items() if k.startswith("tripped.") and v >= 0.5
         )
+        self.core.aux["hv/tripped"] = bool(self._tripped)
 
     def _on_joints(self, m: Joints) -> None:
         self.core.aux["dea/angle_rad"] = tuple(m.position)
@@ -201,11 +221,20 @@ class DEAController(Participant):
 
     # -- tick -------------------------------------------------------------------------------
     def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
+        self._tick = tick
         for topic, value in inputs.values:
             self._handlers[topic](value)
         time_s = tick.time_s
         out = self.core.tick(time_s)
         self.last_output = out
+        if self._tripped and self.core.sequencer.running:
+            # a step that does not check the amplifier (set_voltage, wait, rig): abort here
+            # (the ramp/measure/payload steps fail on their own, voltage_steps._tripped)
+            # (every voltage to 0, FAILED/ERROR; the status and commands go out next tick)
+            cause = f"HV amplifier tripped on channel(s) {list(self._tripped)} (output dumped)"
+            self.fault_cause = cause
+            self.core.sequencer.abort(cause, time_s)
+            self.log.append(("warn", f"bench fault: {cause}"))
         pubs: list[Published] = []
         for key, value in out.commands.aux.items():
             if key.startswith("voltage_v/"):

@@ -25,6 +25,7 @@ import numpy as np
 
 from soft_gripper_ros.models.egripper import CHAMBER_NAMES, EGripperParams, PlantOutputs
 from soft_gripper_ros.sim.participants.base import Participant, TickInfo
+from soft_gripper_ros.sim.participants.faults import FAULTS_TOPIC, NO_FAULTS, FaultSet, fault_input
 from soft_gripper_ros.sim.participants.ports import (
     ForceSample,
     Joints,
@@ -96,6 +97,10 @@ class EGripperPlantParticipant(Participant):
     :param state_every_ticks: period of ``chamber_pressure`` and ``contact`` [ticks].
     :param markers_every_ticks: period of ``markers`` [ticks].
     :param frame_id: frame of positions and wrenches.
+    :param fault_input: read the injected faults (``/_bench/faults``, same tick):
+        ``chamber_leak`` opens a leak orifice on the chamber
+        (:meth:`~soft_gripper_ros.models.egripper.EGripperPlant.set_leak_area_m2`, clipped to
+        the chamber's inlet area). False: the port is not declared and nothing changes.
     """
 
     default_name = "egripper_plant"
@@ -107,6 +112,7 @@ class EGripperPlantParticipant(Participant):
         state_every_ticks: int = 1,
         markers_every_ticks: int = 5,
         frame_id: str = "palm",
+        fault_input: bool = False,
     ) -> None:
         self.core = PlantParticipant(params, chamber_channels)
         # warm up: the first step loads (or compiles) the plant's kernel; do it now, before the
@@ -118,6 +124,39 @@ class EGripperPlantParticipant(Participant):
         self._markers_every = int(markers_every_ticks)
         self.last_outputs: PlantOutputs | None = None
         self._last_drives: dict | None = None
+        self._fault_input = bool(fault_input)
+        self._faults: FaultSet = NO_FAULTS
+        self.log: list[tuple[str, str]] = []
+        """(level, line) for the host to log."""
+        # per channel, the chamber indices whose mean is its line pressure (PlantParticipant)
+        self._line_members = tuple(
+            (ch, tuple(int(i) for i in idx))
+            for ch, idx in self.core._members.items()  # noqa: SLF001 - built once
+        )
+
+    def _apply_faults(self, faults: FaultSet) -> None:
+        """Leak areas per chamber from the active ``chamber_leak`` faults."""
+        self._faults = faults
+        plant = self.core.plant
+        inlet = plant._inlet_area_m2  # noqa: SLF001 - the bound set_leak_area_m2 checks
+        areas = np.zeros(len(CHAMBER_NAMES))
+        for f in faults.of("chamber_leak"):
+            if f.target in CHAMBER_NAMES:
+                i = CHAMBER_NAMES.index(f.target)
+                areas[i] = 1e-6 * float(f.param("area_mm2"))
+                if areas[i] > inlet[i]:
+                    self.log.append(
+                        (
+                            "warn",
+                            f"chamber_leak on {f.target}: area {areas[i]:.3g} m^2 clipped to "
+                            f"the chamber's inlet area {inlet[i]:.3g} m^2",
+                        )
+                    )
+                    areas[i] = inlet[i]
+            else:
+                self.log.append(("warn", f"chamber_leak: unknown chamber {f.target!r}"))
+        if not np.array_equal(areas, plant.leak_area_m2):
+            plant.set_leak_area_m2(areas)
 
     def inputs(self) -> list[PortSpec]:
         return [
@@ -135,7 +174,7 @@ class EGripperPlantParticipant(Participant):
                 description="loading rig: true mounts the sphere, false removes it",
                 every_ticks=0,
             ),
-        ]
+        ] + ([fault_input()] if self._fault_input else [])
 
     def outputs(self) -> list[PortSpec]:
         s, m = self._state_every, self._markers_every
@@ -156,29 +195,49 @@ class EGripperPlantParticipant(Participant):
             ),
         ]
 
+    def _line_pressure_pa(self, chamber_pa: list[float]) -> dict[str, float]:
+        """Absolute line pressure per channel: mean of its chambers [Pa]. Bit for bit
+        ``PlantParticipant.line_pressure_pa`` (numpy's mean of < 8 values: the sum in index
+        order, divided by the count), without a numpy reduction per channel."""
+        out = {}
+        for ch, members in self._line_members:
+            total = 0.0
+            first = True
+            for i in members:
+                if first:
+                    total = chamber_pa[i]
+                    first = False
+                else:
+                    total += chamber_pa[i]
+            out[ch] = total / len(members)
+        return out
+
     def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
         schedule = []
         for topic, value in inputs.values:
             if topic == RIG_TOPIC:
                 self.core.plant.set_object_mounted(bool(value))
+            elif topic == FAULTS_TOPIC:
+                if value != self._faults:
+                    self._apply_faults(value)
             else:
                 schedule = value.segments
+        core = self.core
         for duration_s, drives in schedule:
             if drives != self._last_drives:  # same objects when unchanged: cheap comparison
-                self.core.apply_drives(drives)
+                core.apply_drives(drives)
                 self._last_drives = drives
             if tick.index > 0 and duration_s > 0.0:
-                self.core.step(duration_s)
-        out = self.core.outputs()
+                core.plant.step(duration_s)
+        out = core.plant.outputs()
         self.last_outputs = out
         stamp, frame, k = tick.stamp_ns, self.frame_id, tick.index
-        line = self.core.line_pressure_pa(out)
-        truth = PlantTruth(
-            line,
-            tuple(float(v) for v in out.fingertip_position_m[0]),
-            tuple(float(v) for v in out.object_position_m),
-            float(out.pull_force_n),
-        )
+        # python floats straight from tolist() (the same values as float(v) per element)
+        chamber_pa = out.chamber_pressure_pa.tolist()
+        tips = out.fingertip_position_m.tolist()
+        obj = out.object_position_m.tolist()
+        pull = float(out.pull_force_n)
+        truth = PlantTruth(self._line_pressure_pa(chamber_pa), tuple(tips[0]), tuple(obj), pull)
         pubs = [
             Published(
                 "/egripper/joint_states",
@@ -186,21 +245,20 @@ class EGripperPlantParticipant(Participant):
                     stamp,
                     frame,
                     SEGMENT_NAMES,
-                    tuple(out.segment_angle_rad.reshape(-1).tolist()),
-                    tuple(out.segment_velocity_rad_s.reshape(-1).tolist()),
-                    tuple(out.segment_moment_nm.reshape(-1).tolist()),
+                    tuple(out.segment_angle_rad.ravel().tolist()),
+                    tuple(out.segment_velocity_rad_s.ravel().tolist()),
+                    tuple(out.segment_moment_nm.ravel().tolist()),
                 ),
             ),
             Published(TRUTH_TOPIC, truth),
-            Published("/egripper/fingertips", Points.of(stamp, frame, out.fingertip_position_m)),
-            Published("/egripper/object_pose", Points.of(stamp, frame, out.object_position_m)),
-            Published("/egripper/load_line", ForceSample(stamp, frame, float(out.pull_force_n))),
+            Published("/egripper/fingertips", Points(stamp, frame, tuple(map(tuple, tips)))),
+            Published("/egripper/object_pose", Points(stamp, frame, (tuple(obj),))),
+            Published("/egripper/load_line", ForceSample(stamp, frame, pull)),
         ]
         if k % self._state_every == 0:
             pubs.append(
                 Published(
-                    "/egripper/chamber_pressure",
-                    LabelledArray(CHAMBER_NAMES, tuple(out.chamber_pressure_pa.tolist())),
+                    "/egripper/chamber_pressure", LabelledArray(CHAMBER_NAMES, tuple(chamber_pa))
                 )
             )
             pubs.append(
@@ -209,8 +267,8 @@ class EGripperPlantParticipant(Participant):
                     LabelledArray(
                         CONTACT_LABELS,
                         (
-                            *out.normal_force_n.reshape(-1).tolist(),
-                            *out.in_contact.reshape(-1).astype(float).tolist(),
+                            *out.normal_force_n.ravel().tolist(),
+                            *out.in_contact.ravel().astype(float).tolist(),
                             float(out.grip_capacity_n),
                             float(out.object_slip_m),
                         ),
@@ -218,10 +276,10 @@ class EGripperPlantParticipant(Participant):
                 )
             )
         if k % self._markers_every == 0:
+            markers = np.asarray(out.marker_position_m, dtype=np.float64).reshape(-1, 3)
             pubs.append(
                 Published(
-                    "/egripper/markers",
-                    Points.of(stamp, frame, np.asarray(out.marker_position_m).reshape(-1, 3)),
+                    "/egripper/markers", Points(stamp, frame, tuple(map(tuple, markers.tolist())))
                 )
             )
         return pubs

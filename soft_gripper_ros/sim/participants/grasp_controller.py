@@ -23,6 +23,11 @@ from typing import Any
 
 from soft_gripper_ros.control.outcomes import Outcome, Phase, ResultRow, Status
 from soft_gripper_ros.control.sequencer import CANCEL_COMMAND
+from soft_gripper_ros.control.supervision import (
+    PressureSupervisor,
+    SupervisionParams,
+    supervision_params,
+)
 from soft_gripper_ros.control.types import CHANNELS, LASERS, SEGMENT_NAMES
 from soft_gripper_ros.sim.controller import ControllerOutput, ControllerParticipant
 from soft_gripper_ros.sim.participants.base import Participant, ServiceReply, TickInfo
@@ -31,8 +36,10 @@ from soft_gripper_ros.sim.participants.bench_sensors import (
     laser_topic,
     pressure_topic,
 )
+from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, RejectionReporter
 from soft_gripper_ros.sim.participants.egripper_plant import RIG_TOPIC
 from soft_gripper_ros.sim.participants.ports import (
+    Diagnostics,
     Joints,
     PortKind,
     PortSpec,
@@ -53,6 +60,8 @@ SET_CLOSED_SERVICE = "/gripper/set_closed"
 CANCEL_SERVICE = "/grasp/cancel"
 CLOSE_SEQUENCE = "close"
 OPEN_SEQUENCE = "open"
+RESET_COMMAND = "reset"
+"""Clears a latched bench fault (``/grasp/command``); new sequences are refused until then."""
 
 
 def status_entry(status: Status, time_s: float, autostart_done: bool) -> StatusEntry:
@@ -116,6 +125,14 @@ class GraspController(Participant):
     :param status_period_s: status heartbeat period [s].
     :param stop_when_done: ask the clock to end the run when the autostart list is done.
     :param channels: valve channels.
+    :param supervision: bench-fault checks (``controller.supervision`` of the bench config,
+        :class:`~soft_gripper_ros.control.supervision.SupervisionParams`; None = none). On a
+        fault (no pressure rise, pressure above the command, lost sensor) the controller
+        aborts: the running sequence is cancelled, every channel vented (setpoint 0,
+        directional vent), ``/grasp/status`` reports FAILED/ERROR with the cause, and the
+        fault latches (new sequences refused) until ``reset`` on ``/grasp/command``.
+    :param diagnostics_every_ticks: rate limit of the rejected-command statuses on
+        ``/diagnostics`` (at most one per period, with the count of the burst) [ticks].
     """
 
     default_name = "grasp_controller"
@@ -128,9 +145,18 @@ class GraspController(Participant):
         status_period_s: float = 0.5,
         stop_when_done: bool = False,
         channels: Sequence[str] = CHANNELS,
+        supervision: SupervisionParams | Mapping[str, Any] | None = None,
+        diagnostics_every_ticks: int = 100,
     ) -> None:
         self.core = ControllerParticipant(sequences, cancel_action, autostart, status_period_s)
         self.channels = tuple(channels)
+        params = supervision_params(supervision)
+        self.supervisor = None if params is None else PressureSupervisor(params, self.channels)
+        self.fault_cause = ""
+        """The latched bench fault ('' = none)."""
+        self._now_s = 0.0
+        self._tick = TickInfo(0, 0, 0)
+        self.reporter = RejectionReporter(self.default_name, diagnostics_every_ticks)
         self.stop_when_done = bool(stop_when_done) and bool(autostart)
         self.last_output: ControllerOutput | None = None
         self.log: list[tuple[str, str]] = []
@@ -139,9 +165,7 @@ class GraspController(Participant):
         """(level, line) for the host to log; the host drains it."""
         self._handlers: dict[str, Any] = {}
         for ch in self.channels:
-            self._handlers[pressure_topic(ch)] = lambda m, ch=ch: self.core.on_pressure(
-                ch, m.pressure_pa
-            )
+            self._handlers[pressure_topic(ch)] = lambda m, ch=ch: self._on_pressure(ch, m)
         for name in LASERS:
             self._handlers[laser_topic(name)] = lambda m, n=name: self.core.on_laser(
                 n, m.range_m, m.stamp_ns * 1e-9
@@ -175,6 +199,11 @@ class GraspController(Participant):
         out.append(PortSpec(RIG_TOPIC, PortKind.FLAG, every_ticks=0))
         out.append(PortSpec(STATUS_TOPIC, PortKind.STATUS, every_ticks=0))
         out.append(PortSpec(RESULT_TOPIC, PortKind.TEXT, "JSON", every_ticks=0))
+        out.append(
+            PortSpec(
+                DIAGNOSTICS_TOPIC, PortKind.DIAGNOSTICS, "", "rejected commands", every_ticks=0
+            )
+        )
         return out
 
     def services(self) -> list[ServiceSpec]:
@@ -183,7 +212,20 @@ class GraspController(Participant):
             ServiceSpec(CANCEL_SERVICE, "trigger", "the 'cancel' command"),
         ]
 
+    def _command_choices(self) -> str:
+        """What ``/grasp/command`` accepts (the ``allowed`` of a rejection)."""
+        names = [*self.core.sequencer.sequence_names, CANCEL_COMMAND, RESET_COMMAND]
+        return (
+            "{" + ", ".join(names) + "}"
+            + f" (printable, at most {MAX_COMMAND_CHARS} characters)"
+        )  # fmt: skip
+
     # -- inputs -----------------------------------------------------------------------------
+    def _on_pressure(self, channel: str, msg: Any) -> None:
+        self.core.on_pressure(channel, msg.pressure_pa)
+        if self.supervisor is not None:
+            self.supervisor.sample(channel, self._now_s, msg.pressure_pa)
+
     def _on_joint_state(self, msg: Joints) -> None:
         index = {n: i for i, n in enumerate(msg.names)}
         order = [index[n] for n in SEGMENT_NAMES if n in index]
@@ -211,6 +253,33 @@ class GraspController(Participant):
             self._local_replies.append(
                 Status(
                     sequence=shown[:64],
+                    phase=Phase.IDLE,
+                    outcome=Outcome.REJECTED,
+                    message=msg,
+                )
+            )
+            return
+        if text.strip() == RESET_COMMAND:
+            msg = (
+                f"reset: bench fault cleared ({self.fault_cause})"
+                if self.fault_cause
+                else "reset: no bench fault latched"
+            )
+            self.fault_cause = ""
+            self.log.append(("info", msg))
+            self._local_replies.append(
+                Status(sequence=RESET_COMMAND, phase=Phase.IDLE, message=msg)
+            )
+            return
+        if self.fault_cause and text.strip() != CANCEL_COMMAND:
+            msg = (
+                f"rejected {text.strip()[:64]!r}: bench fault latched ({self.fault_cause}); "
+                f"send {RESET_COMMAND!r} once fixed"
+            )
+            self.log.append(("warn", msg))
+            self._local_replies.append(
+                Status(
+                    sequence=text.strip()[:64],
                     phase=Phase.IDLE,
                     outcome=Outcome.REJECTED,
                     message=msg,
@@ -266,10 +335,25 @@ class GraspController(Participant):
         return super().call_service(name, request)
 
     # -- tick -------------------------------------------------------------------------------
+    def _abort(self, cause: str, time_s: float) -> None:
+        """A bench fault: latch, vent every channel and end the running sequence FAILED/ERROR
+        naming the cause (``GraspSequencer.abort``; published with this tick's status)."""
+        self.fault_cause = cause
+        self.log.append(("warn", f"bench fault: {cause}; every channel vented"))
+        status = self.core.sequencer.abort(cause, time_s)
+        if not self.core.sequencer.running and status is not self.core.sequencer.status:
+            self._local_replies.append(status)  # nothing ran: a reply names the fault
+
     def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
+        self._tick = tick
+        self._now_s = time_s = tick.time_s
         for topic, value in inputs.values:
             self._handlers[topic](value)
-        time_s = tick.time_s
+        sup = self.supervisor
+        if sup is not None and not self.fault_cause:
+            cause = sup.check(time_s)
+            if cause is not None:
+                self._abort(cause, time_s)
         out = self.core.tick(time_s)
         self.last_output = out
         pubs: list[Published] = []
@@ -277,6 +361,13 @@ class GraspController(Participant):
             pubs.append(Published(setpoint_topic(ch), float(value)))
         for ch, charge in out.commands.directional_charge.items():
             pubs.append(Published(directional_topic(ch), bool(charge)))
+        if sup is not None:
+            for p in pubs:
+                ch = p.topic.split("/")[2]
+                if p.topic.endswith("/set_pressure"):
+                    sup.command(ch, setpoint_gauge_pa=p.value)
+                else:
+                    sup.command(ch, charge=p.value)
         if out.commands.object_mounted is not None:
             pubs.append(Published(RIG_TOPIC, bool(out.commands.object_mounted)))
         return pubs + self._report(out, time_s)
@@ -296,6 +387,10 @@ class GraspController(Participant):
         replies, self._local_replies = [*self._local_replies, *out.replies], []
         for reply in replies:
             pubs.append(Published(STATUS_TOPIC, status_entry(reply, time_s, done)))
+            if reply.outcome == Outcome.REJECTED:
+                self.reporter.reject(
+                    COMMAND_TOPIC, reply.sequence, self._command_choices(), reply.message
+                )
         if out.status is not None:
             pubs.append(Published(STATUS_TOPIC, status_entry(out.status, time_s, done)))
             if out.status.phase.terminal and out.status.event_key != self._logged_terminal:
@@ -307,6 +402,9 @@ class GraspController(Participant):
                         f"({out.status.outcome.value}) {out.status.message}",
                     )
                 )
+        rejected = self.reporter.due(self._tick.index)
+        if rejected:
+            pubs.append(Published(DIAGNOSTICS_TOPIC, Diagnostics(self._tick.stamp_ns, rejected)))
         return pubs
 
     @property

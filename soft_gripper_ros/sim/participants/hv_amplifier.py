@@ -51,7 +51,8 @@ import numpy as np
 
 from soft_gripper_ros.devices.hv_amplifier import HighVoltageAmplifier, HighVoltageAmplifierConfig
 from soft_gripper_ros.sim.participants.base import Participant, ServiceReply, TickInfo
-from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC
+from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, RejectionReporter
+from soft_gripper_ros.sim.participants.faults import FAULTS_TOPIC, NO_FAULTS, FaultSet, fault_input
 from soft_gripper_ros.sim.participants.ports import (
     Diagnostics,
     LabelledArray,
@@ -173,7 +174,14 @@ class HVAmplifier(Participant):
         ``control_full_scale_v``, ``ripple_fraction_pp``, ``segments_per_tick``,
         ``overcurrent_trip_s``, ``seed``).
     :param fingers: the plant's finger names (order of the voltage schedule).
-    :param diagnostics_every_ticks: period of ``/diagnostics`` in ticks.
+    :param diagnostics_every_ticks: period of ``/diagnostics`` in ticks (and of the rejection
+        rate limit: a command topic's first rejection is reported at once, repeats within the
+        period once at its end with their ``count``).
+    :param fault_input: read the injected faults (``/_bench/faults``, same tick):
+        ``hv_breakdown`` trips the channel (an arc across the output; while the fault lasts,
+        every re-arm trips again), ``hv_overcurrent`` adds a short of ``conductance_us`` to the
+        channel's load (the current limit holds; the over-current trip follows after
+        ``overcurrent_trip_s``). False: the port is not declared and nothing changes.
     """
 
     default_name = "hv_amplifier"
@@ -183,6 +191,7 @@ class HVAmplifier(Participant):
         config: Mapping[str, Any],
         fingers: Sequence[str] = ("f0", "f1", "f2"),
         diagnostics_every_ticks: int = 100,
+        fault_input: bool = False,
     ) -> None:
         self.device_config = HighVoltageAmplifierConfig.from_dict(
             dict(config.get("device", {})), path="amplifier.device"
@@ -220,6 +229,10 @@ class HVAmplifier(Participant):
         self._leakage = dict.fromkeys(self.fingers, 0.0)
         self._broken = dict.fromkeys(self.fingers, False)
         self._breakdown_time = dict.fromkeys(self.fingers, math.nan)
+        self._fault_input = bool(fault_input)
+        self._faults: FaultSet = NO_FAULTS
+        self._short_s = dict.fromkeys(self.channel_names, 0.0)
+        self.reporter = RejectionReporter(self.default_name, self._diag_every)
         self.rejections: list[tuple[int, str, str]] = []
         """(tick, topic, reason) of every rejected or clamped command (the node logs them)."""
         self.events: list[tuple[float, str, str]] = []
@@ -266,6 +279,8 @@ class HVAmplifier(Participant):
                 "capacitance, leakage, breakdown per finger (from the plant)",
             )
         )
+        if self._fault_input:
+            out.append(fault_input())
         return out
 
     def outputs(self) -> list[PortSpec]:
@@ -316,9 +331,13 @@ class HVAmplifier(Participant):
         rng = f"[0, {self.max_v:g}] V"
         if topic.endswith("/control_v"):
             rng = f"[0, {self.full_scale_v:g}] V"
-        ch.event = (level, message, (("field", topic), ("value", _fmt(value)), ("range", rng)))
+        ch.event = (
+            level,
+            message,
+            (("field", topic), ("value", _fmt(value)), ("range", rng), ("allowed", rng)),
+        )
         self.rejections.append((tick.index, topic, message))
-        self._force_diag = True
+        self.reporter.reject(topic, value, rng, message)
 
     def _command(
         self, tick: TickInfo, ch: _Channel, topic: str, value: Any, scale: float, top: float
@@ -386,6 +405,7 @@ class HVAmplifier(Participant):
             ch.event = None
             self.events.append((tick.time_s, ch.name, "armed" if armed else "disarmed"))
         self._force_diag = True
+        self.reporter.new_burst()  # the reason of a rejection changes with the key switch
 
     def _trip(self, tick: TickInfo, ch: _Channel, reason: str, delay_s: float) -> None:
         if ch.tripped:
@@ -396,6 +416,7 @@ class HVAmplifier(Participant):
         ch.limited_s = 0.0
         self.events.append((tick.time_s, ch.name, f"tripped: {reason}"))
         self._force_diag = True
+        self.reporter.new_burst()
 
     def _apply_load(self, tick: TickInfo, load: LabelledArray) -> None:
         d = load.as_dict()
@@ -411,6 +432,21 @@ class HVAmplifier(Participant):
             self._broken[f] = broken
 
     # -- tick -------------------------------------------------------------------------------
+    def _apply_faults(self, tick: TickInfo, faults: FaultSet) -> None:
+        """Shorts per channel from ``hv_overcurrent``; ``hv_breakdown`` is checked each tick."""
+        self._faults = faults
+        for c in self.channel_names:
+            short = faults.get("hv_overcurrent", c)
+            self._short_s[c] = 0.0 if short is None else 1e-6 * float(short.param("conductance_us"))
+        self._force_diag = True
+
+    def _breakdowns(self, tick: TickInfo) -> None:
+        """An active ``hv_breakdown`` trips its channel whenever it is armed and not tripped."""
+        for f in self._faults.of("hv_breakdown"):
+            ch = self.channels.get(f.target)
+            if ch is not None and self.armed and not ch.tripped:
+                self._trip(tick, ch, f"breakdown on the output of {ch.name} (arc)", 0.0)
+
     def _load_of(self, ch: str) -> tuple[float, float]:
         c = sum(
             self._capacitance[f]
@@ -422,7 +458,7 @@ class HVAmplifier(Participant):
             for f, c_ in zip(self.fingers, self.finger_channels, strict=True)
             if c_ == ch
         )
-        return min(c, 1.0), min(g, 1.0)
+        return min(c, 1.0), min(g + self._short_s[ch], 1.0)
 
     def _ripple(self, v: float) -> float:
         if self.ripple <= 0.0:
@@ -434,11 +470,15 @@ class HVAmplifier(Participant):
         for topic, value in inputs.values:
             if topic == LOAD_TOPIC:
                 self._apply_load(tick, value)
+            elif topic == FAULTS_TOPIC and value != self._faults:
+                self._apply_faults(tick, value)
         for topic, value in inputs.values:
             if topic == ARM_TOPIC:
                 self._arm(tick, bool(value))
+        if self._faults:
+            self._breakdowns(tick)
         for topic, value in inputs.values:
-            if topic == LOAD_TOPIC or topic == ARM_TOPIC:
+            if topic in (LOAD_TOPIC, ARM_TOPIC, FAULTS_TOPIC):
                 continue
             ch_name = topic.split("/")[2]
             ch = self.channels[ch_name]
@@ -499,9 +539,13 @@ class HVAmplifier(Participant):
                 float(ch.peak_current_a),
             ]
         out.append(Published(STATE_TOPIC, LabelledArray(tuple(names), tuple(values))))
-        if self._force_diag or tick.index % self._diag_every == 0:
+        rejected = self.reporter.due(tick.index)
+        if self._force_diag or rejected or tick.index % self._diag_every == 0:
             self._force_diag = False
-            out.append(Published(DIAGNOSTICS_TOPIC, self.diagnostics(tick.stamp_ns)))
+            diag = self.diagnostics(tick.stamp_ns)
+            if rejected:
+                diag = Diagnostics(diag.stamp_ns, (*diag.status, *rejected))
+            out.append(Published(DIAGNOSTICS_TOPIC, diag))
         return out
 
     def statuses(self) -> dict[str, StatusEntry]:

@@ -23,6 +23,7 @@ numbers bit for bit.
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -53,6 +54,7 @@ class PortKind(enum.Enum):
     DIAGNOSTICS = "diagnostic_msgs/msg/DiagnosticArray"  # Diagnostics
     STATUS = "diagnostic_msgs/msg/DiagnosticStatus"  # StatusEntry
     IMAGE = "sensor_msgs/msg/Image"  # ImageFrame
+    SHAPES = "visualization_msgs/msg/MarkerArray"  # Shapes
 
 
 @dataclass(frozen=True)
@@ -70,6 +72,10 @@ class PortSpec:
     :param external: an input that users may publish too (``ros2 topic pub``); those messages
         are delivered at the next tick, uncounted.
     :param required: an input that must have a publisher before the participant reports ready.
+    :param optional: a same-tick input that may have no producer in the bench (the in-process
+        graph then leaves it out instead of refusing the bench: e.g. ``/_bench/faults`` in a
+        test graph without the fault injector). Across processes a device declares such an
+        input only when its producer is part of the bench (the lockstep waits for it).
     :param value_type: for ``ARRAY`` ports that carry a structured value: its class, with
         ``to_array() -> LabelledArray`` and ``from_array(LabelledArray)``; the value crosses a
         process as the labelled array and stays an object in process (no encoding cost).
@@ -84,6 +90,7 @@ class PortSpec:
     external: bool = False
     required: bool = False
     value_type: Any = None
+    optional: bool = False
 
     def __post_init__(self) -> None:
         if not self.topic.startswith("/"):
@@ -259,6 +266,87 @@ class ImageFrame:
 
     def wire(self) -> ImageFrame:
         return self
+
+
+SHAPE_TYPES: dict[str, int] = {
+    "cube": 1,
+    "sphere": 2,
+    "cylinder": 3,
+    "line_strip": 4,
+    "sphere_list": 7,
+}
+"""Shape types and their ``visualization_msgs/Marker.type`` numbers."""
+
+
+def _unit_quaternion(q: Sequence[float]) -> tuple[float, float, float, float]:
+    x, y, z, w = (float(v) for v in q)
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    if not (math.isfinite(n) and n > 0.0):
+        raise ValueError(
+            f"orientation={tuple(q)} must be a finite non-zero quaternion (x, y, z, w)"
+        )
+    if abs(n - 1.0) <= 1e-12:  # already unit: kept bit for bit (a decoded message stays equal)
+        return (x, y, z, w)
+    return (x / n, y / n, z / n, w / n)
+
+
+@dataclass(frozen=True)
+class Shape:
+    """One ``visualization_msgs/Marker`` (action ADD), in its array's frame.
+
+    :param ns: namespace (e.g. ``finger/f0``, ``object``); with ``id`` its identity in a viewer.
+    :param id: id within the namespace.
+    :param type: a key of :data:`SHAPE_TYPES`.
+    :param position_m: pose position [m], (3,).
+    :param orientation: pose orientation quaternion (x, y, z, w), unit (normalised here).
+    :param scale_m: ``scale`` [m]: box/ellipsoid size (cube, sphere, cylinder), line width in x
+        (line_strip), point diameter (sphere_list).
+    :param rgba: colour, each in [0, 1] (``std_msgs/ColorRGBA`` is float32: :meth:`wire` rounds).
+    :param points_m: vertices [m] of a line strip / sphere list (pose-relative), (n, 3).
+    """
+
+    ns: str
+    id: int
+    type: str
+    position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    scale_m: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    rgba: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    points_m: tuple[tuple[float, float, float], ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.type not in SHAPE_TYPES:
+            raise ValueError(f"shape type={self.type!r} must be one of {sorted(SHAPE_TYPES)}")
+        if not all(0.0 <= c <= 1.0 for c in self.rgba):
+            raise ValueError(f"{self.ns}/{self.id}: rgba={self.rgba} must be in [0, 1] each")
+        object.__setattr__(self, "orientation", _unit_quaternion(self.orientation))
+
+    def wire(self) -> Shape:
+        """Colours as float32 (``ColorRGBA``); positions, scales and points are float64."""
+        return Shape(
+            self.ns,
+            self.id,
+            self.type,
+            self.position_m,
+            self.orientation,
+            self.scale_m,
+            tuple(f32(c) for c in self.rgba),  # type: ignore[arg-type]
+            self.points_m,
+        )
+
+
+@dataclass(frozen=True)
+class Shapes:
+    """``visualization_msgs/MarkerArray``: a DELETEALL marker first (the viewer forgets the
+    previous frame's shapes: a finger or object that disappeared is not left behind), then one
+    ADD marker per :class:`Shape`, every marker stamped ``stamp_ns`` in ``frame_id``."""
+
+    stamp_ns: int
+    frame_id: str
+    shapes: tuple[Shape, ...] = ()
+
+    def wire(self) -> Shapes:
+        return Shapes(self.stamp_ns, self.frame_id, tuple(s.wire() for s in self.shapes))
 
 
 @dataclass(frozen=True)

@@ -22,8 +22,14 @@ from typing import Any
 from soft_gripper_ros.devices.status import ERROR, DeviceStatus
 from soft_gripper_ros.models.regulator import ValveDrive
 from soft_gripper_ros.sim.participants.base import Participant, TickInfo
-from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, diagnostics
+from soft_gripper_ros.sim.participants.common import (
+    DIAGNOSTICS_TOPIC,
+    RejectionReporter,
+    diagnostics,
+)
+from soft_gripper_ros.sim.participants.faults import FAULTS_TOPIC, NO_FAULTS, FaultSet, fault_input
 from soft_gripper_ros.sim.participants.ports import (
+    Diagnostics,
     LabelledArray,
     PortKind,
     PortSpec,
@@ -108,7 +114,12 @@ class ValveBank(Participant):
 
     :param valves_section: the ``valves:`` section of the model config.
     :param channels: channel names.
-    :param diagnostics_every_ticks: period of ``/diagnostics`` in ticks.
+    :param diagnostics_every_ticks: period of ``/diagnostics`` in ticks (and of the rejection
+        rate limit: at most one status per command topic per period, with the count).
+    :param fault_input: read the injected faults (``/_bench/faults``, same tick; the bench has a
+        :class:`~soft_gripper_ros.sim.participants.faults.FaultInjector`): ``valve_stuck`` and
+        ``supply_drop`` change the drive (:meth:`ValveChannel.set_fault`). False: the port is
+        not declared and nothing changes.
     """
 
     default_name = "valve_bank"
@@ -118,10 +129,14 @@ class ValveBank(Participant):
         valves_section: Mapping[str, Any],
         channels: Sequence[str],
         diagnostics_every_ticks: int = 100,
+        fault_input: bool = False,
     ) -> None:
         self.core = ValveBankParticipant(valves_section, tuple(channels))
         self.channels = tuple(channels)
         self._diag_every = int(diagnostics_every_ticks)
+        self._fault_input = bool(fault_input)
+        self._faults: FaultSet = NO_FAULTS
+        self.reporter = RejectionReporter(self.default_name, self._diag_every)
         self._force_diag = False
         self._drive_cache: dict[str, tuple[tuple[float, bool], ValveDrive]] = {}
         self._safe_state_reason = ""
@@ -161,6 +176,8 @@ class ValveBank(Participant):
                     external=True,
                 )
             )
+        if self._fault_input:
+            out.append(fault_input())
         return out
 
     def outputs(self) -> list[PortSpec]:
@@ -198,7 +215,11 @@ class ValveBank(Participant):
         plant then skips re-validating it)."""
         out = {}
         for ch, dev in self.core.channels.items():
-            key = (dev.proportional.reference_gauge_pa, dev.directional.charge_active)
+            key = (
+                dev.proportional.reference_gauge_pa,
+                dev.directional.charge_active,
+                dev.fault_key,
+            )
             cached = self._drive_cache.get(ch)
             if cached is None or cached[0] != key:
                 cached = (key, dev.drive())
@@ -228,24 +249,49 @@ class ValveBank(Participant):
             t += h
         return out
 
+    def _allowed(self, topic: str) -> str:
+        if topic.endswith("/directional"):
+            return "{true, false}"
+        ch = topic.split("/")[2]
+        high = self.core.channels[ch].params.proportional.max_setpoint_gauge_pa
+        return f"[0, {high:g}] Pa gauge"
+
+    def _apply_faults(self, faults: FaultSet) -> None:
+        """Set every channel's injected faults from the active set."""
+        self._faults = faults
+        drop_all = faults.get("supply_drop", "all")
+        for ch, dev in self.core.channels.items():
+            stuck = faults.get("valve_stuck", ch)
+            drop = faults.get("supply_drop", ch) or drop_all
+            supply = None
+            if drop is not None:
+                supply = 1e3 * float(drop.param("pressure_kpa"))
+                if drop_all is not None and drop is not drop_all:
+                    supply = min(supply, 1e3 * float(drop_all.param("pressure_kpa")))
+            dev.set_fault(None if stuck is None else str(stuck.param("state")), supply)
+        self._force_diag = True
+
     def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
         for topic, value in inputs.values:
+            if topic == FAULTS_TOPIC:
+                if value != self._faults:
+                    self._apply_faults(value)
+                continue
             err = self._handlers[topic](value)
             if err is not None:
                 self.rejections.append((tick.index, topic, err))
-                self._force_diag = True
+                self.reporter.reject(topic, value, self._allowed(topic), err)
         out = [Published(DRIVE_TOPIC, DriveSchedule(self._schedule(tick.dt_s)))]
-        if self._force_diag or tick.index % self._diag_every == 0:
+        rejected = self.reporter.due(tick.index)
+        if self._force_diag or rejected or tick.index % self._diag_every == 0:
             self._force_diag = False
             statuses = dict(self.core.statuses())
             if self._safe_state_reason:
                 statuses["safe_state"] = DeviceStatus(
                     ERROR, self._safe_state_reason, {"cause": "participant lost"}
                 )
-            out.append(
-                Published(
-                    DIAGNOSTICS_TOPIC,
-                    diagnostics(tick.stamp_ns, self.default_name, statuses),
-                )
-            )
+            diag = diagnostics(tick.stamp_ns, self.default_name, statuses)
+            if rejected:
+                diag = Diagnostics(diag.stamp_ns, (*diag.status, *rejected))
+            out.append(Published(DIAGNOSTICS_TOPIC, diag))
         return out
