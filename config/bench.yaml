@@ -53,7 +53,7 @@ camera_config: egripper_camera.yaml  # the E-Gripper camera (001 Sec. 4.1: 15 ma
 # Optional participants (sim/participants/grippers.py OPTIONAL_ROLES): the fault injector (faults
 # by config below or at run time on /bench/fault, docs/SAFETY.md), the camera and the 3-D view
 # (/<gripper>/shape). List any of faults, camera, shape_view here to leave it out.
-disabled_roles: []
+disabled_roles: [camera]           # the E-Gripper camera is off by default (one more process and 25 fps images in every run); [] turns it on
 fault_injection: true             # false = no injector, no device reads /_bench/faults
 fault_seed: 0                     # seed of the faults' random parts (start windows, drops)
 faults: []                        # scheduled faults, e.g. {kind: chamber_leak, target: f0_s1, start_s: 2.0, params: {area_mm2: 0.5}}

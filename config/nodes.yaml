@@ -2,12 +2,17 @@
 # Nested device/model parameters are in config/bench.yaml (each node's `bench_config`).
 /sim_clock:
   ros__parameters:
-    participants: [valve_bank, egripper_plant, bench_sensors, grasp_controller, recorder]
+    participants: [fault_injector, valve_bank, egripper_plant, bench_sensors, egripper_camera,
+                   egripper_shape_view, grasp_controller, recorder]
     tick_period_s: 0.01             # must equal bench.yaml tick_period_s
     real_time_factor: 0.0           # 0 = as fast as possible (lockstep), 1.0 = wall-clock pace
     start_paused: false
     max_sim_time_s: 0.0
     startup_grace_s: 0.5
+    participant_timeout_s: 30.0     # as fast as possible: drop a participant that keeps a tick waiting this long (wall s)
+    ack_timeout_s: 1.0              # real_time_factor > 0: the wall-clock watchdog (wall s)
+    rejoin_settle_s: 0.5            # a restarted participant is taken back this long after its ready ack
+    heartbeat_period_s: 0.25        # /sim/tick heartbeat while no tick goes out (the participants' clock watchdog)
 /valve_bank:
   ros__parameters:
     bench_config: bench.yaml

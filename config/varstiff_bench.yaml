@@ -75,3 +75,10 @@ controller:
   cancel_action: vent             # a canceled or failed sequence vents both chambers
   status_period_s: 0.5
   max_pressure_kpa: {pa: 100.0}   # the actuator's setpoint limit (above 002 Fig. 13's 90 kPa)
+# 3-D view (role shape_view, node varstiff_shape_view, /varstiff/shape MarkerArray, frame palm):
+# the plant publishes /varstiff/centerline (the 4 identical fingers' constant-curvature neutral
+# lines, 002 Sec. 4) and /varstiff/container_pose (the load-test container, nan when none) every
+# 0.04 s; the view's section is derived from the model (sim/participants/varstiff_plant.py
+# varstiff_shape_view_section: fingers 100 mm from the axis, container as an upright cylinder).
+# A `shape_view:` section here (same keys as config/cavity_bench.yaml's) overrides it once the
+# bench-file schema (grippers._varstiff_fields) declares the key.

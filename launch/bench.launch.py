@@ -43,7 +43,15 @@ from launch import LaunchDescription
 PACKAGE = "soft_gripper_ros"
 NODES_FILE = "nodes.yaml"
 BENCH_FILE = "bench.yaml"
-HARDWARE_EXECUTABLES = ("valve_bank", "egripper_plant", "bench_sensors")
+HARDWARE_EXECUTABLES = (
+    "fault_injector",
+    "valve_bank",
+    "egripper_plant",
+    "bench_sensors",
+    "egripper_camera",
+    "egripper_shape_view",
+)
+"""The E-Gripper bench's participants besides the controller (grippers.GRIPPERS['egripper'])."""
 NODE_SETS = ("all", "hardware", "control")
 
 ARGUMENTS = {
@@ -93,6 +101,7 @@ def _run_parameters(
             "max_sim_time_s": max_sim_time_s,
         },
         "bench_sensors": {"seed": seed},
+        "egripper_camera": {"seed": seed},
         "grasp_controller": (
             {"autostart": autostart, "stop_when_done": stop_when_done} if autostart else {}
         ),
@@ -162,9 +171,12 @@ def _launch_setup(context, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003 (la
     if hardware:
         actions += [
             node("sim_clock"),
+            node("fault_injector"),
             node("valve_bank"),
             node("egripper_plant"),
             node("bench_sensors"),
+            node("egripper_camera"),
+            node("egripper_shape_view"),
         ]
     if control:
         actions.append(node("grasp_controller"))

@@ -33,6 +33,7 @@ CFG = load_cavity_bench()
 CHANNEL_OF = {a["name"]: a["channel"] for a in CFG["actuators"]}
 LASER = "/sensors/laser/fingertip"
 PRESSURE = "/sensors/pressure/p2"
+CENTERLINE = "/cavity/centerline"
 
 pytestmark = pytest.mark.skipif(not (BAG / "metadata.yaml").is_file(), reason="no cavity bag")
 
@@ -58,6 +59,8 @@ def test_rosbags_reads_every_message_of_the_cavity_bag() -> None:
             "/sensors/pressure/p1",
             LASER,
             "/grasp/status",
+            "/cavity/shape",
+            "/cavity/centerline",
         } <= topics
         assert not any(t.startswith("/_bench/") for t in topics)
         for conn, _t, raw in reader.messages():
@@ -71,7 +74,7 @@ def test_rosbags_reads_every_message_of_the_cavity_bag() -> None:
 
 @pytest.fixture(scope="module")
 def replay():
-    return rep.run_sweep(CFG, seed=SEED, record=(LASER, PRESSURE, "/grasp/status"))
+    return rep.run_sweep(CFG, seed=SEED, record=(LASER, PRESSURE, "/grasp/status", CENTERLINE))
 
 
 def test_replay_reproduces_the_cavity_bag(replay) -> None:
@@ -89,6 +92,22 @@ def test_replay_reproduces_the_cavity_bag(replay) -> None:
     pressures = [m.message.fluid_pressure for m in _messages(PRESSURE)]
     assert pressures == [v.pressure_pa for _, v in recorded[PRESSURE]]
     assert [m.message.range for m in _messages(LASER)] == [v.range_m for _, v in recorded[LASER]]
+    lines = [
+        [(q.position.x, q.position.y, q.position.z) for q in m.message.poses]
+        for m in _messages(CENTERLINE)
+    ]
+    assert len(lines) > 100 and lines == [list(v.xyz_m) for _, v in recorded[CENTERLINE]]
+    # the recorded 3-D view draws the recorded centerlines of 0.04 s before, per actuator
+    by_stamp = {
+        m.log_time_ns: np.array(line) for m, line in zip(_messages(CENTERLINE), lines, strict=True)
+    }
+    for m in _messages("/cavity/shape")[1:]:
+        stamp = m.message.markers[0].header.stamp
+        want = by_stamp[stamp.sec * 1_000_000_000 + stamp.nanosec].reshape(3, -1, 3)
+        strips = [k for k in m.message.markers if k.ns.startswith("finger/")]
+        assert [k.ns for k in strips] == ["finger/deg0", "finger/deg5", "finger/hybrid"]
+        for i, k in enumerate(strips):
+            np.testing.assert_allclose(np.array([(q.x, q.y, q.z) for q in k.points]), want[i])
     # the report of the bag is the report of the run, and what the recording wrote beside it
     assert rep.points_from_bag(CHANNEL_OF, BAG) == points
     rows = rep.summary_rows(points, rep.designs_of(CFG))

@@ -97,6 +97,18 @@ def test_the_shape_view_section_is_validated() -> None:
     raw["shape_view"]["period_s"] = -1.0
     with pytest.raises(CavityBenchError, match="shape_view.period_s=-1.0"):
         validate_cavity_bench(raw, "cavity_bench.yaml")
+    # a section without centerlines overrides the default view (one line per actuator)
+    raw["shape_view"] = {"period_s": 0.08}
+    validate_cavity_bench(raw, "cavity_bench.yaml")
+    raw["plant"] = {**raw["plant"], "centerline_period_s": None}
+    view = build_cavity("shape_view", raw, BuildOptions())
+    assert view.every == 8 and view.frame_id == "stand"
+    assert view.centerlines[0].fingers == ("deg0", "deg5", "hybrid")
+    plant_specs = {s.topic: s for s in build_cavity("plant", raw, BuildOptions()).outputs()}
+    assert plant_specs[CENTERLINE_TOPIC].every_ticks == 8  # the plant follows the view's period
+    raw["shape_view"] = {"period_s": 0.08, "frame_id": ""}
+    with pytest.raises(CavityBenchError, match="shape_view.frame_id"):
+        validate_cavity_bench(raw, "cavity_bench.yaml")
 
 
 def test_the_view_draws_every_actuator_at_its_period() -> None:

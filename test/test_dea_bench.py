@@ -57,9 +57,11 @@ def full_run():
 def test_dea_gripper_spec_roles_and_config() -> None:
     spec = gripper("dea")
     assert spec.roles == (
+        ("faults", "dea_fault_injector"),
         ("amplifier", "hv_amplifier"),
         ("plant", "dea_plant"),
         ("camera", "bench_camera"),
+        ("shape_view", "dea_shape_view"),
         ("controller", "dea_controller"),
     )
     cfg = load_bench_config(spec.bench_config)
@@ -67,13 +69,8 @@ def test_dea_gripper_spec_roles_and_config() -> None:
     b = _bench()
     # same-tick order of the graph = the spec's order (amplifier -> plant -> camera)
     assert [b.graph.names[i] for i in b.graph._order] == list(spec.node_names)  # noqa: SLF001
-    # the E-Gripper spec is untouched
-    assert gripper("egripper").node_names == (
-        "valve_bank",
-        "egripper_plant",
-        "bench_sensors",
-        "grasp_controller",
-    )
+    # the E-Gripper's node names stay their own (EXECUTABLES is keyed by node name)
+    assert not set(gripper("egripper").node_names) & set(spec.node_names)
 
 
 def test_voltage_steps_parse_and_reject_with_field_and_range() -> None:

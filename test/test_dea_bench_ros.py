@@ -58,7 +58,10 @@ def _spin_until(ctx, nodes, predicate, timeout_s=180.0):
 
 def test_ros_graph_reproduces_the_in_process_graph_exactly(rclpy_context) -> None:
     nodes = _nodes(rclpy_context)
-    amp, plant, cam, ctl = (n.participant for n in nodes[1:])
+    by_name = {n.get_name(): n.participant for n in nodes[1:]}
+    amp, plant, cam, ctl = (
+        by_name[SPEC.node_name(r)] for r in ("amplifier", "plant", "camera", "controller")
+    )
     try:
         assert _spin_until(rclpy_context, nodes, lambda: all(n.lock.finished for n in nodes[1:])), (
             "the lockstep did not finish"
@@ -97,8 +100,9 @@ def test_arm_service_and_a_users_voltage_command_over_ros(rclpy_context) -> None
 
     ctx = rclpy_context
     # no controller: the user is the only one commanding the amplifier
-    nodes = _nodes(ctx, SPEC.node_names[:3], max_ticks=0)
-    amp_node = nodes[1]
+    names = [SPEC.node_name(r) for r in ("faults", "amplifier", "plant")]
+    nodes = _nodes(ctx, names, max_ticks=0)
+    amp_node = nodes[2]
     amp = amp_node.participant
     pub = nodes[0].create_publisher(Float64, "/hv/hv/set_voltage", 10)
     client = nodes[0].create_client(SetBool, "/hv/arm")

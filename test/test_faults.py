@@ -499,6 +499,13 @@ def test_controller_aborts_on_no_pressure_rise_and_vents() -> None:
     graph.step()
     graph.step()
     assert ctl.fault_cause == ""
+    # the reset starts the checks afresh: the vented channels raise nothing, and the status
+    # heartbeat no longer repeats the cleared fault
+    for _ in range(60):
+        graph.step()
+    assert ctl.fault_cause == ""
+    last = rec[STATUS_TOPIC][-1][1]
+    assert last.level == 0 and last.message.startswith("reset: bench fault cleared"), last
 
 
 def test_controller_aborts_on_a_lost_sensor_and_a_supply_drop() -> None:

@@ -24,6 +24,8 @@ LAYOUTS = Path(__file__).resolve().parents[1] / "config" / "foxglove"
 FOR: dict[str, tuple[str, ...]] = {
     "egripper.json": ("egripper",),
     "dea.json": ("dea",),
+    "varstiff.json": ("varstiff",),
+    "cavity.json": ("cavity",),
     "generic.json": ("egripper", "dea"),
 }
 """The grippers each layout is for (the generic one: every gripper)."""
@@ -35,7 +37,8 @@ def bench_outputs(name: str) -> dict[str, PortSpec]:
     cfg = load_bench_config(spec.bench_config)
     participants = build_bench(cfg)
     roles = {r for r, _ in spec.roles}
-    participants.append(build_shape_view(name, cfg))
+    if "shape_view" not in roles:
+        participants.append(build_shape_view(name, cfg))
     if "camera" not in roles and name == "egripper":
         from soft_gripper_ros.sim.participants.camera import build_egripper_camera
 
@@ -123,6 +126,53 @@ def test_the_3d_panels_show_the_shape_topic_in_the_palm_frame(outputs) -> None:
         assert three_d["followTf"] == "palm"
         (image,) = [c for pid, c in layout["configById"].items() if pid.startswith("Image!")]
         assert image["imageMode"]["imageTopic"] == "/camera/image"
+
+
+@pytest.mark.parametrize(
+    ("file", "name", "frame"),
+    [("varstiff.json", "varstiff", "palm"), ("cavity.json", "cavity", "stand")],
+)
+def test_the_3d_panel_follows_the_frame_the_view_draws_in(file: str, name: str, frame: str) -> None:
+    """The varstiff and cavity layouts (no camera on these benches): the 3-D panel shows the
+    bench's shape topic in the frame its view publishes."""
+    from soft_gripper_ros.sim.participants.grippers import build_participant
+
+    cfg = load_bench_config(gripper(name).bench_config)
+    view = build_participant("shape_view", cfg)
+    layout = json.loads((LAYOUTS / file).read_text(encoding="utf-8"))
+    (three_d,) = [c for pid, c in layout["configById"].items() if pid.startswith("3D!")]
+    assert list(three_d["topics"]) == [view.topic] and three_d["topics"][view.topic]["visible"]
+    assert three_d["followTf"] == view.frame_id == frame
+
+
+def test_labelled_plot_paths_pick_the_labelled_entry() -> None:
+    """A plot of a labelled array's ``data[i]`` plots the entry its legend names."""
+    from soft_gripper_ros.sim.participants.varstiff_plant import LOAD_LABELS, STATE_LABELS
+
+    cavity = load_bench_config(gripper("cavity").bench_config)
+    names = [a["name"] for a in cavity["actuators"]]
+    labels = {
+        "/varstiff/state": STATE_LABELS,
+        "/varstiff/load": LOAD_LABELS,
+        "/cavity/chamber_pressure": names,
+        "/cavity/tip_displacement": [f"{n}.{q}" for n in names for q in ("lateral", "longit")],
+    }
+    legend_words = {"actuator": "actuator_pressure", "cavity": "cavity_pressure", "K": "stiffness"}
+    checked = 0
+    for file in ("varstiff.json", "cavity.json"):
+        layout = json.loads((LAYOUTS / file).read_text(encoding="utf-8"))
+        for pid, cfg in layout["configById"].items():
+            for path in cfg.get("paths", []):
+                m = re.fullmatch(r"(/[\w/]+)\.data\[(\d+)\]", path["value"])
+                if not m or m.group(1) not in labels:
+                    continue
+                label = labels[m.group(1)][int(m.group(2))]
+                word = path["label"].split(" ")[0]
+                assert legend_words.get(word, word.replace(" ", "_")) in label, (file, pid, path)
+                if "lateral" in pid or "longitudinal" in pid:
+                    assert pid.split("!")[1][:6] in label, (file, pid, path)
+                checked += 1
+    assert checked >= 12
 
 
 def test_the_check_catches_a_wrong_path(outputs) -> None:

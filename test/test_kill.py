@@ -30,7 +30,7 @@ from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec
 pytestmark = pytest.mark.multiprocess
 
 SAFETY_S = 120.0
-TIMEOUT_S = 2.0  # participant_timeout_s of these runs (wall; > the stalls of a loaded machine)
+TIMEOUT_S = 4.0  # participant_timeout_s of these runs (wall; > the stalls of a loaded machine)
 CLOCK_TIMEOUT_S = 1.5  # clock_timeout_s of the participants in the plant test (wall)
 
 

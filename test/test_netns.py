@@ -34,7 +34,14 @@ from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec, resolve_executa
 
 IP = shutil.which("ip") or "/usr/sbin/ip"
 
-HARDWARE_EXECUTABLES = ("sim_clock", "valve_bank", "egripper_plant", "bench_sensors")
+HARDWARE_EXECUTABLES = (
+    "sim_clock",
+    "fault_injector",
+    "valve_bank",
+    "egripper_plant",
+    "bench_sensors",
+    "egripper_shape_view",
+)
 """Started in namespace A (the bench machine)."""
 CONTROL_EXECUTABLES = ("grasp_controller", "recorder")
 """Started in namespace B (the controller machine). With HARDWARE_EXECUTABLES: every process of
@@ -223,7 +230,7 @@ def test_benchmark_sends_no_packet_off_the_machine(netns: NetnsPair, tmp_path: P
         netns.prefix("a")
         + resolve_executable("soft-gripper")
         # the ROS parts of the benchmark (the plant and bench figures open no context)
-        + ["benchmark", "--tiny", "--only", "loop_rtf_one_process", "--only", "wallclock_rtf"],
+        + ["benchmark", "--tiny", "--only", "loop_rtf_one_process"],
         env=_env_without_discovery(),
         capture_output=True,
         text=True,

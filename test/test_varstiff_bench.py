@@ -57,7 +57,14 @@ def _tick(k: int) -> TickInfo:
 
 def test_varstiff_gripper_spec_and_config() -> None:
     spec = gripper("varstiff")
-    assert [r for r, _ in spec.roles] == ["valve_bank", "vacuum", "plant", "sensors", "controller"]
+    assert [r for r, _ in spec.roles] == [
+        "valve_bank",
+        "vacuum",
+        "plant",
+        "sensors",
+        "shape_view",
+        "controller",
+    ]
     # the valve bank keeps the E-Gripper's executable name for the E-Gripper
     assert "valve_bank" not in spec.node_names
     assert spec.default_sequences == ("stiffen_and_hold", "load_test_general", "load_test_vs")

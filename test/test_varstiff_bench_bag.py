@@ -23,6 +23,7 @@ from soft_gripper_ros.sim.participants.grippers import (
     load_varstiff_bench,
     varstiff_params,
 )
+from soft_gripper_ros.sim.participants.varstiff_plant import MOUNT_RADIUS_M
 
 BAG = Path(__file__).resolve().parents[1] / "bags" / "varstiff" / "stiffen_and_hold"
 SEED = 1  # varstiff_sensors seed of bags/varstiff/stiffen_and_hold/params.yaml
@@ -124,8 +125,9 @@ def test_the_bag_holds_the_3d_view_of_the_run() -> None:
         for i, k in enumerate(strips):
             got = np.array([(q.x, q.y, q.z) for q in k.points])
             np.testing.assert_allclose(got, want[i], atol=1e-12)
-        bent = max(bent, float(np.max(np.abs(want[:, -1, :2]))) - 0.0)
-    assert bent < 0.08  # the tips moved in from the 80 mm mount radius: the fingers bent
+        inward = MOUNT_RADIUS_M - np.hypot(want[:, -1, 0], want[:, -1, 1])
+        bent = max(bent, float(inward.min()))
+    assert bent > 0.05  # the tips moved > 50 mm towards the axis: the view shows the bend
 
 
 def test_stiffen_and_hold_stiffens_and_holds_the_shape(replay) -> None:

@@ -148,3 +148,18 @@ def test_the_shape_view_is_a_role_of_the_bench_and_draws_the_plant(run) -> None:
         assert not [s for s in shapes.shapes if s.ns == "object"]  # no container in this test
         drawn += 1
     assert drawn == len(rec[SHAPE]) - 1
+
+
+def test_a_shape_view_section_overrides_the_derived_view_and_the_plant_follows() -> None:
+    cfg = {**CFG, "shape_view": {"period_s": 0.08}}
+    view = build_participant("shape_view", cfg, BuildOptions())
+    assert view.every == 8 and view.frame_id == "palm"
+    assert view.object is not None and view.object.topic == CONTAINER_POSE_TOPIC
+    assert view.object.shape == "cylinder"
+    general = VarStiffPlant(PARAMS.with_mode("general"))
+    assert view.object.size_m[0] == pytest.approx(
+        container_diameter_m(general.contact_angle_rad, L0, MOUNT_RADIUS_M)
+    )
+    plant = build_participant("plant", cfg, BuildOptions())
+    specs = {s.topic: s for s in plant.outputs()}
+    assert specs[CENTERLINE_TOPIC].every_ticks == specs[CONTAINER_POSE_TOPIC].every_ticks == 8

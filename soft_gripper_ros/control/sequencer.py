@@ -350,6 +350,12 @@ class GraspSequencer:
         self._seq = None
         self._ctx = None
 
+    def show_idle(self, word: str, message: str) -> None:
+        """An idle status naming ``word`` (e.g. a ``reset`` that cleared a bench fault), so the
+        heartbeat stops repeating the last sequence's outcome; no-op while a sequence runs."""
+        if not self.running:
+            self._set_status(Status(sequence=word, phase=Phase.IDLE, message=message))
+
     def _rejected(self, word: str, message: str) -> Status:
         return Status(sequence=word, phase=Phase.IDLE, outcome=Outcome.REJECTED, message=message)
 

@@ -125,6 +125,14 @@ class PressureSupervisor:
         if charge is not None:
             c.charge = bool(charge)
 
+    def reset(self, vented: bool = False) -> None:
+        """Forget the running timers (a ``reset``: the checks start afresh); ``vented``: every
+        channel was commanded to 0 and vented (an abort)."""
+        for c in self._ch.values():
+            c.low_since = c.high_since = None
+            if vented:
+                c.setpoint_pa, c.charge = 0.0, False
+
     def sample(self, channel: str, time_s: float, pressure_pa: float) -> None:
         """A transducer sample [Pa abs] (NaN: an invalid one) received at ``time_s``."""
         c = self._ch.get(channel)

@@ -543,13 +543,49 @@ class GraspMechanics:
         :param pull_force_n: cylinder force on the tension line [N] (>= 0 pulls away).
         :returns: :class:`MechanicsResult`.
         """
-        p = self.params
         theta = self.joint_angles(theta_rad)
         omega = self.joint_angles(omega_rad_s)
         x = np.asarray(state, dtype=np.float64)
-        torque, deriv, normal, normal_dir, chain, line_force, phase = self._core(
-            theta, omega, x, float(pull_force_n)
+        q = self.output_quantities(theta, omega, x, float(pull_force_n))
+        torque = q[0]
+        slip = q[5]
+        return MechanicsResult(
+            segment_torque_nm=torque @ SEGMENT_TO_JOINT,
+            joint_torque_nm=torque,
+            normal_force_n=q[2],
+            in_contact=q[3],
+            state_derivative=q[1],
+            object_position_m=q[4],
+            object_slip_m=slip,
+            pull_force_n=q[6],
+            grip_capacity_n=q[7],
+            marker_position_m=q[8],
+            fingertip_position_m=q[9],
+            rig_phase=self._phase(slip, float(x[IDX_SEPARATED]), float(pull_force_n)),
         )
+
+    def output_quantities(
+        self,
+        theta: NDArray[np.float64],
+        omega: NDArray[np.float64],
+        x: NDArray[np.float64],
+        pull: float,
+    ) -> tuple[Any, ...]:
+        """Hot path of the plant's outputs: :meth:`evaluate` without validating the inputs,
+        without the segment torques and the rig phase (the plant publishes neither), as a tuple
+        (identical numbers).
+
+        :param theta: (3, 15) float64 joint angles [rad], root first. Not validated.
+        :param omega: (3, 15) float64 joint rates [rad/s].
+        :param x: (n_states,) float64 mechanics state.
+        :param pull: cylinder force on the tension line [N].
+        :returns: ``(joint_torque_nm (3, 15), state_derivative, normal_force_n (3, 3),
+            in_contact (3, 3), object_position_m (3,), object_slip_m, pull_force_n,
+            grip_capacity_n, marker_position_m (3, 15, 3) view, fingertip_position_m (3, 3))``,
+            fresh arrays (the markers a view of a fresh array).
+        """
+        p = self.params
+        torque, deriv, normal, normal_dir, chain, line_force, _ = self._core(theta, omega, x, pull)
         slip = float(x[IDX_SLIP])
         if normal is None:
             normal_seg = np.zeros((N_FINGERS, N_SEGMENTS))
@@ -560,19 +596,17 @@ class GraspMechanics:
             capacity = float((normal * (p.mu_static * np.abs(n_ez.imag) + n_ez.real)).sum())
             capacity = max(capacity, 0.0)
         palm_xyz = self._base + (chain[:, :, None] * self._frame).real  # (3, 16, 3)
-        return MechanicsResult(
-            segment_torque_nm=torque @ SEGMENT_TO_JOINT,
-            joint_torque_nm=torque,
-            normal_force_n=normal_seg,
-            in_contact=normal_seg > 0.0,
-            state_derivative=deriv,
-            object_position_m=np.array([0.0, 0.0, self.seat_height_m + slip]),
-            object_slip_m=slip,
-            pull_force_n=line_force,
-            grip_capacity_n=capacity,
-            marker_position_m=palm_xyz[:, :N_JOINTS, :],
-            fingertip_position_m=palm_xyz[:, N_JOINTS, :].copy(),
-            rig_phase=phase,
+        return (
+            torque,
+            deriv,
+            normal_seg,
+            normal_seg > 0.0,
+            np.array([0.0, 0.0, self.seat_height_m + slip]),
+            slip,
+            line_force,
+            capacity,
+            palm_xyz[:, :N_JOINTS, :],
+            palm_xyz[:, N_JOINTS, :].copy(),
         )
 
     def torques_and_rates(

@@ -86,7 +86,6 @@ from soft_gripper_ros.models.pneumatics import (
 from soft_gripper_ros.models.regulator import (
     DRIVE_FIELDS,
     ValveDrive,
-    drive_vector,
     iso6358_flow_kg_s,
     regulator_openings,
 )
@@ -591,6 +590,23 @@ MAX_PRESSURE_STIFFNESS_STEP: float = 1.5
 pressure mode couples with the tip's mechanics into a numerical limit cycle, so keep margin)."""
 
 
+def _drive_row(drive: ValveDrive) -> tuple[float, ...]:
+    """:func:`regulator.drive_vector` as a tuple of floats (the same numbers, no array)."""
+    return (
+        drive.set_pressure_pa,
+        1.0 if drive.charge else 0.0,
+        drive.supply_pressure_pa,
+        drive.main_conductance_m3_s_pa,
+        drive.relief_conductance_m3_s_pa,
+        drive.critical_ratio,
+        drive.proportional_band_pa,
+        drive.relief_offset_pa,
+        drive.hose_volume_m3,
+        drive.charge_area_m2,
+        drive.exhaust_area_m2,
+    )
+
+
 class EGripperPlant:
     """The E-Gripper plant (state, derivatives, fixed-step RK4, outputs).
 
@@ -621,6 +637,8 @@ class EGripperPlant:
         # optional hot path (contact.GraspMechanics.torques_and_rates): same numbers as
         # evaluate() without the output-only quantities (markers, fingertips, capacity)
         self._fast_mechanics = getattr(mechanics, "torques_and_rates", None)
+        # and of outputs() (contact.GraspMechanics.output_quantities): evaluate() as a tuple
+        self._fast_outputs = getattr(mechanics, "output_quantities", None)
         segs = [params.segments[c % N_SEGMENTS] for c in range(N_FINGER_CHAMBERS)]
         joint_segs = [segs[c] for c in JOINT_CHAMBER]
         # one chamber of length L_j / 5 per joint (the equivalent chamber at theta_j = 5 theta_i)
@@ -834,29 +852,39 @@ class EGripperPlant:
             raise ModelError(f"drives={drives!r} must be {N_CHANNELS} ValveDrive (one per channel)")
         self._mode = "drive"
         self._drives = drives
-        d = self._drive_arrays = {
-            "set": np.array([v.set_pressure_pa for v in drives]),
-            "charge": np.array([v.charge for v in drives]),
-            "supply": np.array([v.supply_pressure_pa for v in drives]),
-            "c_main": np.array([v.main_conductance_m3_s_pa for v in drives]),
-            "c_relief": np.array([v.relief_conductance_m3_s_pa for v in drives]),
-            "b": np.array([v.critical_ratio for v in drives]),
-            "band": np.array([v.proportional_band_pa for v in drives]),
-            "offset": np.array([v.relief_offset_pa for v in drives]),
-            "volume": np.array([v.hose_volume_m3 for v in drives]),
+        # (4, 11) regulator.drive_vector rows in one array: the kernel's input (its apply_drive
+        # derives the chamber paths); the numpy model's per-field arrays are derived from the
+        # same numbers when it first needs them (_drive_state)
+        matrix = np.array([_drive_row(v) for v in drives], dtype=np.float64)
+        self._drive_fields = matrix.T.copy()  # one contiguous (4,) row per field
+        self._drive_numpy: tuple[dict[str, NDArray], NDArray, NDArray] | None = None
+        self._drive_matrix[:] = matrix
+        self._kernel_dirty = True
+
+    def _drive_state(self) -> tuple[dict[str, NDArray], NDArray, NDArray]:
+        """The held drives as the numpy model uses them: ``(per-field (4,) arrays, per-chamber
+        path area (10,) [m^2], per-chamber from-hose flag (10,))``, computed once per
+        :meth:`set_drives`."""
+        state = self._drive_numpy
+        if state is not None:
+            return state
+        fields = self._drive_fields
+        d = {
+            "set": fields[0],
+            "charge": fields[1] > 0.5,
+            "supply": fields[2],
+            "c_main": fields[3],
+            "c_relief": fields[4],
+            "b": fields[5],
+            "band": fields[6],
+            "offset": fields[7],
+            "volume": fields[8],
         }
         # per chamber: the valve path shared by the channel's n chambers (A / n) in series with
         # the chamber inlet (regulator module doc); charge -> from the hose, vent -> atmosphere
         ch = CHAMBER_CHANNEL_INDEX
         charge = d["charge"][ch]
-        valve = (
-            np.where(
-                charge,
-                np.array([v.charge_area_m2 for v in drives])[ch],
-                np.array([v.exhaust_area_m2 for v in drives])[ch],
-            )
-            / CHANNEL_MEMBERS[ch]
-        )
+        valve = np.where(charge, fields[9][ch], fields[10][ch]) / CHANNEL_MEMBERS[ch]
         inlet = self._inlet_area_m2
         with np.errstate(divide="ignore"):
             area = np.where(
@@ -864,11 +892,23 @@ class EGripperPlant:
                 1.0 / np.sqrt(1.0 / np.maximum(valve, 1e-300) ** 2 + 1.0 / inlet**2),
                 0.0,
             )
-        self._drive_path_area_m2 = area  # (10,)
-        self._drive_from_hose = charge  # (10,) bool
-        for k, v in enumerate(drives):
-            self._drive_matrix[k] = drive_vector(v)
-        self._kernel_dirty = True
+        state = self._drive_numpy = (d, area, charge)
+        return state
+
+    @property
+    def _drive_arrays(self) -> dict[str, NDArray]:
+        """Per-field (4,) arrays of the held drives (``set``, ``charge``, ``supply``, ...)."""
+        return self._drive_state()[0]
+
+    @property
+    def _drive_path_area_m2(self) -> NDArray:
+        """(10,) effective area of each chamber's valve path in series with its inlet [m^2]."""
+        return self._drive_state()[1]
+
+    @property
+    def _drive_from_hose(self) -> NDArray:
+        """(10,) bool: the chamber's path comes from the hose (charge) or vents."""
+        return self._drive_state()[2]
 
     def drives(self) -> tuple[ValveDrive, ...]:
         """The drives held now (channel order)."""
@@ -1085,17 +1125,26 @@ class EGripperPlant:
             x = self._x
             theta = x[_I_THETA].reshape(N_FINGERS, JOINTS_PER_FINGER)
             omega = x[_I_OMEGA].reshape(N_FINGERS, JOINTS_PER_FINGER)
-            r = self._mechanics.evaluate(
-                theta,
-                omega,
-                x[self._i_mech],
-                self.pull_force_command_n(float(x[LOAD_CYLINDER_INDEX])),
-            )
-            self._mech_cache = (
-                x,
-                np.asarray(r.joint_torque_nm, dtype=np.float64).reshape(-1),
-                np.asarray(r.state_derivative, dtype=np.float64),
-            )
+            pull = float(self.pull_force_command_n(float(x[LOAD_CYLINDER_INDEX])))
+            fast = self._fast_outputs
+            if fast is not None:
+                # contact.GraspMechanics.output_quantities: evaluate()'s numbers, fresh arrays
+                (torque, deriv, normal, in_contact, obj, slip, line, capacity, markers, tips) = (
+                    fast(theta, omega, x[self._i_mech], pull)
+                )
+                torque = torque.reshape(N_FINGERS, JOINTS_PER_FINGER)
+            else:
+                r = self._mechanics.evaluate(theta, omega, x[self._i_mech], pull)
+                torque = np.asarray(r.joint_torque_nm, dtype=np.float64).reshape(
+                    N_FINGERS, JOINTS_PER_FINGER
+                )
+                deriv = np.asarray(r.state_derivative, dtype=np.float64)
+                normal = np.array(r.normal_force_n, dtype=np.float64).reshape(3, 3)
+                in_contact = np.array(r.in_contact, dtype=bool).reshape(3, 3)
+                obj = np.array(r.object_position_m, dtype=np.float64)
+                slip, line, capacity = r.object_slip_m, r.pull_force_n, r.grip_capacity_n
+                markers, tips = r.marker_position_m, r.fingertip_position_m
+            self._mech_cache = (x, torque.reshape(-1), deriv)
             self._outputs = PlantOutputs(
                 time_s=self._time_s,
                 chamber_pressure_pa=x[_I_P].copy(),
@@ -1103,18 +1152,15 @@ class EGripperPlant:
                 segment_velocity_rad_s=omega @ JOINT_TO_SEGMENT_SUM,
                 joint_angle_rad=theta.copy(),
                 # generalised torque on the segment angle at equal joints (mean over its joints)
-                segment_moment_nm=-(
-                    np.asarray(r.joint_torque_nm, dtype=np.float64).reshape(3, JOINTS_PER_FINGER)
-                    @ SEGMENT_TO_JOINT
-                ),
-                marker_position_m=np.array(r.marker_position_m, dtype=np.float64),
-                fingertip_position_m=np.array(r.fingertip_position_m, dtype=np.float64),
-                in_contact=np.array(r.in_contact, dtype=bool).reshape(3, 3),
-                normal_force_n=np.array(r.normal_force_n, dtype=np.float64).reshape(3, 3),
-                object_position_m=np.array(r.object_position_m, dtype=np.float64),
-                object_slip_m=float(r.object_slip_m),
-                pull_force_n=float(r.pull_force_n),
-                grip_capacity_n=float(r.grip_capacity_n),
+                segment_moment_nm=-(torque @ SEGMENT_TO_JOINT),
+                marker_position_m=np.array(markers, dtype=np.float64),
+                fingertip_position_m=np.array(tips, dtype=np.float64),
+                in_contact=in_contact,
+                normal_force_n=normal,
+                object_position_m=obj,
+                object_slip_m=float(slip),
+                pull_force_n=float(line),
+                grip_capacity_n=float(capacity),
             )
         return self._outputs
 

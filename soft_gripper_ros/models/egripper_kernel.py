@@ -18,7 +18,9 @@ Integration: :func:`integrate` advances one ``plant.step(dt)`` in one compiled c
 the substep from the state (contact margin, as ``EGripperPlant.substep_now_s``), splits ``dt``
 exactly as :func:`soft_gripper_ros.models.integrators.substeps` and runs classical RK4 with the
 drives held. No Python runs per substep; the same inputs give bit-identical outputs (no parallel
-reductions, no fastmath). :func:`integrate_batch` does the same for N independent grippers
+reductions, no fastmath). Compiled with ``error_model="numpy"``: no Python division-by-zero checks
+in the loops (a division by zero gives inf/nan as in numpy, which ``EGripperPlant.step`` reports
+as a non-finite state); the arithmetic, and so every number, is unchanged. :func:`integrate_batch` does the same for N independent grippers
 (cost linear in N).
 
 Parameter layout: :class:`KernelModel` packs the plant's constants into a handful of arrays (a
@@ -116,7 +118,7 @@ _EB = _EXP_B
 _ISO = ISO6358_SCALE
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _orifice(p_a: float, p_b: float, area: float, lam: float, phi_lam: float) -> float:
     """001 Eq. (21)-(22) with the corrections of models/pneumatics.py, signed a -> b [kg/s]."""
     p_up = max(max(p_a, p_b), 1.0e-9)
@@ -131,7 +133,7 @@ def _orifice(p_a: float, p_b: float, area: float, lam: float, phi_lam: float) ->
     return sgn * (area * _COEFF) * p_up * phi
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _iso6358(p_a: float, p_b: float, c: float, b: float, lam: float) -> float:
     """ISO 6358 flow with the laminar continuation of models/regulator.py, signed a -> b."""
     hi = max(max(p_a, p_b), 1.0e-9)
@@ -147,7 +149,7 @@ def _iso6358(p_a: float, p_b: float, c: float, b: float, lam: float) -> float:
     return sgn * c * _ISO * hi * f
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs(
     x: NDArray[np.float64],
     out: NDArray[np.float64],
@@ -306,7 +308,7 @@ def rhs(
         out[I_OMEGA + i] = (torque[i] - joint[i, 1] * om) / joint[i, 0]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _mechanics(
     x: NDArray[np.float64],
     out: NDArray[np.float64],
@@ -489,7 +491,7 @@ def _mechanics(
     out[m0 + 2] = latch_dot
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def near_contact(
     x: NDArray[np.float64],
     fp: NDArray[np.float64],
@@ -529,7 +531,7 @@ def near_contact(
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def apply_drive(drive: NDArray[np.float64], chamber: NDArray[np.float64]) -> None:
     """Per-chamber path of the drives (EGripperPlant.set_drives): the directional valve's area
     shared by the channel's chambers in series with the chamber inlet, from the hose (charge)
@@ -539,14 +541,14 @@ def apply_drive(drive: NDArray[np.float64], chamber: NDArray[np.float64]) -> Non
         charge = drive[k, D_CHARGE] > 0.5
         valve = (drive[k, D_ACH] if charge else drive[k, D_AEX]) / chamber[c, 6]
         inlet = chamber[c, 5]
-        if valve > 1e-150:  # (numba raises on a float division by zero; numpy: same value)
+        if valve > 1e-150:  # (1 / valve**2 overflows below; numpy's model: the same value)
             chamber[c, 2] = 1.0 / math.sqrt(1.0 / valve**2 + 1.0 / inlet**2)
         else:
             chamber[c, 2] = 0.0
         chamber[c, 3] = 1.0 if charge else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _n_substeps(dt: float, h: float) -> tuple[int, float]:
     """integrators.substeps as (number of full steps, last step) without a list."""
     tol = 1.0e-9
@@ -555,7 +557,7 @@ def _n_substeps(dt: float, h: float) -> tuple[int, float]:
     return n_full, rest
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate(
     x: NDArray[np.float64],
     dt: float,
@@ -620,7 +622,7 @@ def integrate(
     return steps
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate_schedule(
     x: NDArray[np.float64],
     dts: NDArray[np.float64],
@@ -654,7 +656,7 @@ def integrate_schedule(
     return total
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate_batch(
     xs: NDArray[np.float64],
     dt: float,
@@ -833,8 +835,8 @@ class KernelModel:
             self.ports[:, 3] = plant._port_area[N_CH:]
         else:
             self.fp[F_MODE_PORTS] = 0.0
-            self.chamber[:, 2] = plant._drive_path_area_m2
-            self.chamber[:, 3] = plant._drive_from_hose
+            # the chamber paths from the held drives, as integrate() derives them
+            apply_drive(plant._drive_matrix, self.chamber)
 
     def args(self) -> tuple:
         """Arguments after ``(x, dt|out, fp, drive)`` of the kernels."""

@@ -13,6 +13,10 @@
     start_paused: false
     max_sim_time_s: 0.0
     startup_grace_s: 0.5
+    participant_timeout_s: 30.0
+    ack_timeout_s: 1.0
+    rejoin_settle_s: 0.5
+    heartbeat_period_s: 0.25
 /valve_bank:
   ros__parameters:
     bench_config: bench.yaml

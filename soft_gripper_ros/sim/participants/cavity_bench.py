@@ -178,7 +178,10 @@ def validate_cavity_bench(data: Mapping[str, Any], file: str) -> dict[str, Any]:
             file, "plant.laser_actuator", plant["laser_actuator"], f"must be one of {names}"
         )
     if top["shape_view"] is not None:
-        _validate_shape_view(top["shape_view"], names, file)
+        view = dict(top["shape_view"])
+        if "centerlines" not in view:  # overrides of the default view (period_s, ...)
+            view = {**cavity_shape_view_section(top), **view}
+        _validate_shape_view(view, names, file)
     try:
         load_valve_channels(top["valves"], tuple(top["channels"]))
     except ValveConfigError as exc:

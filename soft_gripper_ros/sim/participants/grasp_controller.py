@@ -163,6 +163,8 @@ class GraspController(Participant):
         self._local_replies: list[Status] = []
         self._logged_terminal: tuple | None = None
         """(level, line) for the host to log; the host drains it."""
+        self._joint_order: tuple[tuple[str, ...], list[int]] | None = None
+        """(joint names, index of each of SEGMENT_NAMES in them) of the last joint state."""
         self._handlers: dict[str, Any] = {}
         for ch in self.channels:
             self._handlers[pressure_topic(ch)] = lambda m, ch=ch: self._on_pressure(ch, m)
@@ -227,11 +229,17 @@ class GraspController(Participant):
             self.supervisor.sample(channel, self._now_s, msg.pressure_pa)
 
     def _on_joint_state(self, msg: Joints) -> None:
-        index = {n: i for i, n in enumerate(msg.names)}
-        order = [index[n] for n in SEGMENT_NAMES if n in index]
-        if len(order) != len(SEGMENT_NAMES):
-            self.log.append(("warn", f"joint_states names {list(msg.names)} lack {SEGMENT_NAMES}"))
-            return
+        names = msg.names
+        cached = self._joint_order
+        if cached is not None and cached[0] == names:  # the plant sends the same names
+            order = cached[1]
+        else:
+            index = {n: i for i, n in enumerate(names)}
+            order = [index[n] for n in SEGMENT_NAMES if n in index]
+            if len(order) != len(SEGMENT_NAMES):
+                self.log.append(("warn", f"joint_states names {list(names)} lack {SEGMENT_NAMES}"))
+                return
+            self._joint_order = (tuple(names), order)
         n = len(order)
         self.core.on_joint_state(
             [msg.position[i] for i in order],
@@ -266,6 +274,9 @@ class GraspController(Participant):
                 else "reset: no bench fault latched"
             )
             self.fault_cause = ""
+            if self.supervisor is not None:
+                self.supervisor.reset()
+            self.core.sequencer.show_idle(RESET_COMMAND, msg)
             self.log.append(("info", msg))
             self._local_replies.append(
                 Status(sequence=RESET_COMMAND, phase=Phase.IDLE, message=msg)
@@ -341,6 +352,8 @@ class GraspController(Participant):
         self.fault_cause = cause
         self.log.append(("warn", f"bench fault: {cause}; every channel vented"))
         status = self.core.sequencer.abort(cause, time_s)
+        if self.supervisor is not None:
+            self.supervisor.reset(vented=True)
         if not self.core.sequencer.running and status is not self.core.sequencer.status:
             self._local_replies.append(status)  # nothing ran: a reply names the fault
 

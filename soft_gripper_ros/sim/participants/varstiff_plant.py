@@ -129,11 +129,12 @@ LOAD_LABELS = (
 )
 """Labels of ``/varstiff/load``."""
 
-MOUNT_RADIUS_M: float = 0.08
+MOUNT_RADIUS_M: float = 0.10
 """Distance of each finger's root from the gripper axis [m]. 002 Fig. 12 gives no palm
-dimension: chosen so that the four 200 mm fingers, touching the container at the general
-gripper's 20 kPa contact angle (tip 43 mm towards the axis), hold a ~75 mm container (the
-view's only use of it)."""
+dimension: chosen so that the free fingers at the sequences' 60 kPa (54.6 deg, tips 88 mm
+towards the axis) stop short of the axis instead of crossing (the model has no finger-finger
+contact), and the fingers touching the container at the general gripper's 20 kPa contact angle
+(tips 43 mm in) hold a ~113 mm container (the view's only use of it)."""
 CENTERLINE_PERIOD_S: float = 0.04
 """Default period of the view topics [s] (25 Hz)."""
 CENTERLINE_POINTS: int = 21
