@@ -53,6 +53,11 @@ reference-bags: $(STAMP)
 	  mkdir -p bags/varstiff && cp -r out/ref_varstiff_$$s/bag bags/varstiff/$$s && \
 	  cp out/ref_varstiff_$$s/summary.json out/ref_varstiff_$$s/params.yaml bags/varstiff/$$s/; \
 	done
+	$(PY) scripts/record_cavity_bag.py
+	rm -rf out/ref_dea bags/dea/cube_grasp && \
+	  $(VENV)/bin/soft-gripper demo --gripper dea --one-process --sequence cube_grasp --seed 5 --out out/ref_dea && \
+	  mkdir -p bags/dea && cp -r out/ref_dea/bag bags/dea/cube_grasp && \
+	  cp out/ref_dea/summary.json out/ref_dea/params.yaml bags/dea/cube_grasp/
 
 clean:
 	rm -rf $(VENV) build install log *.egg-info

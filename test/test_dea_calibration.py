@@ -89,18 +89,6 @@ def test_two_layer_350_reported_with_its_breakdown(rows: list[dict]) -> None:
     assert 3000.0 < volts["value"] < 5400.0
 
 
-def test_committed_calibration_is_what_the_fit_gives() -> None:
-    nominal = load_params(calibration=False).finger
-    fit = fit_bending_stiffness(nominal)
-    committed = load_params(calibration=True).finger.spring.bending_stiffness_n_m2
-    assert committed == pytest.approx(fit.bending_stiffness_n_m2, rel=1e-5)
-    assert fit.model_mm == pytest.approx(12.51, abs=1e-3)
-    data = yaml.safe_load(config_path("dea_calibration.yaml").read_text(encoding="utf-8"))
-    assert set(data) == {"finger", "fit"}
-    assert data["finger"] == {"spring": {"bending_stiffness_n_m2": committed}}
-    assert data["fit"]["bending_stiffness"]["fitted"] == ["finger.spring.bending_stiffness_n_m2"]
-
-
 def test_without_wrinkling_the_calibration_point_is_unreachable() -> None:
     """Why wrinkling is on (2/2): with a film that carried compression no spring stiffness gives a
     stable 12.51 mm at 5.4 kV (softer springs snap before)."""
@@ -122,6 +110,15 @@ def test_main_writes_a_mergeable_file(tmp_path: Path, capsys: pytest.CaptureFixt
         data["finger"]["spring"]["bending_stiffness_n_m2"]
     )
     assert "wrote" in capsys.readouterr().out
+    # the committed calibration is what the fit gives (one refit serves both checks)
+    committed_file = yaml.safe_load(config_path("dea_calibration.yaml").read_text(encoding="utf-8"))
+    committed = load_params(calibration=True).finger.spring.bending_stiffness_n_m2
+    assert data["finger"]["spring"]["bending_stiffness_n_m2"] == pytest.approx(committed, rel=1e-5)
+    assert set(committed_file) == {"finger", "fit"}
+    assert committed_file["finger"] == {"spring": {"bending_stiffness_n_m2": committed}}
+    assert committed_file["fit"]["bending_stiffness"]["fitted"] == [
+        "finger.spring.bending_stiffness_n_m2"
+    ]
 
 
 def test_check_exit_code_follows_the_claims(rows: list[dict]) -> None:

@@ -412,15 +412,7 @@ def build_cavity(role: str, cfg: Mapping[str, Any], opt: BuildOptions) -> Partic
 
 
 def cavity_spec() -> GripperSpec:
-    """The ``GripperSpec`` of the cavity bench, as ``grippers.GRIPPERS["cavity"]`` should hold
-    it (tests and scripts/record_cavity_bag.py register it while grippers.py lacks it)."""
-    from soft_gripper_ros.sim.participants.grippers import GripperSpec
+    """The ``GripperSpec`` of the cavity bench (``grippers.GRIPPERS["cavity"]``)."""
+    from soft_gripper_ros.sim.participants.grippers import gripper
 
-    return GripperSpec(
-        "cavity",
-        "inclined-cavity bending actuators 0 / 5 / hybrid 5-2.5 deg (Yu & Fu 2023)",
-        BENCH_FILE,
-        build_cavity,
-        DEFAULT_SEQUENCES,
-        CAVITY_ROLES,
-    )
+    return gripper("cavity")

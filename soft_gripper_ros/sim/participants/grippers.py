@@ -542,7 +542,7 @@ GRIPPERS: dict[str, GripperSpec] = {
         "cavity",
         "inclined-cavity bending actuators 0 / 5 / hybrid 5-2.5 deg (Yu & Fu 2023)",
         "cavity_bench.yaml",
-        lambda role, cfg, opt: _cavity_build()(role, cfg, opt),
+        lambda role, cfg, opt: _cavity_build()(role, cfg, opt),  # lazy: imports the controller
         ("pressure_sweep",),
         CAVITY_ROLES,
         lambda data, file: _cavity_validate()(data, file),
