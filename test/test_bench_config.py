@@ -63,7 +63,10 @@ def test_invalid_fixture_names_file_key_path_value_range_unit() -> None:
             "tick_period_s must be given (s): lockstep tick; every hop between nodes costs "
             "one tick",
         ),
-        ({"tick": 0.01}, "tick=0.01 is an unknown key; allowed: calibration, camera_config, chamber_channels, "),
+        (
+            {"tick": 0.01},
+            "tick=0.01 is an unknown key; allowed: calibration, camera_config, chamber_channels, ",
+        ),
         (
             {"chamber_channels": ["p1", "p9"]},
             "chamber_channels=['p1', 'p9'] must be a non-empty list of strings from "

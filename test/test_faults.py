@@ -617,3 +617,16 @@ def test_applied_fault_commands_are_republished_and_a_replay_reproduces_them() -
     _, replayed, inj2 = run(applied)
     assert inj2.history == inj.history
     assert replayed == original
+
+
+def test_controller_names_a_silent_clock_at_once() -> None:
+    """Loss of /clock (the hosts' clock watchdog calls ``on_participants_lost(["sim_clock"])``):
+    with no tick coming there is no next step, so the controller's FAILED/error status is
+    returned for publication at once, naming the silent clock."""
+    graph, rec, ctl = _controlled([])
+    for _ in range(20):
+        graph.step()
+    (pub,) = ctl.on_participants_lost(["sim_clock"])
+    assert pub.topic == STATUS_TOPIC and pub.value.level == 2
+    assert "sim_clock silent" in pub.value.message
+    assert dict(pub.value.values)["outcome"] == "error"

@@ -303,19 +303,23 @@ class GraspController(Participant):
     def on_participants_lost(self, nodes: Sequence[str]) -> list[Published]:
         """Abort: a bench participant stopped; cancel the running sequence (the valve bank
         vents on its own) and say which participants were lost."""
-        msg = f"bench fault: participants {list(nodes)} stopped acknowledging (sim_clock)"
+        if list(nodes) == ["sim_clock"]:
+            msg = "bench fault: sim_clock silent (no tick within clock_timeout_s); bench in safe state"
+        else:
+            msg = f"bench fault: participants {list(nodes)} stopped acknowledging (sim_clock)"
         self.log.append(("warn", msg))
         if self.core.sequencer.running:
             self.core.on_command("cancel")
-        self._local_replies.append(
-            Status(
-                sequence=self.core.sequencer.status.sequence,
-                phase=Phase.FAILED,
-                outcome=Outcome.ERROR,
-                message=msg,
-            )
+        status = Status(
+            sequence=self.core.sequencer.status.sequence,
+            phase=Phase.FAILED,
+            outcome=Outcome.ERROR,
+            message=msg,
         )
-        return []
+        # published now (the host sends what this returns): without ticks there is no next step
+        return [
+            Published(STATUS_TOPIC, status_entry(status, self._now_s, self.core.autostart_done))
+        ]
 
     def call_service(self, name: str, request: Any) -> ServiceReply:
         if name == SET_CLOSED_SERVICE:

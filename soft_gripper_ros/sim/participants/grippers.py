@@ -269,7 +269,13 @@ def _varstiff_fields() -> tuple[Any, ...]:
         f("plant", {}, "plant participant settings", type=dict),
         f("sensors", {}, "pressure transducers: seed, pressure", type=dict),
         f("controller", {}, "controller settings", type=dict),
-        f("shape_view", None, "3-D view (sim/participants/shape_view.py)", type=dict, optional=True),
+        f(
+            "shape_view",
+            None,
+            "3-D view (sim/participants/shape_view.py)",
+            type=dict,
+            optional=True,
+        ),
         f("disabled_roles", [], "optional roles left out (shape_view)", type=list, item=str),
     )
     plant = (
