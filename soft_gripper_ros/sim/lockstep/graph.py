@@ -181,7 +181,10 @@ class Graph:
                 src = now if topic in same else previous
                 for v in src.get(topic, ()):
                     values.append((topic, v))
-            outs = [Published(o.topic, wire(o.value)) for o in part.step(tick, TickInputs(values))]
+            outs = []
+            for o in part.step(tick, TickInputs(values)):
+                w = wire(o.value)  # most values are already at wire precision (wire() is self)
+                outs.append(o if w is o.value else Published(o.topic, w))
             produced[self.names[i]] = outs
             for o in outs:
                 now[o.topic].append(o.value)

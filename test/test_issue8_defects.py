@@ -1,0 +1,287 @@
+"""Issue 8, "Where it stands": one regression test per numbered defect, driven from outside.
+
+The product is used as the issue's author used it: the console scripts started as processes
+(``bench_processes`` + ``Launcher``, stopped by PID), a plain rclpy node of the test publishing
+with plain VOLATILE publishers, plain service clients, and the bag read with ``rosbags``. One
+bench (module fixture) serves defects 1, 2 and 6; defects 3, 4 and 5 are covered by existing
+tests of exactly this kind, referenced below (imported and checked to exist, not re-run here).
+Every wait is on simulated time or on messages; the wall-clock limits are safety nets.
+
+| defect | test | what the old code did (d5684ff, 2026-12-12, before the fixes) |
+|---|---|---|
+| 1 user commands missing from the bag / stamped wrong, floods all recorded | :func:`test_defect_1_user_commands_in_the_bag_as_applied_and_replayable` | OLD_1 |
+| 2 services drop calls | :func:`test_defect_2_every_service_call_of_a_burst_is_answered` | OLD_2 |
+| 3 SIGTERM not clean | ``test_kill.py::test_clock_hang_then_sigkill_plant_only_the_plant_is_dropped_then_sigterm_stops_all`` (SIGTERM of the whole running graph at once: every node exits 0 within 2 s, bag complete) | see :func:`test_defect_3_to_5_are_covered_by_the_kill_and_durability_tests` |
+| 4 killed recorder's bag unreadable | ``test_bag_durability.py::test_recorder_sigkill_leaves_a_bag_that_repair_makes_whole`` (the recorder node SIGKILLed; mcap's indexed reader and rosbags after ``repair``) and ``test_sigkill_before_the_first_chunk_leaves_a_bag_tools_open`` | idem |
+| 5 a dead participant freezes everything, silently | ``test_kill.py``: both tests (recorder, controller, plant SIGKILLed: named on /diagnostics, the valves vent, /grasp/status names the plant, the clock goes on, the recorder optional) | idem |
+| 6 1 MB /grasp/command echoed into a 2 MB /grasp/status | :func:`test_defect_6_oversized_command_gives_a_bounded_status` | OLD_6 |
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from soft_gripper_ros.demo import bench_processes
+from soft_gripper_ros.sim.launcher import Launcher
+
+pytestmark = pytest.mark.multiprocess
+
+SAFETY_S = 120.0
+"""Wall-clock safety net of every wait (the conditions themselves are on simulated time)."""
+REAL_TIME_FACTOR = 1.0
+"""The bench at wall-clock pace (the launch file's default): the run's length in simulated time
+is then known in advance without depending on how fast this machine steps it."""
+MAX_SIM_S = 5.0
+"""The run ends here (the clock's final tick); the tests of defects 2 and 6 fit well before."""
+TICK_NS = 10_000_000
+BURST = 100
+"""Setpoints per burst (defect 1)."""
+SETPOINT0_PA = 20_000.0
+"""First setpoint of the burst [Pa gauge]; setpoint k is SETPOINT0_PA + k (distinct values)."""
+CALLS = 200
+"""Calls per service in the burst (defect 2, as in the issue)."""
+ANSWER_WITHIN_SIM_S = 2.0
+"""Every call must be answered within this much simulated time of the burst."""
+STATUS_LIMIT_BYTES = 1000
+"""A /grasp/status message (serialized) must stay below this (defect 6)."""
+
+
+class Bench:
+    """The running bench, the test's plain node and what it saw."""
+
+    def __init__(self, out: Path, launcher: Launcher, obs: Any, ctx: Any) -> None:
+        self.out = out
+        self.launcher = launcher
+        self.obs = obs
+        self.ctx = ctx
+        self.status_sizes: list[tuple[int, int]] = []  # (sim ns, serialized bytes)
+        self.burst: dict[str, Any] = {}
+
+
+@pytest.fixture(scope="module")
+def bench(tmp_path_factory: pytest.TempPathFactory):
+    """The E-Gripper bench, one process per node with the recorder, no autostart; the test's
+    node sends defect 1's bursts right after tick 0 (so the replay window is short)."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import Bool, Float64
+    from test_kill import Observer
+
+    from soft_gripper_ros.nodes.lockstep_ros import LOCKSTEP_QOS
+
+    out = tmp_path_factory.mktemp("issue8")
+    specs = bench_processes(out, [], REAL_TIME_FACTOR, 1, record=True, max_sim_time_s=MAX_SIM_S)
+    with Launcher(out / "logs") as launcher:
+        ctx = Context()
+        rclpy.init(context=ctx, domain_id=launcher.domain_id)
+        node = rclpy.create_node("issue8_user", context=ctx)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+        obs = Observer(ex, node, launcher)
+        b = Bench(out, launcher, obs, ctx)
+
+        def on_clock(msg: Clock) -> None:
+            obs.sim_ns[0] = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+
+        def on_diag(msg: DiagnosticArray) -> None:
+            stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            for s in msg.status:
+                level = s.level[0] if isinstance(s.level, bytes) else int(s.level)
+                obs.diag.append((stamp, s.name, level, s.message, {v.key: v.value for v in s.values}))
+
+        def on_status(msg: DiagnosticStatus) -> None:
+            obs.status.append((msg.message, {v.key: v.value for v in msg.values}))
+
+        def on_status_raw(data: bytes) -> None:
+            b.status_sizes.append((obs.sim_ns[0], len(data)))
+
+        node.create_subscription(Clock, "/clock", on_clock, 10)
+        node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, LOCKSTEP_QOS)
+        node.create_subscription(DiagnosticStatus, "/grasp/status", on_status, LOCKSTEP_QOS)
+        node.create_subscription(
+            DiagnosticStatus, "/grasp/status", on_status_raw, LOCKSTEP_QOS, raw=True
+        )
+        # plain volatile publishers, as the README shows (depth 10, reliable, volatile)
+        setpoint = node.create_publisher(Float64, "/valves/p1/set_pressure", 10)
+        directional = node.create_publisher(Bool, "/valves/p1/directional", 10)
+        try:
+            for spec in specs:
+                launcher.start(spec)
+            obs.spin_until(
+                lambda: setpoint.get_subscription_count() > 0
+                and directional.get_subscription_count() > 0,
+                "the valve bank subscribes to the command topics",
+            )
+            obs.spin_until(lambda: obs.sim_ns[0] > 0, "the first ticks")
+            # defect 1: a burst of setpoints, then a burst of toggles ending in 'charge'
+            b.burst["t0_ns"] = obs.sim_ns[0]
+            for k in range(BURST):
+                setpoint.publish(Float64(data=SETPOINT0_PA + k))
+            for k in range(BURST + 1):
+                directional.publish(Bool(data=k % 2 == 0))
+            obs.run_sim(1.0)
+            b.burst["t1_ns"] = obs.sim_ns[0]
+            yield b
+        finally:
+            ex.shutdown()
+            node.destroy_node()
+            rclpy.shutdown(context=ctx)
+            launcher.stop_all()
+
+
+def test_defect_6_oversized_command_gives_a_bounded_status(bench: Bench) -> None:
+    """Defect 6: a 1 MB /grasp/command is rejected with a bounded echo: every /grasp/status
+    message stays below 1 kB and the rejection is visible."""
+    from std_msgs.msg import String
+
+    obs = bench.obs
+    pub = obs.node.create_publisher(String, "/grasp/command", 10)
+    obs.spin_until(lambda: pub.get_subscription_count() > 0, "the controller subscribes")
+    n_status = len(obs.status)
+    sent_ns = obs.sim_ns[0]
+    pub.publish(String(data="x" * 1_000_000))
+    obs.run_sim(1.0)  # the status goes out on change and every 0.5 s
+    after = [s for t, s in bench.status_sizes if t >= sent_ns]
+    assert after, "no /grasp/status after the command"
+    assert max(s for _, s in bench.status_sizes) < STATUS_LIMIT_BYTES, max(bench.status_sizes)
+    texts = [m for m, _ in obs.status[n_status:]] + [d[3] for d in obs.diag if d[0] >= sent_ns]
+    assert any("1000000" in t for t in texts), texts[-5:]  # the rejection names the length
+    obs.node.destroy_publisher(pub)
+
+
+def test_defect_2_every_service_call_of_a_burst_is_answered(bench: Bench) -> None:
+    """Defect 2: 200 /gripper/set_closed + 200 /grasp/cancel calls sent at once (plain clients,
+    a response queue deeper than the calls in flight): every call answered, a refusal with its
+    reason."""
+    from rclpy.qos import QoSProfile
+    from std_srvs.srv import SetBool, Trigger
+
+    obs = bench.obs
+    deep = QoSProfile(depth=2 * CALLS)
+    close = obs.node.create_client(SetBool, "/gripper/set_closed", qos_profile=deep)
+    cancel = obs.node.create_client(Trigger, "/grasp/cancel", qos_profile=deep)
+    obs.spin_until(
+        lambda: close.service_is_ready() and cancel.service_is_ready(), "the services"
+    )
+    futures = []
+    for _ in range(CALLS):
+        futures.append(close.call_async(SetBool.Request(data=True)))
+        futures.append(cancel.call_async(Trigger.Request()))
+    sent_ns = obs.sim_ns[0]
+    deadline_ns = sent_ns + int(ANSWER_WITHIN_SIM_S * 1e9)
+    obs.spin_until(
+        lambda: all(f.done() for f in futures) or obs.sim_ns[0] >= deadline_ns,
+        "the answers or the simulated deadline",
+    )
+    answered = sum(f.done() for f in futures)
+    assert answered == len(futures), (
+        f"{answered} of {len(futures)} calls answered within {ANSWER_WITHIN_SIM_S} s simulated"
+    )
+    for f in futures:
+        r = f.result()
+        assert r.success or r.message, r  # refused with its reason
+    assert any(f.result().success for f in futures)
+    obs.node.destroy_client(close)
+    obs.node.destroy_client(cancel)
+
+
+def test_defect_3_to_5_are_covered_by_the_kill_and_durability_tests() -> None:
+    """Defects 3, 4 and 5 are tested on the real console scripts by the tests named in the
+    module docstring; this checks they still exist (a rename must update the table)."""
+    import test_bag_durability
+    import test_kill
+
+    assert callable(
+        test_kill.test_clock_hang_then_sigkill_plant_only_the_plant_is_dropped_then_sigterm_stops_all
+    )
+    assert callable(test_kill.test_sigkill_recorder_and_controller_then_the_controller_rejoins)
+    assert callable(test_bag_durability.test_recorder_sigkill_leaves_a_bag_that_repair_makes_whole)
+    assert callable(
+        test_bag_durability.test_sigkill_before_the_first_chunk_leaves_a_bag_tools_open
+    )
+
+
+def _bag_rows(bag: Path) -> dict[str, list[tuple[int, Any]]]:
+    """Every message of the bag by topic, read with rosbags: (log time ns, message)."""
+    from rosbags.highlevel import AnyReader
+
+    rows: dict[str, list[tuple[int, Any]]] = {}
+    with AnyReader([bag]) as reader:
+        for conn, t, raw in reader.messages():
+            rows.setdefault(conn.topic, []).append((t, reader.deserialize(raw, conn.msgtype)))
+    return rows
+
+
+def test_defect_1_user_commands_in_the_bag_as_applied_and_replayable(bench: Bench) -> None:
+    """Defect 1 (last: it ends the run and reads the bag). The bursts the fixture sent from
+    plain volatile publishers are in the bag, only as applied: per tick at most one of them
+    (latest wins), fewer than were sent, the burst's last value among them; stamped with the
+    tick that applied them (the p1 chambers start filling there); and a replay of the bag's
+    valve commands into a fresh (in-process) bench reproduces the joint states."""
+    obs = bench.obs
+    obs.may_exit.add("sim_clock")
+    clock = bench.launcher.procs["sim_clock"]
+    obs.spin_until(lambda: clock.poll() is not None, "the run's end at max_sim_time_s")
+    assert clock.returncode == 0, bench.launcher.log_tail("sim_clock")
+    codes = {"recorder": bench.launcher.stop("recorder")}
+    assert codes["recorder"] == 0, bench.launcher.log_tail("recorder")
+    rows = _bag_rows(bench.out / "bag")
+
+    t0, t1 = bench.burst["t0_ns"], bench.burst["t1_ns"]
+    sent = {SETPOINT0_PA + k for k in range(BURST)}
+    ours = [(t, m.data) for t, m in rows.get("/valves/p1/set_pressure", []) if m.data in sent]
+    assert ours, "none of the user's setpoints (volatile publisher) is in the bag"
+    stamps = [t for t, _ in ours]
+    assert len(set(stamps)) == len(stamps), "more than one of the burst per tick"
+    assert len(ours) < BURST, f"all {len(ours)} setpoints of the burst recorded, not the applied"
+    assert ours[-1][1] == SETPOINT0_PA + BURST - 1, "latest wins: the burst's last is applied"
+    assert [v for _, v in ours] == sorted(v for _, v in ours), "applied in the order sent"
+    assert all(t0 <= t <= t1 and t % TICK_NS == 0 for t in stamps), (t0, t1, stamps)
+    toggles = [
+        (t, m.data)
+        for t, m in rows.get("/valves/p1/directional", [])
+        if t0 <= t <= t1 and m.data is True
+    ]
+    assert toggles, "the user's 'charge' is not in the bag"
+
+    # the stamp is the tick it takes effect from: the p1 chambers are at rest before
+    first = min(min(stamps), min(t for t, _ in toggles))
+    chamber = {t: np.array(m.data) for t, m in rows["/egripper/chamber_pressure"]}
+    rest = chamber[0][0]  # chamber 0 is on channel p1 (config/bench.yaml chamber_channels)
+    assert all(chamber[t][0] == rest for t in chamber if t < first - TICK_NS)
+    assert chamber[t1][0] > rest + 5_000.0, "the user's setpoint did not fill the p1 chambers"
+
+    # the replay: the bag's valve and rig commands (the controller's and the applied users')
+    from soft_gripper_ros.nodes.codecs import CODECS
+    from soft_gripper_ros.sim.inprocess import Bench as PureBench
+    from soft_gripper_ros.sim.lockstep.graph import Graph
+    from soft_gripper_ros.sim.participants.replay import Replay
+
+    pure = PureBench(seed=1)
+    ports = {p.topic: p for p in pure.controller.outputs()}
+    commands = [
+        (t, topic, CODECS[ports[topic].kind].decode(m))
+        for topic, msgs in rows.items()
+        if topic in ports and topic.startswith(("/valves/", "/rig/"))
+        for t, m in msgs
+    ]
+    joints = {t: m for t, m in rows["/egripper/joint_states"]}
+    replay = Replay(commands, [ports[t] for t in sorted({c[1] for c in commands})])
+    graph = Graph([pure.valves, pure.plant, pure.sensors, replay], TICK_NS)
+    worst = 0.0
+    moved = 0.0
+    for k in range(t1 // TICK_NS + 1):
+        graph.step()
+        got = pure.plant.last_outputs.segment_angle_rad.reshape(-1)
+        want = np.array(joints[k * TICK_NS].position)
+        worst = max(worst, float(np.max(np.abs(got - want))))
+        moved = max(moved, float(np.max(np.abs(got))))
+    assert worst <= 1e-9, f"replay differs by {worst:.3g} rad"
+    assert moved > 0.01, "the replayed commands did not move the fingers"
