@@ -48,10 +48,10 @@ HARDWARE_EXECUTABLES = (
     "valve_bank",
     "egripper_plant",
     "bench_sensors",
-    "egripper_camera",
     "egripper_shape_view",
 )
-"""The E-Gripper bench's participants besides the controller (grippers.GRIPPERS['egripper'])."""
+"""The E-Gripper bench's participants besides the controller (grippers.GRIPPERS['egripper'],
+the camera left out as in config/bench.yaml disabled_roles)."""
 NODE_SETS = ("all", "hardware", "control")
 
 ARGUMENTS = {
@@ -101,7 +101,6 @@ def _run_parameters(
             "max_sim_time_s": max_sim_time_s,
         },
         "bench_sensors": {"seed": seed},
-        "egripper_camera": {"seed": seed},
         "grasp_controller": (
             {"autostart": autostart, "stop_when_done": stop_when_done} if autostart else {}
         ),
@@ -175,7 +174,6 @@ def _launch_setup(context, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003 (la
             node("valve_bank"),
             node("egripper_plant"),
             node("bench_sensors"),
-            node("egripper_camera"),
             node("egripper_shape_view"),
         ]
     if control:

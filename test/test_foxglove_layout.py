@@ -32,10 +32,11 @@ FOR: dict[str, tuple[str, ...]] = {
 
 
 def bench_outputs(name: str) -> dict[str, PortSpec]:
-    """Every user-facing output of a gripper's bench: its roles, its shape view, its camera."""
+    """Every user-facing output of a gripper's bench: every role, the optional ones a bench file
+    may disable included (the E-Gripper camera is off by default: its panels show once it is on)."""
     spec = gripper(name)
     cfg = load_bench_config(spec.bench_config)
-    participants = build_bench(cfg)
+    participants = build_bench({**cfg, "disabled_roles": []})
     roles = {r for r, _ in spec.roles}
     if "shape_view" not in roles:
         participants.append(build_shape_view(name, cfg))

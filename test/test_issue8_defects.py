@@ -7,14 +7,32 @@ bench (module fixture) serves defects 1, 2 and 6; defects 3, 4 and 5 are covered
 tests of exactly this kind, referenced below (imported and checked to exist, not re-run here).
 Every wait is on simulated time or on messages; the wall-clock limits are safety nets.
 
-| defect | test | what the old code did (d5684ff, 2026-12-12, before the fixes) |
-|---|---|---|
-| 1 user commands missing from the bag / stamped wrong, floods all recorded | :func:`test_defect_1_user_commands_in_the_bag_as_applied_and_replayable` | OLD_1 |
-| 2 services drop calls | :func:`test_defect_2_every_service_call_of_a_burst_is_answered` | OLD_2 |
-| 3 SIGTERM not clean | ``test_kill.py::test_clock_hang_then_sigkill_plant_only_the_plant_is_dropped_then_sigterm_stops_all`` (SIGTERM of the whole running graph at once: every node exits 0 within 2 s, bag complete) | see :func:`test_defect_3_to_5_are_covered_by_the_kill_and_durability_tests` |
-| 4 killed recorder's bag unreadable | ``test_bag_durability.py::test_recorder_sigkill_leaves_a_bag_that_repair_makes_whole`` (the recorder node SIGKILLed; mcap's indexed reader and rosbags after ``repair``) and ``test_sigkill_before_the_first_chunk_leaves_a_bag_tools_open`` | idem |
-| 5 a dead participant freezes everything, silently | ``test_kill.py``: both tests (recorder, controller, plant SIGKILLed: named on /diagnostics, the valves vent, /grasp/status names the plant, the clock goes on, the recorder optional) | idem |
-| 6 1 MB /grasp/command echoed into a 2 MB /grasp/status | :func:`test_defect_6_oversized_command_gives_a_bounded_status` | OLD_6 |
+Defects, their tests, and what the old code did (d5684ff, 2026-12-12, before the issue-8 fixes;
+this file run in a worktree of it with PYTHONPATH on the old tree, its nodes started from the
+old modules, 2026-12-15; every test below failed there and passes on main):
+
+1. User commands missing from the bag or stamped wrong, floods recorded whole:
+   :func:`test_defect_1_user_commands_in_the_bag_as_applied_and_replayable`. d5684ff: all 100
+   setpoints of the burst in the bag, every one stamped 4.998 s (the last tick, when the
+   recorder was stopped) instead of the ~0.02 s tick that applied them.
+2. Services drop calls: :func:`test_defect_2_every_service_call_of_a_burst_is_answered`.
+   d5684ff: 40 of 400 calls answered within 2 s of simulated time (the issue saw 32).
+3. SIGTERM not clean: ``test_kill.py::test_clock_hang_then_sigkill_plant_only_the_plant_is_
+   dropped_then_sigterm_stops_all`` (SIGTERM of the whole running graph at once: every node
+   exits 0 within 2 s, the bag complete).
+4. A killed recorder's bag unreadable: ``test_bag_durability.py::test_recorder_sigkill_leaves_a_
+   bag_that_repair_makes_whole`` (the recorder node SIGKILLed; mcap's indexed reader and rosbags
+   after ``repair``), ``test_sigkill_before_the_first_chunk_leaves_a_bag_tools_open``.
+5. A dead participant freezes everything, silently: both tests of ``test_kill.py`` (recorder,
+   controller, plant SIGKILLed: named on /diagnostics, the valves vent, /grasp/status names the
+   plant, the clock goes on; the recorder optional).
+   For 3-5, :func:`test_defect_3_to_5_are_covered_by_the_kill_and_durability_tests` keeps the
+   references true. d5684ff: those modules do not import there (``bag.repair``,
+   ``bag.reader.CompleteRecords``, ``sim.domain.init_context`` are absent), so they were not
+   re-run on the old nodes; the issue's measurements stand for the old behaviour.
+6. A 1 MB /grasp/command echoed whole into /grasp/status:
+   :func:`test_defect_6_oversized_command_gives_a_bounded_status`. d5684ff: a /grasp/status
+   message of 2,000,457 bytes.
 """
 
 from __future__ import annotations
@@ -37,6 +55,8 @@ REAL_TIME_FACTOR = 1.0
 is then known in advance without depending on how fast this machine steps it."""
 MAX_SIM_S = 5.0
 """The run ends here (the clock's final tick); the tests of defects 2 and 6 fit well before."""
+WATCHDOG_S = 60.0
+"""ack_timeout_s of the clock and clock_timeout_s of the participants (wall) in this run."""
 TICK_NS = 10_000_000
 BURST = 100
 """Setpoints per burst (defect 1)."""
@@ -77,7 +97,20 @@ def bench(tmp_path_factory: pytest.TempPathFactory):
     from soft_gripper_ros.nodes.lockstep_ros import LOCKSTEP_QOS
 
     out = tmp_path_factory.mktemp("issue8")
-    specs = bench_processes(out, [], REAL_TIME_FACTOR, 1, record=True, max_sim_time_s=MAX_SIM_S)
+    names = [s.name for s in bench_processes(out, [], REAL_TIME_FACTOR, 1, record=True)]
+    # the watchdogs at wall-clock pace (1 s ack, 3 s clock) would drop a node of a loaded CI
+    # machine; this test is not about them (test_kill.py, test_watchdog.py are)
+    overrides = {n: {"clock_timeout_s": WATCHDOG_S} for n in names if n != "sim_clock"}
+    overrides["sim_clock"] = {"ack_timeout_s": WATCHDOG_S}
+    specs = bench_processes(
+        out,
+        [],
+        REAL_TIME_FACTOR,
+        1,
+        record=True,
+        max_sim_time_s=MAX_SIM_S,
+        overrides=overrides,
+    )
     with Launcher(out / "logs") as launcher:
         ctx = Context()
         rclpy.init(context=ctx, domain_id=launcher.domain_id)
@@ -94,7 +127,9 @@ def bench(tmp_path_factory: pytest.TempPathFactory):
             stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
             for s in msg.status:
                 level = s.level[0] if isinstance(s.level, bytes) else int(s.level)
-                obs.diag.append((stamp, s.name, level, s.message, {v.key: v.value for v in s.values}))
+                obs.diag.append(
+                    (stamp, s.name, level, s.message, {v.key: v.value for v in s.values})
+                )
 
         def on_status(msg: DiagnosticStatus) -> None:
             obs.status.append((msg.message, {v.key: v.value for v in msg.values}))
@@ -108,15 +143,20 @@ def bench(tmp_path_factory: pytest.TempPathFactory):
         node.create_subscription(
             DiagnosticStatus, "/grasp/status", on_status_raw, LOCKSTEP_QOS, raw=True
         )
-        # plain volatile publishers, as the README shows (depth 10, reliable, volatile)
-        setpoint = node.create_publisher(Float64, "/valves/p1/set_pressure", 10)
-        directional = node.create_publisher(Bool, "/valves/p1/directional", 10)
+        # plain volatile publishers (reliable, volatile, the default QoS), deep enough that
+        # DDS delivers the burst as a burst: with depth 10 the writer drops unacknowledged
+        # samples and the repair spreads the rest over many ticks (52 of 100 applied, one a
+        # tick, measured), which is no test of the per-tick policy
+        setpoint = node.create_publisher(Float64, "/valves/p1/set_pressure", BURST)
+        directional = node.create_publisher(Bool, "/valves/p1/directional", BURST + 1)
         try:
             for spec in specs:
                 launcher.start(spec)
             obs.spin_until(
-                lambda: setpoint.get_subscription_count() > 0
-                and directional.get_subscription_count() > 0,
+                lambda: (
+                    setpoint.get_subscription_count() > 0
+                    and directional.get_subscription_count() > 0
+                ),
                 "the valve bank subscribes to the command topics",
             )
             obs.spin_until(lambda: obs.sim_ns[0] > 0, "the first ticks")
@@ -126,6 +166,7 @@ def bench(tmp_path_factory: pytest.TempPathFactory):
                 setpoint.publish(Float64(data=SETPOINT0_PA + k))
             for k in range(BURST + 1):
                 directional.publish(Bool(data=k % 2 == 0))
+            b.burst["sent_ns"] = obs.sim_ns[0]
             obs.run_sim(1.0)
             b.burst["t1_ns"] = obs.sim_ns[0]
             yield b
@@ -167,9 +208,7 @@ def test_defect_2_every_service_call_of_a_burst_is_answered(bench: Bench) -> Non
     deep = QoSProfile(depth=2 * CALLS)
     close = obs.node.create_client(SetBool, "/gripper/set_closed", qos_profile=deep)
     cancel = obs.node.create_client(Trigger, "/grasp/cancel", qos_profile=deep)
-    obs.spin_until(
-        lambda: close.service_is_ready() and cancel.service_is_ready(), "the services"
-    )
+    obs.spin_until(lambda: close.service_is_ready() and cancel.service_is_ready(), "the services")
     futures = []
     for _ in range(CALLS):
         futures.append(close.call_async(SetBool.Request(data=True)))
@@ -203,9 +242,7 @@ def test_defect_3_to_5_are_covered_by_the_kill_and_durability_tests() -> None:
     )
     assert callable(test_kill.test_sigkill_recorder_and_controller_then_the_controller_rejoins)
     assert callable(test_bag_durability.test_recorder_sigkill_leaves_a_bag_that_repair_makes_whole)
-    assert callable(
-        test_bag_durability.test_sigkill_before_the_first_chunk_leaves_a_bag_tools_open
-    )
+    assert callable(test_bag_durability.test_sigkill_before_the_first_chunk_leaves_a_bag_tools_open)
 
 
 def _bag_rows(bag: Path) -> dict[str, list[tuple[int, Any]]]:
@@ -226,24 +263,35 @@ def test_defect_1_user_commands_in_the_bag_as_applied_and_replayable(bench: Benc
     tick that applied them (the p1 chambers start filling there); and a replay of the bag's
     valve commands into a fresh (in-process) bench reproduces the joint states."""
     obs = bench.obs
-    obs.may_exit.add("sim_clock")
+    obs.may_exit.update(bench.launcher.procs)  # the run ends: the clock and recorder exit
     clock = bench.launcher.procs["sim_clock"]
-    obs.spin_until(lambda: clock.poll() is not None, "the run's end at max_sim_time_s")
-    assert clock.returncode == 0, bench.launcher.log_tail("sim_clock")
-    codes = {"recorder": bench.launcher.stop("recorder")}
-    assert codes["recorder"] == 0, bench.launcher.log_tail("recorder")
+    end_ns = round(MAX_SIM_S * 1e9)
+    obs.spin_until(
+        lambda: clock.poll() is not None or obs.sim_ns[0] >= end_ns, "the run's last tick"
+    )
+    # SIGINT (by PID) finishes the bag; the checks below need only the ticks up to t1
+    assert bench.launcher.stop("recorder") == 0, bench.launcher.log_tail("recorder")
     rows = _bag_rows(bench.out / "bag")
 
     t0, t1 = bench.burst["t0_ns"], bench.burst["t1_ns"]
-    sent = {SETPOINT0_PA + k for k in range(BURST)}
-    ours = [(t, m.data) for t, m in rows.get("/valves/p1/set_pressure", []) if m.data in sent]
-    assert ours, "none of the user's setpoints (volatile publisher) is in the bag"
-    stamps = [t for t, _ in ours]
-    assert len(set(stamps)) == len(stamps), "more than one of the burst per tick"
-    assert len(ours) < BURST, f"all {len(ours)} setpoints of the burst recorded, not the applied"
-    assert ours[-1][1] == SETPOINT0_PA + BURST - 1, "latest wins: the burst's last is applied"
-    assert [v for _, v in ours] == sorted(v for _, v in ours), "applied in the order sent"
-    assert all(t0 <= t <= t1 and t % TICK_NS == 0 for t in stamps), (t0, t1, stamps)
+    applied = {}
+    for topic, first_pa in (("/valves/p1/set_pressure", SETPOINT0_PA),):
+        sent = {first_pa + k for k in range(BURST)}
+        ours = [(t, m.data) for t, m in rows.get(topic, []) if m.data in sent]
+        assert ours, f"none of the user's setpoints on {topic} is in the bag"
+        stamps = [t for t, _ in ours]
+        assert len(set(stamps)) == len(stamps), f"{topic}: more than one of the burst per tick"
+        assert len(ours) < BURST, f"{topic}: all {len(ours)} of the burst recorded, not the applied"
+        assert ours[-1][1] == first_pa + BURST - 1, f"{topic}: latest wins, the last is applied"
+        assert [v for _, v in ours] == sorted(v for _, v in ours), f"{topic}: order sent"
+        late = [t for t in stamps if not (t0 <= t <= t1 and t % TICK_NS == 0)]
+        assert not late, (
+            f"{topic}: {len(late)} of the {len(ours)} applied setpoints of a burst sent at "
+            f"{t0 * 1e-9:.2f}-{bench.burst['sent_ns'] * 1e-9:.2f} s stamped outside "
+            f"{t0 * 1e-9:.2f}-{t1 * 1e-9:.2f} s (up to {stamps[-1] * 1e-9:.2f} s): a backlog"
+        )
+        applied[topic] = stamps
+    stamps = applied["/valves/p1/set_pressure"]
     toggles = [
         (t, m.data)
         for t, m in rows.get("/valves/p1/directional", [])
@@ -285,3 +333,6 @@ def test_defect_1_user_commands_in_the_bag_as_applied_and_replayable(bench: Benc
         moved = max(moved, float(np.max(np.abs(got))))
     assert worst <= 1e-9, f"replay differs by {worst:.3g} rad"
     assert moved > 0.01, "the replayed commands did not move the fingers"
+    # and the run ended where it was configured to: the clock exits 0 after its final tick
+    obs.spin_until(lambda: clock.poll() is not None, "the clock's exit at max_sim_time_s")
+    assert clock.returncode == 0, bench.launcher.log_tail("sim_clock")

@@ -331,7 +331,8 @@ class LockstepParticipant:
         self.external_node: Node | None = None
         """Node that carries the external (MessageInfo) subscriptions; None = ``node``."""
         self.external_callbacks = 0
-        """Callbacks of the external subscriptions so far (the runner drains them per turn)."""
+        """Callbacks of the side node's subscriptions so far, users' and the counted copies of
+        external topics (the runner drains them per turn until a turn runs none)."""
         self.keep_external_suffix = False
         """Deliver external messages as ``<topic>#external`` (the host echoes them)."""
         self._inbox = LockstepInbox()
@@ -394,6 +395,7 @@ class LockstepParticipant:
                 self._try_run()
 
         def counted_with_info(msg: Any, info: dict) -> None:
+            self.external_callbacks += 1  # a side-node callback: the runner keeps draining
             name = holder["topic"]
             if self._from_participant(name, info) is False:
                 return  # a user's transient-local publisher: taken by the external subscription

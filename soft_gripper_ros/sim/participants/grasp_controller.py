@@ -318,7 +318,11 @@ class GraspController(Participant):
         )
         # published now (the host sends what this returns): without ticks there is no next step
         return [
-            Published(STATUS_TOPIC, status_entry(status, self._now_s, self.core.autostart_done))
+            Published(
+                STATUS_TOPIC,
+                # the DEA controller keeps no tick time of its own
+                status_entry(status, getattr(self, "_now_s", 0.0), self.core.autostart_done),
+            )
         ]
 
     def call_service(self, name: str, request: Any) -> ServiceReply:
