@@ -82,14 +82,24 @@ SIDE_BATCH = 200
 """At most this many users' messages taken per turn of the side executor (every 10 ms)."""
 
 
+IDLE_TURNS = 3
+"""Side-executor turns without a subscription callback after which a drain stops."""
+
+
 def _drain(side: Any, lock: Any) -> None:
     """Run the side executor's ready callbacks (users' messages) until none is left, at most
     :data:`SIDE_BATCH`: a flood is taken as it arrives, so the per-tick policy (latest wins)
     sees the newest messages, not a backlog (one callback per turn took 100 messages/s)."""
+    idle = 0
     for _ in range(SIDE_BATCH):
         before = getattr(lock, "external_callbacks", None)
         side.spin_once(timeout_sec=0.0)
-        if before is None or lock.external_callbacks == before:
+        if before is None:
+            return
+        # a turn that ran no subscription callback (a guard condition, a service) does not mean
+        # the queue is empty: stop after IDLE_TURNS such turns in a row
+        idle = idle + 1 if lock.external_callbacks == before else 0
+        if idle >= IDLE_TURNS:
             return
 
 
