@@ -121,6 +121,15 @@ def test_main_writes_a_mergeable_file(tmp_path: Path, capsys: pytest.CaptureFixt
     ]
 
 
-def test_check_exit_code_follows_the_claims(rows: list[dict]) -> None:
+def test_check_exit_code_follows_the_claims(rows: list[dict], monkeypatch) -> None:
+    """``--check`` evaluates the committed calibration's rows (the fixture's: not recomputed)."""
+    import soft_gripper_ros.calibration.dea as dea_calibration
+
+    monkeypatch.setattr(dea_calibration, "paper_rows", lambda finger: rows)
     claimed_ok = all(row_ok(r) for r in rows if r["tolerance"] is not None)
     assert main(["--check"]) == (0 if claimed_ok else 1)
+    failing = [
+        dict(r, value=r["paper_value"] * 2.0) if r["role"] == "calibration" else r for r in rows
+    ]
+    monkeypatch.setattr(dea_calibration, "paper_rows", lambda finger: failing)
+    assert main(["--check"]) == 1

@@ -1,6 +1,7 @@
 """Property test (issue 8): random users' commands through the bench's command interfaces.
 
-Over 10,000 random commands (setpoints and switches on every valve channel, ``/grasp/command``
+Over 2,500 random commands (the >= 10,000 of issue 8 go to the live node processes:
+test_property_live.py) (setpoints and switches on every valve channel, ``/grasp/command``
 texts, service calls) are converted through the ROS codecs (``std_msgs`` messages, CDR
 round trip) and injected into the in-process bench exactly as the ROS host injects a user's
 message; the bench ticks between batches. Checked after every batch: nothing raised, every
@@ -25,7 +26,7 @@ from soft_gripper_ros.sim.inprocess import Bench
 from soft_gripper_ros.sim.participants.ports import PortKind
 
 CHANNELS = ("p1", "p2", "p3", "load")
-EXAMPLES = 600
+EXAMPLES = 150  # the >= 10,000 commands run over live DDS nodes (test_property_live.py)
 """Batches (hypothesis examples)."""
 MIN_BATCH = 17
 """Commands per batch at least: 600 x 17 = 10,200 commands at least, up to 18,000."""

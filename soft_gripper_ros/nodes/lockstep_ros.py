@@ -58,6 +58,8 @@ from soft_gripper_ros.sim.lockstep.barrier import (
 )
 
 EXTERNAL_SUFFIX = "#external"
+UNDECIDED_TICKS = 5
+"""Ticks an external message from an unresolved publisher waits before it counts as a user's."""
 """Inbox key suffix of messages from publishers outside the lockstep."""
 
 TICK_TOPIC = "/sim/tick"
@@ -330,6 +332,8 @@ class LockstepParticipant:
         self._required = list(required_inputs)
         self.external_node: Node | None = None
         """Node that carries the external (MessageInfo) subscriptions; None = ``node``."""
+        self._undecided: list[tuple[str, Any, dict, int]] = []
+        """External messages from a publisher not resolved yet (``_resolve_undecided``)."""
         self.external_callbacks = 0
         """Callbacks of the side node's subscriptions so far, users' and the counted copies of
         external topics (the runner drains them per turn until a turn runs none)."""
@@ -406,8 +410,14 @@ class LockstepParticipant:
         def external_with_info(msg: Any, info: dict) -> None:
             self.external_callbacks += 1
             name = holder["topic"]
-            if self._from_participant(name, info) is True:
+            source = self._from_participant(name, info)
+            if source is True:
                 return  # a participant's message: taken (counted) by the counted subscription
+            if source is None:
+                # publisher not resolved yet (before tick 0 the participants are unknown): a
+                # participant's message here would be taken twice; decided at the next tick
+                self._undecided.append((name, msg, info, 0))
+                return
             self._inbox.push(name + EXTERNAL_SUFFIX, msg)
             if self._pending is not None or self._pending_rebase is not None:
                 self._try_run()
@@ -728,6 +738,19 @@ class LockstepParticipant:
             )
         self._send_ack(self._last_index, rebased=tick.index)
 
+    def _resolve_undecided(self) -> None:
+        """External messages whose publisher was unknown when they came: a participant's are
+        dropped (the counted subscription has them), a user's delivered; one still unknown
+        after :data:`UNDECIDED_TICKS` ticks is a user's."""
+        keep = []
+        for name, msg, info, age in self._undecided:
+            source = self._from_participant(name, info)
+            if source is None and age < UNDECIDED_TICKS:
+                keep.append((name, msg, info, age + 1))
+            elif source is not True:
+                self._inbox.push(name + EXTERNAL_SUFFIX, msg)
+        self._undecided = keep
+
     def _try_run(self) -> None:
         if self._pending_rebase is not None:
             self._apply_rebase(self._pending_rebase)
@@ -735,6 +758,8 @@ class LockstepParticipant:
         tick = self._pending
         if tick is None:
             return
+        if self._undecided:
+            self._resolve_undecided()
         expected = self._expected(tick)
         if not self._inbox.ready(expected):
             return
