@@ -22,6 +22,7 @@ import math
 import sys
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +34,7 @@ from soft_gripper_ros.calibration.cavity import (
     TARGETS_DEG,
 )
 from soft_gripper_ros.models.cavity import PAPER_003
+from soft_gripper_ros.report import summary_row
 
 SETPOINT_TOPIC = "/valves/{channel}/set_pressure"
 FEM_8KPA_DEG = PREDICTION_8KPA_FEM_DEG
@@ -181,29 +183,8 @@ def points_from_bag(channel_of: Mapping[str, str], bag: str | Path) -> list[Swee
     return settled_points(channel_of, setpoints, angles, disp, chamber)
 
 
-def _row(
-    quantity: str,
-    paper_value: float | None,
-    value: float | None,
-    unit: str,
-    tolerance: float | None,
-    role: str,
-) -> dict[str, Any]:
-    if value is not None and not math.isfinite(value):
-        value = None
-    error = None
-    if paper_value not in (None, 0) and value is not None:
-        error = (value - paper_value) / paper_value
-    return {
-        "paper": PAPER_003,
-        "quantity": quantity,
-        "paper_value": paper_value,
-        "value": value,
-        "unit": unit,
-        "error": error,
-        "tolerance": tolerance,
-        "role": role,
-    }
+_row = partial(summary_row, paper=PAPER_003, nonfinite_as_none=True)
+"""A summary row of this paper (:func:`soft_gripper_ros.report.summary_row`)."""
 
 
 def _design_of(actuator: str, designs: Mapping[str, str] | None) -> str:

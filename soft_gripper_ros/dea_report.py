@@ -13,9 +13,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping
+from functools import partial
 from typing import Any
 
 from soft_gripper_ros.models.ogden import PAPER_000
+from soft_gripper_ros.report import summary_row
 
 PAPER_DISPLACEMENT_MM = 12.51
 """000 Sec. 3.2.2 / Fig. 11: 2-layer 325 % finger at 5.4 kV."""
@@ -30,29 +32,8 @@ DISPLACEMENT_TOLERANCE = 0.05
 """The issue's ±5 % on the calibration point."""
 
 
-def _row(
-    quantity: str,
-    paper_value: float | None,
-    value: float | None,
-    unit: str,
-    tolerance: float | None,
-    role: str,
-) -> dict[str, Any]:
-    if value is not None and not math.isfinite(value):
-        value = None
-    error = None
-    if paper_value not in (None, 0) and value is not None:
-        error = (value - paper_value) / paper_value
-    return {
-        "paper": PAPER_000,
-        "quantity": quantity,
-        "paper_value": paper_value,
-        "value": value,
-        "unit": unit,
-        "error": error,
-        "tolerance": tolerance,
-        "role": role,
-    }
+_row = partial(summary_row, paper=PAPER_000, nonfinite_as_none=True)
+"""A summary row of this paper (:func:`soft_gripper_ros.report.summary_row`)."""
 
 
 def _value(row: Mapping[str, Any]) -> float:

@@ -228,23 +228,12 @@ def varstiff_summary_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]
     reported), the bending angle and stiffness of ``stiffen_and_hold`` (reported: 002 gives no
     number for them at 60/-30 kPa); only the rows of the sequences that ran."""
     import math
+    from functools import partial
 
     from soft_gripper_ros.models.varstiff import PAPER_002
+    from soft_gripper_ros.report import summary_row
 
-    def row(quantity, paper, value, unit, tolerance, role):
-        if value is not None and not math.isfinite(value):
-            value = None
-        error = None if paper in (None, 0) or value is None else (value - paper) / paper
-        return {
-            "paper": PAPER_002,
-            "quantity": quantity,
-            "paper_value": paper,
-            "value": value,
-            "unit": unit,
-            "error": error,
-            "tolerance": tolerance,
-            "role": role,
-        }
+    row = partial(summary_row, paper=PAPER_002, nonfinite_as_none=True)
 
     def find(quantity, **cond):
         for r in results:

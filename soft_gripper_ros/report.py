@@ -29,7 +29,7 @@ def load_reference(path: Path | None = None) -> dict[str, Any]:
         return yaml.safe_load(f)
 
 
-def _row(
+def summary_row(
     quantity: str,
     paper_value: float | None,
     value: float | None,
@@ -37,9 +37,15 @@ def _row(
     tolerance: float | None,
     role: str,
     paper: str = PAPER_001,
+    nonfinite_as_none: bool = False,
 ) -> dict[str, Any]:
+    """One summary row (the format of ``--json`` of every gripper's demo and of ``validate``):
+    ``error`` relative to ``paper_value`` when both are usable (None otherwise);
+    ``nonfinite_as_none``: a NaN / inf ``value`` is reported as missing (None)."""
+    if nonfinite_as_none and value is not None and not math.isfinite(value):
+        value = None
     error = None
-    if paper_value not in (None, 0) and value is not None:
+    if paper_value not in (None, 0) and value is not None and math.isfinite(value):
         error = (value - paper_value) / paper_value
     return {
         "paper": paper,
@@ -51,6 +57,9 @@ def _row(
         "tolerance": tolerance,
         "role": role,
     }
+
+
+_row = summary_row
 
 
 def _number(value: Any) -> float:

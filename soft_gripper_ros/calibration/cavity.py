@@ -18,6 +18,7 @@ import datetime
 import math
 import sys
 from collections.abc import Mapping, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +36,7 @@ from soft_gripper_ros.models.cavity import (
     with_coefficients,
 )
 from soft_gripper_ros.paths import config_path
+from soft_gripper_ros.report import summary_row
 
 TARGETS_DEG: dict[str, tuple[float, float]] = {
     "deg0": (35.35, 75.18),
@@ -143,27 +145,8 @@ def dump(data: Mapping[str, Any], path: Path) -> None:
     Path(path).write_text(header + yaml.safe_dump(dict(data), sort_keys=False), encoding="utf-8")
 
 
-def _row(
-    quantity: str,
-    paper_value: float | None,
-    value: float | None,
-    unit: str,
-    tolerance: float | None,
-    role: str,
-) -> dict[str, Any]:
-    error = None
-    if paper_value not in (None, 0) and value is not None and math.isfinite(value):
-        error = (value - paper_value) / paper_value
-    return {
-        "paper": PAPER_003,
-        "quantity": quantity,
-        "paper_value": paper_value,
-        "value": value,
-        "unit": unit,
-        "error": error,
-        "tolerance": tolerance,
-        "role": role,
-    }
+_row = partial(summary_row, paper=PAPER_003)
+"""A summary row of this paper (:func:`soft_gripper_ros.report.summary_row`)."""
 
 
 def saturation_ratio(actuator: CavityActuator) -> float:

@@ -32,6 +32,7 @@ import sys
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +49,7 @@ from soft_gripper_ros.models.dea import (
 from soft_gripper_ros.models.dea_plant import DEAGripperParams
 from soft_gripper_ros.models.ogden import PAPER_000
 from soft_gripper_ros.paths import config_path
+from soft_gripper_ros.report import summary_row
 
 CONFIG_FILE: str = "dea.yaml"
 """Parameter file in config/."""
@@ -222,28 +224,8 @@ def fit_bending_stiffness(finger: DEAFingerParams, xtol: float = 1e-7) -> Bendin
 # ----------------------------------------------------------------------------- rows
 
 
-def _row(
-    quantity: str,
-    paper_value: float | None,
-    value: float | None,
-    unit: str,
-    tolerance: float | None,
-    role: str,
-) -> dict[str, Any]:
-    """A summary row in the format of :mod:`soft_gripper_ros.report`."""
-    error = None
-    if paper_value not in (None, 0) and value is not None:
-        error = (value - paper_value) / paper_value
-    return {
-        "paper": PAPER_000,
-        "quantity": quantity,
-        "paper_value": paper_value,
-        "value": value,
-        "unit": unit,
-        "error": error,
-        "tolerance": tolerance,
-        "role": role,
-    }
+_row = partial(summary_row, paper=PAPER_000)
+"""A summary row of this paper (:func:`soft_gripper_ros.report.summary_row`)."""
 
 
 def paper_rows(finger: DEAFingerParams | None = None) -> list[dict[str, Any]]:

@@ -19,6 +19,7 @@ import math
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +39,7 @@ from soft_gripper_ros.models.varstiff import (
     series_angle_rad,
 )
 from soft_gripper_ros.paths import config_path
+from soft_gripper_ros.report import summary_row
 
 GENERAL_LOAD_KG: float = 0.7109
 """002 Sec. 7.3, Fig. 20a: general gripper, 60 kPa [kg] (calibration target)."""
@@ -146,27 +148,8 @@ def dump(data: Mapping[str, Any], path: Path) -> None:
     Path(path).write_text(header + yaml.safe_dump(dict(data), sort_keys=False), encoding="utf-8")
 
 
-def _row(
-    quantity: str,
-    paper_value: float | None,
-    value: float | None,
-    unit: str,
-    tolerance: float | None,
-    role: str,
-) -> dict[str, Any]:
-    error = None
-    if paper_value not in (None, 0) and value is not None and math.isfinite(value):
-        error = (value - paper_value) / paper_value
-    return {
-        "paper": PAPER_002,
-        "quantity": quantity,
-        "paper_value": paper_value,
-        "value": value,
-        "unit": unit,
-        "error": error,
-        "tolerance": tolerance,
-        "role": role,
-    }
+_row = partial(summary_row, paper=PAPER_002)
+"""A summary row of this paper (:func:`soft_gripper_ros.report.summary_row`)."""
 
 
 def series_divergence_rad(params: VarStiffParams, relative: float = 0.05) -> float:

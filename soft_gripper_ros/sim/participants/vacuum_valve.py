@@ -20,7 +20,6 @@ encoded and decoded here only (:class:`VacuumSchedule`).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import fields
 from typing import Any
 
 from soft_gripper_ros.devices.status import ERROR, WARN, DeviceStatus
@@ -28,74 +27,29 @@ from soft_gripper_ros.devices.vacuum import VacuumChannel, VacuumChannelConfig, 
 from soft_gripper_ros.sim.participants.base import Participant, TickInfo
 from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, diagnostics
 from soft_gripper_ros.sim.participants.ports import (
-    LabelledArray,
     PortKind,
     PortSpec,
     Published,
     TickInputs,
     Timing,
 )
-from soft_gripper_ros.sim.participants.valve_bank import directional_topic, setpoint_topic
+from soft_gripper_ros.sim.participants.valve_bank import (
+    SegmentSchedule,
+    directional_topic,
+    setpoint_topic,
+)
 
 VACUUM_DRIVE_TOPIC = "/_bench/vacuum_drive"
-_FIELDS = tuple((f.name, f.type in (bool, "bool")) for f in fields(VacuumDrive))
 
 VacuumSegments = list[tuple[float, dict[str, VacuumDrive]]]
 
 
-class VacuumSchedule:
-    """The vacuum drive of one tick: ``[(duration_s, {channel: drive}), ...]`` covering it.
+class VacuumSchedule(SegmentSchedule):
+    """The vacuum drive of one tick: ``[(duration_s, {channel: drive}), ...]`` covering it,
+    in the valve bank's schedule format (:class:`SegmentSchedule`)."""
 
-    Crosses a process as a labelled array (``<i>.duration_s``, ``<i>.<ch>.<field>``):
-    :meth:`to_array` / :meth:`from_array` are the only encoder and decoder of that format.
-    """
-
-    __slots__ = ("segments",)
-
-    def __init__(self, segments: VacuumSegments) -> None:
-        self.segments = segments
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, VacuumSchedule) and self.segments == other.segments
-
-    def __repr__(self) -> str:
-        return f"VacuumSchedule({self.segments!r})"
-
-    def wire(self) -> VacuumSchedule:
-        return self  # float64 fields and bools: exact on the wire
-
-    def to_array(self) -> LabelledArray:
-        names: list[str] = []
-        values: list[float] = []
-        for i, (duration_s, drives) in enumerate(self.segments):
-            names.append(f"{i}.duration_s")
-            values.append(float(duration_s))
-            for ch, drive in drives.items():
-                for name, _ in _FIELDS:
-                    names.append(f"{i}.{ch}.{name}")
-                    values.append(float(getattr(drive, name)))
-        return LabelledArray(tuple(names), tuple(values))
-
-    @staticmethod
-    def from_array(array: LabelledArray) -> VacuumSchedule:
-        segments: dict[int, tuple[list[float], dict[str, dict[str, float]]]] = {}
-        for name, value in zip(array.names, array.values, strict=True):
-            index, _, rest = name.partition(".")
-            seg = segments.setdefault(int(index), ([0.0], {}))
-            if rest == "duration_s":
-                seg[0][0] = value
-            else:
-                ch, _, field = rest.partition(".")
-                seg[1].setdefault(ch, {})[field] = value
-        out: VacuumSegments = []
-        for i in sorted(segments):
-            duration, per = segments[i]
-            drives = {
-                ch: VacuumDrive(**{n: (v[n] >= 0.5) if b else v[n] for n, b in _FIELDS})
-                for ch, v in per.items()
-            }
-            out.append((duration[0], drives))
-        return VacuumSchedule(out)
+    __slots__ = ()
+    drive_type = VacuumDrive
 
 
 def vacuum_channels(

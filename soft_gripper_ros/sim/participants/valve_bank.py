@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import fields
-from typing import Any
+from typing import Any, ClassVar
 
 from soft_gripper_ros.devices.status import ERROR, DeviceStatus
 from soft_gripper_ros.models.regulator import ValveDrive
@@ -40,7 +40,6 @@ from soft_gripper_ros.sim.participants.ports import (
 from soft_gripper_ros.sim.valve_bank import ValveBankParticipant
 
 DRIVE_TOPIC = "/_bench/valve_drive"
-_DRIVE_FIELDS = tuple((f.name, f.type in (bool, "bool")) for f in fields(ValveDrive))
 
 Schedule = list[tuple[float, dict[str, ValveDrive]]]
 """``[(duration_s, {channel: drive}), ...]`` covering one tick."""
@@ -54,25 +53,32 @@ def directional_topic(channel: str) -> str:
     return f"/valves/{channel}/directional"
 
 
-class DriveSchedule:
+class SegmentSchedule:
     """The drive of one tick: segments ``(duration_s, {channel: drive})`` covering it.
 
     Crosses a process as a labelled array (``<i>.duration_s``, ``<i>.<ch>.<field>``):
     :meth:`to_array` / :meth:`from_array` are the only encoder and decoder of that format.
+    A subclass names its drive dataclass (``drive_type``: float and bool fields).
     """
 
     __slots__ = ("segments",)
+    drive_type: ClassVar[type]
+    _fields: ClassVar[tuple[tuple[str, bool], ...]]
 
-    def __init__(self, segments: Schedule) -> None:
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        cls._fields = tuple((f.name, f.type in (bool, "bool")) for f in fields(cls.drive_type))
+
+    def __init__(self, segments: list[tuple[float, dict[str, Any]]]) -> None:
         self.segments = segments
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, DriveSchedule) and self.segments == other.segments
+        return type(other) is type(self) and self.segments == other.segments
 
     def __repr__(self) -> str:
-        return f"DriveSchedule({self.segments!r})"
+        return f"{type(self).__name__}({self.segments!r})"
 
-    def wire(self) -> DriveSchedule:
+    def wire(self) -> SegmentSchedule:
         return self  # float64 fields and bools: exact on the wire
 
     def to_array(self) -> LabelledArray:
@@ -82,13 +88,13 @@ class DriveSchedule:
             names.append(f"{i}.duration_s")
             values.append(float(duration_s))
             for ch, drive in drives.items():
-                for name, _ in _DRIVE_FIELDS:
+                for name, _ in self._fields:
                     names.append(f"{i}.{ch}.{name}")
                     values.append(float(getattr(drive, name)))
         return LabelledArray(tuple(names), tuple(values))
 
-    @staticmethod
-    def from_array(array: LabelledArray) -> DriveSchedule:
+    @classmethod
+    def from_array(cls, array: LabelledArray) -> SegmentSchedule:
         segments: dict[int, tuple[list[float], dict[str, dict[str, float]]]] = {}
         for name, value in zip(array.names, array.values, strict=True):
             index, _, rest = name.partition(".")
@@ -98,15 +104,22 @@ class DriveSchedule:
             else:
                 ch, _, field = rest.partition(".")
                 seg[1].setdefault(ch, {})[field] = value
-        out: Schedule = []
+        out = []
         for i in sorted(segments):
             duration, per = segments[i]
             drives = {
-                ch: ValveDrive(**{n: (v[n] >= 0.5) if b else v[n] for n, b in _DRIVE_FIELDS})
+                ch: cls.drive_type(**{n: (v[n] >= 0.5) if b else v[n] for n, b in cls._fields})
                 for ch, v in per.items()
             }
             out.append((duration[0], drives))
-        return DriveSchedule(out)
+        return cls(out)
+
+
+class DriveSchedule(SegmentSchedule):
+    """The valve bank's drive of one tick (:class:`ValveDrive` per channel)."""
+
+    __slots__ = ()
+    drive_type = ValveDrive
 
 
 class ValveBank(Participant):
