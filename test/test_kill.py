@@ -2,8 +2,9 @@
 
 SIGKILL of the recorder (the bench goes on, the bag is readable after ``repair``), of the
 controller (named on /diagnostics, the valves vent, the clock goes on; a restarted controller
-rejoins and the run ends at its simulated end), SIGSTOP/SIGCONT of the clock (the participants'
-watchdog: safe state, said on /diagnostics, then back), SIGKILL of the plant (named, only the
+rejoins and the run ends at its simulated end), SIGSTOP/SIGCONT of the clock for longer than
+its participant timeout (the participants' watchdog: safe state, said on /diagnostics, then back;
+the clock drops nobody for the time it did not run itself), SIGKILL of the plant (named, only the
 plant: the sensors waiting for its same-tick output are released; the valves vent;
 /grasp/status names the cause), and SIGTERM of the whole running graph (every node exits 0 within 2 s, the bag complete). Small
 ``participant_timeout_s`` keeps them short; every condition is on simulated time or on messages,
@@ -220,6 +221,7 @@ def test_clock_hang_then_sigkill_plant_only_the_plant_is_dropped_then_sigterm_st
         # and says so; SIGCONT: ticks again, they say so and step on
         clock = launcher.procs["sim_clock"]
         clock.send_signal(signal.SIGSTOP)
+        stopped_wall = time.monotonic()
         try:
             obs.spin_until(
                 lambda: (
@@ -228,6 +230,10 @@ def test_clock_hang_then_sigkill_plant_only_the_plant_is_dropped_then_sigterm_st
                 ),
                 "the clock watchdog of the valve bank and the controller",
             )
+            # hung for longer than its own participant_timeout_s: the time the clock itself did
+            # not run is not the participants' silence (their acks wait unread in its queue),
+            # so it drops nobody when it runs again (the check at the end of the test)
+            obs.spin_until(lambda: time.monotonic() - stopped_wall > TIMEOUT_S + 0.5, "a long hang")
         finally:
             clock.send_signal(signal.SIGCONT)
         stopped_s = obs.sim_s

@@ -58,9 +58,13 @@ from soft_gripper_ros.sim.lockstep.barrier import (
 )
 
 EXTERNAL_SUFFIX = "#external"
+"""Inbox key suffix of messages from publishers outside the lockstep."""
 UNDECIDED_TICKS = 5
 """Ticks an external message from an unresolved publisher waits before it counts as a user's."""
-"""Inbox key suffix of messages from publishers outside the lockstep."""
+OWN_STALL_S = 0.5
+"""A watchdog timer (period <= 0.1 s) that fires this much later than its last call means its
+own process did not run (SIGSTOP, a starved machine): that time is not counted as the silence
+of the others, whose messages may sit unread in this process's queue."""
 
 TICK_TOPIC = "/sim/tick"
 ACK_TOPIC = "/sim/ack"
@@ -352,6 +356,7 @@ class LockstepParticipant:
         self._steady = steady
         self._ready_timer = node.create_timer(0.1, self._send_ready, clock=steady)
         self._wait_report_timer = node.create_timer(5.0, self._report_waiting, clock=steady)
+        self._last_watchdog_wall = time.monotonic()
         self._watchdog_timer = node.create_timer(0.1, self._watchdog, clock=steady)
         self._ticks_seen = 0
         self._finished = False
@@ -607,6 +612,11 @@ class LockstepParticipant:
     def _watchdog(self) -> None:
         """Wall-time watchdog of the clock (between the first tick and the final one)."""
         now = time.monotonic()
+        gap = now - self._last_watchdog_wall
+        self._last_watchdog_wall = now
+        if gap > OWN_STALL_S and self._last_clock_wall is not None:
+            # this process did not run: not the clock's silence
+            self._last_clock_wall = min(self._last_clock_wall + gap, now)
         reb = self._pending_rebase
         if reb is not None and now - self._rebase_since > REBASE_WAIT_S:
             # inputs that a dead writer acknowledged but never delivered: rebase without them

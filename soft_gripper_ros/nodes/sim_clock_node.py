@@ -28,6 +28,7 @@ from soft_gripper_ros.nodes.lockstep_ros import (
     DROPPED_KIND,
     HEARTBEAT_KIND,
     INSTANCE_KEY,
+    OWN_STALL_S,
     REBASED_KEY,
     SAME_TICK_KEY,
     SYNC_QOS,
@@ -191,6 +192,7 @@ class SimClockNode(Node):
         self._wall_start: float | None = None
         self._sim_start_ns = 0
         self._last_progress_wall = time.monotonic()
+        self._last_timer_wall = self._last_progress_wall
         self._warned_at = 0.0
         # paced: wake a few times per tick period of wall time (due times are absolute, so the
         # timer's granularity adds jitter, never drift); as fast as possible: acks drive it
@@ -421,6 +423,19 @@ class SimClockNode(Node):
         return [self._node_names.get(n, n) for n in self._coord.dropped if n not in self._optional]
 
     def _on_timer(self) -> None:
+        now = time.monotonic()
+        gap = now - self._last_timer_wall
+        self._last_timer_wall = now
+        if gap > OWN_STALL_S:
+            # this process did not run (SIGSTOP, a swapped-out or starved machine): the
+            # acknowledgements of that time may sit unread in its queue, so the time it was
+            # stopped is not the participants' silence: the deadline moves by the gap
+            self._last_progress_wall += gap
+            self._last_sent_wall = min(self._last_sent_wall + gap, now)
+            self.get_logger().warning(
+                f"sim_clock itself did not run for {gap:.2f} s: the participants' watchdog "
+                "does not count that time"
+            )
         self._maybe_advance()
         now = time.monotonic()
         self._drop_stalled(now)

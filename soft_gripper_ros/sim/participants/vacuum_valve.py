@@ -97,6 +97,9 @@ class VacuumValve(Participant):
         self._diag_every = int(diagnostics_every_ticks)
         self._force_diag = False
         self._safe_state_reason = ""
+        self._lost: list[str] = []
+        """Every participant whose loss sent the bank to its safe state, in order (a second
+        loss before the next tick must not hide the first from /diagnostics)."""
         self.rejections: list[tuple[int, str, str]] = []
         """(tick, topic, reason) of every rejected command."""
         self.log: list[tuple[str, str]] = []
@@ -155,7 +158,8 @@ class VacuumValve(Participant):
         """Safe state: every set point to 0 (atmosphere) and every cavity vented."""
         for dev in self.devices.values():
             dev.vent()
-        self._safe_state_reason = f"participants {list(nodes)} lost: every cavity vented"
+        self._lost.extend(n for n in nodes if n not in self._lost)
+        self._safe_state_reason = f"participants {self._lost} lost: every cavity vented"
         self.log.append(("warn", f"safe state: {self._safe_state_reason}"))
         self._force_diag = True
         return []

@@ -153,6 +153,9 @@ class ValveBank(Participant):
         self._force_diag = False
         self._drive_cache: dict[str, tuple[tuple[float, bool], ValveDrive]] = {}
         self._safe_state_reason = ""
+        self._lost: list[str] = []
+        """Every participant whose loss sent the bank to its safe state, in order (a second
+        loss before the next tick must not hide the first from /diagnostics)."""
         self.rejections: list[tuple[int, str, str]] = []
         """(tick, topic, reason) of every rejected command (the node logs them)."""
         self.log: list[tuple[str, str]] = []
@@ -218,7 +221,8 @@ class ValveBank(Participant):
         for ch in self.channels:
             self.core.write_setpoint(ch, 0.0)
             self.core.write_directional(ch, False)
-        self._safe_state_reason = f"participants {list(nodes)} lost: every channel vented"
+        self._lost.extend(n for n in nodes if n not in self._lost)
+        self._safe_state_reason = f"participants {self._lost} lost: every channel vented"
         self.log.append(("warn", f"safe state: {self._safe_state_reason}"))
         self._force_diag = True
         return []
