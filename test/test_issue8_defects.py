@@ -3,33 +3,38 @@
 The product is used as the issue's author used it: the console scripts started as processes
 (``bench_processes`` + ``Launcher``, stopped by PID), a plain rclpy node of the test publishing
 with plain VOLATILE publishers, plain service clients, and the bag read with ``rosbags``. One
-bench (module fixture) serves defects 1, 2 and 6; defects 3, 4 and 5 are covered by existing
-tests of exactly this kind, referenced below (imported and checked to exist, not re-run here).
+bench (module fixture) serves defects 6, 2, 5, 3 and 1, in that order (the plant killed, then the
+whole graph stopped by SIGTERM, then the finished bag read); defect 4 is covered by the recorder
+tests referenced below.
 Every wait is on simulated time or on messages; the wall-clock limits are safety nets.
 
 Defects, their tests, and what the old code did (d5684ff, 2026-12-12, before the issue-8 fixes;
-this file run in a worktree of it with PYTHONPATH on the old tree, its nodes started from the
-old modules, 2026-12-15; every test below failed there and passes on main):
+this file copied into a worktree of it and run there with PYTHONPATH on the old tree, its nodes
+started from the old modules, 2026-12-15; every test below failed there and passes on main):
 
 1. User commands missing from the bag or stamped wrong, floods recorded whole:
    :func:`test_defect_1_user_commands_in_the_bag_as_applied_and_replayable`. d5684ff: all 100
-   setpoints of the burst in the bag, every one stamped 4.998 s (the last tick, when the
-   recorder was stopped) instead of the ~0.02 s tick that applied them.
+   setpoints of the burst in the bag, every one stamped 4.012 s (the tick at which the recorder
+   was stopped) instead of the ~0.02 s ticks that applied them.
 2. Services drop calls: :func:`test_defect_2_every_service_call_of_a_burst_is_answered`.
-   d5684ff: 40 of 400 calls answered within 2 s of simulated time (the issue saw 32).
-3. SIGTERM not clean: ``test_kill.py::test_clock_hang_then_sigkill_plant_only_the_plant_is_
-   dropped_then_sigterm_stops_all`` (SIGTERM of the whole running graph at once: every node
-   exits 0 within 2 s, the bag complete).
+   d5684ff: 40 and 30 of 400 calls answered within 2 s of simulated time in two runs (the
+   issue saw 32).
+3. SIGTERM not clean: :func:`test_defect_3_sigterm_of_the_running_graph_every_node_exits_0_
+   within_2_s` (the whole running graph at once, recorder included; the bag complete).
+   d5684ff (run alone, ``-k defect_3``, so the graph is ticking when the SIGTERM comes): the
+   valve bank and the plant exit 1 in both of 2 runs, ``RCLError("Failed to publish:
+   publisher's context is invalid")`` and ``failed to initialize wait set``.
 4. A killed recorder's bag unreadable: ``test_bag_durability.py::test_recorder_sigkill_leaves_a_
    bag_that_repair_makes_whole`` (the recorder node SIGKILLed; mcap's indexed reader and rosbags
-   after ``repair``), ``test_sigkill_before_the_first_chunk_leaves_a_bag_tools_open``.
-5. A dead participant freezes everything, silently: both tests of ``test_kill.py`` (recorder,
-   controller, plant SIGKILLed: named on /diagnostics, the valves vent, /grasp/status names the
-   plant, the clock goes on; the recorder optional).
-   For 3-5, :func:`test_defect_3_to_5_are_covered_by_the_kill_and_durability_tests` keeps the
-   references true. d5684ff: those modules do not import there (``bag.repair``,
-   ``bag.reader.CompleteRecords``, ``sim.domain.init_context`` are absent), so they were not
-   re-run on the old nodes; the issue's measurements stand for the old behaviour.
+   after ``repair``) and ``test_sigkill_before_the_first_chunk_leaves_a_bag_tools_open``; the
+   recorder SIGKILLed in a running bench: ``test_kill.py::test_sigkill_recorder_and_controller_
+   then_the_controller_rejoins``. d5684ff (the recorder test with its imports of the new
+   ``repair`` and writer constants stubbed): no ``metadata.yaml`` while recording, the test
+   times out after 60 s waiting for the recorded topic in it.
+5. A dead participant freezes everything, silently:
+   :func:`test_defect_5_a_dead_plant_is_named_the_valves_vent_the_clock_goes_on` (and both tests
+   of ``test_kill.py``: recorder, controller, plant, a hung clock). d5684ff: nothing names the
+   plant in 120 s, simulated time frozen at 4.012 s.
 6. A 1 MB /grasp/command echoed whole into /grasp/status:
    :func:`test_defect_6_oversized_command_gives_a_bounded_status`. d5684ff: a /grasp/status
    message of 2,000,457 bytes.
@@ -37,6 +42,7 @@ old modules, 2026-12-15; every test below failed there and passes on main):
 
 from __future__ import annotations
 
+import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -53,10 +59,15 @@ SAFETY_S = 120.0
 REAL_TIME_FACTOR = 1.0
 """The bench at wall-clock pace (the launch file's default): the run's length in simulated time
 is then known in advance without depending on how fast this machine steps it."""
-MAX_SIM_S = 5.0
-"""The run ends here (the clock's final tick); the tests of defects 2 and 6 fit well before."""
+MAX_SIM_S = 600.0
+"""The clock's final tick, far beyond the run: defect 3's SIGTERM ends it."""
 WATCHDOG_S = 60.0
-"""ack_timeout_s of the clock and clock_timeout_s of the participants (wall) in this run."""
+"""clock_timeout_s of the participants (wall) in this run."""
+ACK_TIMEOUT_S = 8.0
+"""ack_timeout_s of the clock (wall): defect 5's dead plant is dropped after this; well above
+the stalls of a loaded CI machine (the clock does not count its own)."""
+TERM_WITHIN_S = 2.0
+"""SIGTERM of the whole running graph: every node exits 0 within this (issue 8)."""
 TICK_NS = 10_000_000
 BURST = 100
 """Setpoints per burst (defect 1)."""
@@ -80,6 +91,29 @@ class Bench:
         self.ctx = ctx
         self.status_sizes: list[tuple[int, int]] = []  # (sim ns, serialized bytes)
         self.burst: dict[str, Any] = {}
+        self.stopped: dict[str, tuple[int | None, float]] | None = None
+        """name -> (exit code, wall seconds from the SIGTERM) once defect 3 stopped the graph."""
+
+    def stop_graph(self) -> dict[str, tuple[int | None, float]]:
+        """SIGTERM to every running node at once (by PID), then wait: exit code and seconds to
+        exit of each; once (defect 3 and defect 1 both need the stopped graph)."""
+        if self.stopped is None:
+            import signal
+            import time
+
+            self.obs.may_exit.update(self.launcher.procs)
+            alive = {n: p for n, p in self.launcher.procs.items() if p.poll() is None}
+            start = time.monotonic()
+            for p in alive.values():
+                p.send_signal(signal.SIGTERM)
+            self.stopped = {}
+            for n, p in alive.items():
+                try:
+                    code = p.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    code = None  # the launcher's teardown kills it
+                self.stopped[n] = (code, time.monotonic() - start)
+        return self.stopped
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +135,7 @@ def bench(tmp_path_factory: pytest.TempPathFactory):
     # the watchdogs at wall-clock pace (1 s ack, 3 s clock) would drop a node of a loaded CI
     # machine; this test is not about them (test_kill.py, test_watchdog.py are)
     overrides = {n: {"clock_timeout_s": WATCHDOG_S} for n in names if n != "sim_clock"}
-    overrides["sim_clock"] = {"ack_timeout_s": WATCHDOG_S}
+    overrides["sim_clock"] = {"ack_timeout_s": ACK_TIMEOUT_S}
     specs = bench_processes(
         out,
         [],
@@ -231,18 +265,50 @@ def test_defect_2_every_service_call_of_a_burst_is_answered(bench: Bench) -> Non
     obs.node.destroy_client(cancel)
 
 
-def test_defect_3_to_5_are_covered_by_the_kill_and_durability_tests() -> None:
-    """Defects 3, 4 and 5 are tested on the real console scripts by the tests named in the
-    module docstring; this checks they still exist (a rename must update the table)."""
-    import test_bag_durability
-    import test_kill
-
-    assert callable(
-        test_kill.test_clock_hang_then_sigkill_plant_only_the_plant_is_dropped_then_sigterm_stops_all
+def test_defect_5_a_dead_plant_is_named_the_valves_vent_the_clock_goes_on(bench: Bench) -> None:
+    """Defect 5: SIGKILL of the plant (a root of the same-tick chain) on the running bench. The
+    clock names it on /diagnostics (ERROR, dropped) within ack_timeout_s of wall time and goes
+    on; the valve bank vents every channel and says so; /grasp/status names the lost plant."""
+    obs = bench.obs
+    killed_at = obs.kill("egripper_plant")
+    obs.spin_until(
+        lambda: any("dropped" in d[3] for d in obs.named("sim_clock/egripper_plant")),
+        "the plant named by sim_clock on /diagnostics",
     )
-    assert callable(test_kill.test_sigkill_recorder_and_controller_then_the_controller_rejoins)
-    assert callable(test_bag_durability.test_recorder_sigkill_leaves_a_bag_that_repair_makes_whole)
-    assert callable(test_bag_durability.test_sigkill_before_the_first_chunk_leaves_a_bag_tools_open)
+    drop = next(d for d in obs.named("sim_clock/egripper_plant") if "dropped" in d[3])
+    assert drop[2] == 2, drop  # ERROR: a bench fault
+    assert drop[4]["ack_timeout_s"] == f"{ACK_TIMEOUT_S:g}", drop
+    assert drop[0] * 1e-9 >= killed_at
+    obs.spin_until(
+        lambda: any(
+            d[1] == "valve_bank/safe_state" and "egripper_plant" in d[3] and "vented" in d[3]
+            for d in obs.diag
+        ),
+        "the valve bank vents and says why",
+    )
+    obs.spin_until(
+        lambda: any(kv.get("outcome") == "error" and "egripper_plant" in t for t, kv in obs.status),
+        "/grasp/status names the plant",
+    )
+    obs.run_sim(0.3)  # the clock goes on without it
+
+
+def test_defect_3_sigterm_of_the_running_graph_every_node_exits_0_within_2_s(
+    bench: Bench,
+) -> None:
+    """Defect 3: SIGTERM to every node of the running bench at once (recorder included): each
+    exits 0 within 2 s, and the recorder's bag is complete (mcap's indexed reader, rosbags)."""
+    from mcap.reader import make_reader
+    from rosbags.rosbag2 import Reader as RosbagsReader
+
+    stopped = bench.stop_graph()
+    assert "recorder" in stopped and "sim_clock" in stopped, stopped
+    bad = {n: c for n, c in stopped.items() if c[0] != 0 or c[1] > TERM_WITHIN_S}
+    assert not bad, {n: (c, bench.launcher.log_tail(n, 1500)) for n, c in bad.items()}
+    with open(bench.out / "bag" / "bag_0.mcap", "rb") as stream:
+        indexed = sum(1 for _ in make_reader(stream).iter_messages())
+    with RosbagsReader(bench.out / "bag") as reader:
+        assert reader.message_count == indexed > 0
 
 
 def _bag_rows(bag: Path) -> dict[str, list[tuple[int, Any]]]:
@@ -262,15 +328,8 @@ def test_defect_1_user_commands_in_the_bag_as_applied_and_replayable(bench: Benc
     (latest wins), fewer than were sent, the burst's last value among them; stamped with the
     tick that applied them (the p1 chambers start filling there); and a replay of the bag's
     valve commands into a fresh (in-process) bench reproduces the joint states."""
-    obs = bench.obs
-    obs.may_exit.update(bench.launcher.procs)  # the run ends: the clock and recorder exit
-    clock = bench.launcher.procs["sim_clock"]
-    end_ns = round(MAX_SIM_S * 1e9)
-    obs.spin_until(
-        lambda: clock.poll() is not None or obs.sim_ns[0] >= end_ns, "the run's last tick"
-    )
-    # SIGINT (by PID) finishes the bag; the checks below need only the ticks up to t1
-    assert bench.launcher.stop("recorder") == 0, bench.launcher.log_tail("recorder")
+    # the graph stopped by SIGTERM (defect 3) finishes the bag; the checks need the ticks to t1
+    assert bench.stop_graph()["recorder"][0] == 0, bench.launcher.log_tail("recorder")
     rows = _bag_rows(bench.out / "bag")
 
     t0, t1 = bench.burst["t0_ns"], bench.burst["t1_ns"]
@@ -337,6 +396,3 @@ def test_defect_1_user_commands_in_the_bag_as_applied_and_replayable(bench: Benc
         moved = max(moved, float(np.max(np.abs(got))))
     assert worst <= 1e-9, f"replay differs by {worst:.3g} rad"
     assert moved > 0.01, "the replayed commands did not move the fingers"
-    # and the run ended where it was configured to: the clock exits 0 after its final tick
-    obs.spin_until(lambda: clock.poll() is not None, "the clock's exit at max_sim_time_s")
-    assert clock.returncode == 0, bench.launcher.log_tail("sim_clock")
