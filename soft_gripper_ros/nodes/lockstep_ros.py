@@ -47,6 +47,7 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -92,6 +93,23 @@ SYNC_QOS = QoSProfile(
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
 """/sim/tick and /sim/ack."""
+
+
+def no_pub_events() -> PublisherEventCallbacks:
+    """``event_callbacks`` of the bench's own publishers: no QoS event handlers. rclpy's default
+    ones (incompatible QoS, matched) are a waitable each that every executor turn adds to its
+    wait set in Python: with 30 publishers and subscriptions a SingleThreadedExecutor turn cost
+    880 us with them, 305 us without (measured here). A reliable transient-local writer is
+    compatible with every reader, so they would never report anything here."""
+    return PublisherEventCallbacks(use_default_callbacks=False)
+
+
+def no_sub_events() -> SubscriptionEventCallbacks:
+    """``event_callbacks`` of the lockstep's own subscriptions (see :func:`no_pub_events`); a
+    user's volatile publisher that does not match a counted (transient-local) subscription is
+    expected (the external subscription takes its messages), not a warning. The users' command
+    subscriptions keep rclpy's default handlers (a best-effort publisher is warned about)."""
+    return SubscriptionEventCallbacks(use_default_callbacks=False)
 
 
 def encode_counts(counts: dict[str, int]) -> list[KeyValue]:
@@ -338,19 +356,27 @@ class LockstepParticipant:
         """Node that carries the external (MessageInfo) subscriptions; None = ``node``."""
         self._undecided: list[tuple[str, Any, dict, int]] = []
         """External messages from a publisher not resolved yet (``_resolve_undecided``)."""
-        self.external_callbacks = 0
-        """Callbacks of the side node's subscriptions so far, users' and the counted copies of
-        external topics (the runner drains them per turn until a turn runs none)."""
         self.keep_external_suffix = False
         """Deliver external messages as ``<topic>#external`` (the host echoes them)."""
         self._inbox = LockstepInbox()
         self._counter = PublishCounter()
         self._pending: Tick | None = None
         self._last_index = READY_TICK
-        self._ack_pub = node.create_publisher(DiagnosticStatus, ACK_TOPIC, SYNC_QOS)
-        node.create_subscription(DiagnosticStatus, TICK_TOPIC, self._on_tick_msg, SYNC_QOS)
+        self._ack_pub = node.create_publisher(
+            DiagnosticStatus, ACK_TOPIC, SYNC_QOS, event_callbacks=no_pub_events()
+        )
+        node.create_subscription(
+            DiagnosticStatus,
+            TICK_TOPIC,
+            self._on_tick_msg,
+            SYNC_QOS,
+            event_callbacks=no_sub_events(),
+        )
         self._diag_pub = CountedPublisher(
-            node.create_publisher(DiagnosticArray, "/diagnostics", LOCKSTEP_QOS), self._counter
+            node.create_publisher(
+                DiagnosticArray, "/diagnostics", LOCKSTEP_QOS, event_callbacks=no_pub_events()
+            ),
+            self._counter,
         )
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._steady = steady
@@ -370,7 +396,10 @@ class LockstepParticipant:
         self, msg_type: Any, topic: str, qos: QoSProfile = LOCKSTEP_QOS
     ) -> CountedPublisher:
         """A counted publisher."""
-        return CountedPublisher(self._node.create_publisher(msg_type, topic, qos), self._counter)
+        return CountedPublisher(
+            self._node.create_publisher(msg_type, topic, qos, event_callbacks=no_pub_events()),
+            self._counter,
+        )
 
     def subscribe(
         self,
@@ -404,7 +433,6 @@ class LockstepParticipant:
                 self._try_run()
 
         def counted_with_info(msg: Any, info: dict) -> None:
-            self.external_callbacks += 1  # a side-node callback: the runner keeps draining
             name = holder["topic"]
             if self._from_participant(name, info) is False:
                 return  # a user's transient-local publisher: taken by the external subscription
@@ -413,7 +441,6 @@ class LockstepParticipant:
                 self._try_run()
 
         def external_with_info(msg: Any, info: dict) -> None:
-            self.external_callbacks += 1
             name = holder["topic"]
             source = self._from_participant(name, info)
             if source is True:
@@ -428,7 +455,9 @@ class LockstepParticipant:
                 self._try_run()
 
         if external == "drop":
-            sub = self._node.create_subscription(msg_type, topic, counted_with_info, qos, raw=raw)
+            sub = self._node.create_subscription(
+                msg_type, topic, counted_with_info, qos, raw=raw, event_callbacks=no_sub_events()
+            )
             external = False
         elif external:
             # two subscriptions: the counted one is transient-local, so it matches only the
@@ -438,11 +467,15 @@ class LockstepParticipant:
             # (MessageInfo.publisher_gid) tells users' messages from the participants' it also
             # receives. It lives on ``external_node`` when one is given (a second node on a
             # SingleThreadedExecutor: rclpy 9.1's EventsExecutor rejects MessageInfo callbacks).
-            sub = self._node.create_subscription(msg_type, topic, callback, LOCKSTEP_QOS, raw=raw)
+            sub = self._node.create_subscription(
+                msg_type, topic, callback, LOCKSTEP_QOS, raw=raw, event_callbacks=no_sub_events()
+            )
             node = self.external_node or self._node
             node.create_subscription(msg_type, topic, external_with_info, qos, raw=raw)
         else:
-            sub = self._node.create_subscription(msg_type, topic, callback, qos, raw=raw)
+            sub = self._node.create_subscription(
+                msg_type, topic, callback, qos, raw=raw, event_callbacks=no_sub_events()
+            )
         holder["topic"] = sub.topic_name
         self._inbox.add_topic(sub.topic_name)
         if same_tick:

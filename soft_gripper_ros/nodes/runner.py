@@ -79,28 +79,43 @@ def with_sim_time(args: Sequence[str] | None) -> list[str]:
 
 
 SIDE_BATCH = 200
-"""At most this many users' messages taken per turn of the side executor (every 10 ms)."""
+"""At most this many users' messages taken per drain of the side node (every 10 ms)."""
 
 
-IDLE_TURNS = 3
-"""Side-executor turns without a subscription callback after which a drain stops."""
+def _drain(subscriptions: Sequence[Any]) -> int:
+    """Take the side node's messages (users' messages on command topics, with MessageInfo)
+    until none is left, at most :data:`SIDE_BATCH`, and run their callbacks: a flood is taken as
+    it arrives, so the per-tick policy (latest wins) sees the newest messages, not a backlog.
 
+    Direct takes, round robin over the subscriptions (each topic in order), instead of an
+    executor's ``spin_once``: an empty ``spin_once(0)`` of a SingleThreadedExecutor cost ~400 us
+    here (it builds a wait set in Python), three per 10 ms in every participant process; an
+    empty take costs a few microseconds.
 
-def _drain(side: Any, lock: Any) -> None:
-    """Run the side executor's ready callbacks (users' messages) until none is left, at most
-    :data:`SIDE_BATCH`: a flood is taken as it arrives, so the per-tick policy (latest wins)
-    sees the newest messages, not a backlog (one callback per turn took 100 messages/s)."""
-    idle = 0
-    for _ in range(SIDE_BATCH):
-        before = getattr(lock, "external_callbacks", None)
-        side.spin_once(timeout_sec=0.0)
-        if before is None:
-            return
-        # a turn that ran no subscription callback (a guard condition, a service) does not mean
-        # the queue is empty: stop after IDLE_TURNS such turns in a row
-        idle = idle + 1 if lock.external_callbacks == before else 0
-        if idle >= IDLE_TURNS:
-            return
+    :returns: the number of messages taken.
+    """
+    from rclpy.exceptions import InvalidHandle
+    from rclpy.subscription import Subscription
+
+    taken = 0
+    progress = True
+    while progress and taken < SIDE_BATCH:
+        progress = False
+        for sub in subscriptions:
+            try:
+                with sub.handle:
+                    got = sub.handle.take_message(sub.msg_type, sub.raw)
+            except InvalidHandle:
+                continue  # destroyed while stopping
+            if got is None:
+                continue
+            progress = True
+            taken += 1
+            if sub._callback_type is Subscription.CallbackType.MessageOnly:  # noqa: SLF001
+                sub.callback(got[0])
+            else:
+                sub.callback(*got)
+    return taken
 
 
 def run_node(
@@ -156,35 +171,27 @@ def run_node(
             executor = "single"
         ex = make_executor(executor)
         ex.add_node(node)
-        extra = list(getattr(node, "message_info_nodes", ()))
-        side = None
-        lock = getattr(node, "lock", None)
-        if extra:
-            # the node's MessageInfo callbacks (users' messages on command topics) on a
-            # SingleThreadedExecutor beside the main one (rclpy 9.1's EventsExecutor raises
-            # SystemError on them); a cheap executor: only those few subscriptions
-            side = SingleThreadedExecutor()
-            for n in extra:
-                side.add_node(n)
+        # the node's MessageInfo callbacks (users' messages on command topics) live on side
+        # nodes that no executor spins (rclpy 9.1's EventsExecutor raises SystemError on
+        # them): their subscriptions are drained by direct takes every 10 ms
+        side = [sub for n in getattr(node, "message_info_nodes", ()) for sub in n.subscriptions]
         try:
             # spin_once in a loop: rclpy 9.1's EventsExecutor.spin() did not deliver
             # subscriptions across processes here (measured), spin_once does.
             next_side = 0.0
             while rclpy.ok() and not stop:
-                if side is None:
+                if not side:
                     ex.spin_once(timeout_sec=0.1)
                     continue
                 ex.spin_once(timeout_sec=0.01)
                 now = time.monotonic()
                 if now >= next_side:  # users' messages: looked at every 10 ms of wall time
-                    _drain(side, lock)
+                    _drain(side)
                     next_side = now + 0.01
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:
             ex.shutdown()
-            if side is not None:
-                side.shutdown()
     except Exception as exc:  # noqa: BLE001 - last-resort report with context, then exit 1
         if rclpy.ok() and not stop:
             print(f"[{getattr(factory, '__name__', 'node')}] fatal: {exc!r}", file=sys.stderr)

@@ -36,6 +36,8 @@ from soft_gripper_ros.nodes.lockstep_ros import (
     ack_requests_stop,
     decode_counts,
     msg_value,
+    no_pub_events,
+    no_sub_events,
     notice_msg,
     tick_to_msg,
 )
@@ -177,15 +179,23 @@ class SimClockNode(Node):
         self._instances: dict[str, str] = {}
         self._rebase_wall = 0.0
         self._optional = set(p["optional_participants"])
-        self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", SYNC_QOS)
+        self._diag_pub = self.create_publisher(
+            DiagnosticArray, "/diagnostics", SYNC_QOS, event_callbacks=no_pub_events()
+        )
         self._tick0_wall: float | None = None
         self._finish_reported = False
         self._coord = TickCoordinator(p["participants"], self._period_ns)
         self._node_names: dict[str, str] = {}
         self._max_reported = False
-        self._clock_pub = self.create_publisher(ClockMsg, "/clock", CLOCK_QOS)
-        self._tick_pub = self.create_publisher(DiagnosticStatus, TICK_TOPIC, SYNC_QOS)
-        self.create_subscription(DiagnosticStatus, ACK_TOPIC, self._on_ack, SYNC_QOS)
+        self._clock_pub = self.create_publisher(
+            ClockMsg, "/clock", CLOCK_QOS, event_callbacks=no_pub_events()
+        )
+        self._tick_pub = self.create_publisher(
+            DiagnosticStatus, TICK_TOPIC, SYNC_QOS, event_callbacks=no_pub_events()
+        )
+        self.create_subscription(
+            DiagnosticStatus, ACK_TOPIC, self._on_ack, SYNC_QOS, event_callbacks=no_sub_events()
+        )
         self.create_service(SetBool, "/sim/pause", self._on_pause)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._all_ready_wall: float | None = None
