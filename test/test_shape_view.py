@@ -353,10 +353,31 @@ class _Source(Participant):
         return out
 
 
+class _FakeTf:
+    """Stands in for TfPublisher where tf2_msgs is missing: what the host hands it."""
+
+    def __init__(self) -> None:
+        self.values: list = []
+
+    def publish(self, shapes) -> None:  # noqa: ANN001
+        self.values.append(shapes)
+
+
 @pytest.mark.ros
-def test_ros_host_publishes_what_the_graph_computes(rclpy_context) -> None:
+def test_ros_host_publishes_what_the_graph_computes(rclpy_context, monkeypatch) -> None:
     """The view hosted by the generic node: its MarkerArrays, decoded, equal the in-process
-    graph's values (counted lockstep, the SHAPES codec over DDS)."""
+    graph's values (counted lockstep, the SHAPES codec over DDS); and every Shapes value goes
+    to the /tf publisher too (a stand-in here: tf2_msgs has no PyPI wheel), the source's
+    POINTS outputs do not."""
+    from soft_gripper_ros.nodes.tf_publisher import TfPublisher
+
+    fakes: list[_FakeTf] = []
+
+    def create(node, import_tf=None, logger=None):  # noqa: ANN001, ARG001
+        fakes.append(_FakeTf())
+        return fakes[-1]
+
+    monkeypatch.setattr(TfPublisher, "create", staticmethod(create))
     from rclpy.node import Node
     from rclpy.parameter import Parameter
     from test_nodes_inprocess import _spin_until
@@ -405,3 +426,6 @@ def test_ros_host_publishes_what_the_graph_computes(rclpy_context) -> None:
     assert len(expected) == n_ticks // 2 + 1
     assert decoded == [s.wire() for s in expected]
     assert any(s.shapes for s in decoded)
+    assert len(fakes) == 1  # only the view (a SHAPES output) asked for a /tf publisher
+    assert [v.wire() for v in fakes[0].values] == [s.wire() for s in expected]
+    assert shape_transforms(fakes[0].values[-1])  # what the real one sends for it

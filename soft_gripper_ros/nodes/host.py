@@ -32,6 +32,7 @@ from soft_gripper_ros.sim.lockstep.barrier import Tick
 from soft_gripper_ros.sim.participants.base import Participant, ServiceReply, TickInfo
 from soft_gripper_ros.sim.participants.ports import (
     EXTERNAL_QUEUE,
+    PortKind,
     TickInputs,
     Timing,
     external_policy,
@@ -123,6 +124,13 @@ class ParticipantNode(Node):
             self._encode[spec.topic] = codec.encode
         for svc in participant.services():
             self._make_service(svc.name, svc.kind)
+        # the 3-D view: /tf of every Shapes value too, where tf2_msgs imports (a ROS 2 install)
+        self._shape_topics = {s.topic for s in participant.outputs() if s.kind is PortKind.SHAPES}
+        self._tf = None
+        if self._shape_topics:
+            from soft_gripper_ros.nodes.tf_publisher import TfPublisher
+
+            self._tf = TfPublisher.create(self)
 
     def destroy_node(self) -> None:
         for n in self.message_info_nodes:
@@ -200,6 +208,8 @@ class ParticipantNode(Node):
         outs = self.participant.step(TickInfo(tick.index, tick.stamp_ns, dt), TickInputs(values))
         for pub in outs:
             self._port_pubs[pub.topic].publish(self._encode[pub.topic](pub.value))
+            if self._tf is not None and pub.topic in self._shape_topics:
+                self._tf.publish(pub.value)
         self._drain_log()
 
     def _on_lost(self, nodes: list[str]) -> None:
