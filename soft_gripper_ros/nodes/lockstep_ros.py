@@ -49,7 +49,13 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    LivelinessPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+)
 
 from soft_gripper_ros.sim.lockstep.barrier import (
     READY_TICK,
@@ -75,8 +81,14 @@ LOCKSTEP_QOS = QoSProfile(
     depth=1000,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    liveliness=LivelinessPolicy.MANUAL_BY_TOPIC,
 )
-"""Counted data topics: reliable, transient-local, depth 1000 (no loss in 40-80 ms stalls)."""
+"""Counted data topics: reliable, transient-local, depth 1000 (no loss in 40-80 ms stalls),
+liveliness MANUAL_BY_TOPIC. The strongest offer: every subscriber matches a writer with it
+(best effort, volatile, automatic liveliness). A counted *subscription* requesting it matches
+only writers offering it, i.e. the participants': a user's publisher (automatic liveliness, the
+default of every ROS 2 tool), volatile or transient-local, never reaches the counted inbox, only
+the external subscription (a transient-local one was taken twice before, once counted)."""
 
 COMMAND_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
@@ -91,6 +103,7 @@ SYNC_QOS = QoSProfile(
     depth=1000,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    liveliness=LivelinessPolicy.MANUAL_BY_TOPIC,
 )
 """/sim/tick and /sim/ack."""
 
@@ -460,9 +473,10 @@ class LockstepParticipant:
             )
             external = False
         elif external:
-            # two subscriptions: the counted one is transient-local, so it matches only the
-            # participants' (transient-local) writers, never a volatile ``ros2 topic pub``, and
-            # takes no MessageInfo (the fast EventsExecutor can run it); the external one is
+            # two subscriptions: the counted one requests LOCKSTEP_QOS (transient-local, manual-
+            # by-topic liveliness), so it matches only the participants' writers, never a user's
+            # (volatile or transient-local: automatic liveliness), and takes no MessageInfo (the
+            # fast EventsExecutor can run it); the external one is
             # volatile so every user publisher matches, and the publisher of each message
             # (MessageInfo.publisher_gid) tells users' messages from the participants' it also
             # receives. It lives on ``external_node`` when one is given (a second node on a
