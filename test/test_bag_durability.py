@@ -341,14 +341,14 @@ PUBLISHER = textwrap.dedent(
     """
     import rclpy
     from rclpy.executors import ExternalShutdownException
-    from rclpy.qos import DurabilityPolicy, QoSProfile
     from std_msgs.msg import String
+
+    from soft_gripper_ros.nodes.lockstep_ros import LOCKSTEP_QOS
 
     rclpy.init()
     node = rclpy.create_node("chatter_publisher")
-    # transient local, as every bench participant publishes (the lockstep recorder takes them)
-    qos = QoSProfile(depth=1000, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    pub = node.create_publisher(String, "/chatter", qos)
+    # the QoS every bench participant publishes with (the lockstep recorder takes only those)
+    pub = node.create_publisher(String, "/chatter", LOCKSTEP_QOS)
     count = [0]
 
     def tick():

@@ -38,7 +38,7 @@ from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 
 from . import BagError
-from .qos import QosError, normalize_qos_profiles
+from .qos import QosError, dump_yaml, normalize_qos_profiles
 from .reader import METADATA_FILENAME, CompleteRecords, has_footer, parse_metadata
 from .writer import (
     DEFAULT_CHUNK_SIZE,
@@ -360,7 +360,7 @@ def repair(dir_path: str | os.PathLike[str], *, dry_run: bool = False) -> Repair
                     ros_distro,
                     custom_data,
                 )
-                return yaml.safe_dump(info, sort_keys=False, default_flow_style=False)
+                return dump_yaml(info)
 
             result, records = _rewrite_file(file_path, serialized, dry_run)
             contents.append(result)

@@ -65,12 +65,17 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, Any, NoReturn
 
-import yaml
 from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 
 from . import BagError
-from .qos import QosError, QosProfileDict, normalize_qos_profiles, qos_profiles_to_yaml
+from .qos import (
+    QosError,
+    QosProfileDict,
+    dump_yaml,
+    normalize_qos_profiles,
+    qos_profiles_to_yaml,
+)
 from .schema import SchemaError, message_definition, normalize_type_name, type_description_hash
 
 METADATA_FILENAME = "metadata.yaml"
@@ -225,9 +230,7 @@ def build_metadata(
 
 def metadata_yaml(info: Mapping[str, Any]) -> str:
     """The ``metadata.yaml`` text of a ``rosbag2_bagfile_information`` mapping."""
-    return yaml.safe_dump(
-        {"rosbag2_bagfile_information": dict(info)}, sort_keys=False, default_flow_style=False
-    )
+    return dump_yaml({"rosbag2_bagfile_information": dict(info)})
 
 
 def write_metadata_file(dir_path: Path, info: Mapping[str, Any], *, fsync: bool = False) -> None:
@@ -780,7 +783,7 @@ class BagWriter:
         self._finished = True
         info = self.metadata()
         self._metadata = info
-        inner_yaml = yaml.safe_dump(info, sort_keys=False, default_flow_style=False)
+        inner_yaml = dump_yaml(info)
         try:
             self._mcap.add_metadata("rosbag2", {"serialized_metadata": inner_yaml})
             self._mcap.finish()
