@@ -43,6 +43,10 @@ with E_b(t) (:class:`dea.BreakdownParams`); a finger that breaks down is latched
 electrodes are shorted (its Maxwell stress vanishes, it springs back instead of bending further),
 it reports ``broken_down`` and loads the amplifier with ``short_conductance_s``.
 
+Integration: :meth:`DEAGripperPlant.step` runs the compiled kernel of :mod:`dea_kernel` (same
+substeps, RK4, breakdown latch; bit-identical to :meth:`DEAGripperPlant.step_reference`, the
+plain Python/numpy path over :meth:`DEAGripperPlant.derivatives`, tested).
+
 Capacitance C_i(x) = n eps lambda_1b^2 lambda_2^2 L1s L2 / (2 t0) (electroded half, layers in
 parallel) changes with the state; the charge is Q_i = C_i U_i. An amplifier model couples through
 :meth:`DEAGripperPlant.total_capacitance_f` and :meth:`DEAGripperPlant.leakage_conductance_s`.
@@ -72,6 +76,7 @@ from soft_gripper_ros.models.dea import (
     release_length_m,
     tip_displacement_m,
 )
+from soft_gripper_ros.models.dea_kernel import STATUS_OK, DEAKernelModel, advance
 from soft_gripper_ros.models.integrators import rk4_step, substeps
 
 N_FINGERS: int = 3
@@ -301,6 +306,9 @@ class DEAGripperPlant:
         az = np.radians(self.params.finger_azimuth_deg)
         self._radial = np.stack([np.cos(az), np.sin(az), np.zeros(3)], axis=1)
         self._statics: DEAStatics | None = None
+        self._kernel = DEAKernelModel.from_plant(self)
+        self.use_kernel: bool = True
+        """True: :meth:`step` runs the compiled kernel; False: :meth:`step_reference`."""
         self.reset()
 
     # ---- state -------------------------------------------------------------------------
@@ -353,9 +361,13 @@ class DEAGripperPlant:
 
         :raises ModelError: naming the value and the range (NaN, negative, too large).
         """
-        u = np.broadcast_to(np.asarray(voltage_v, dtype=np.float64), (N_FINGERS,)).copy()
-        for i, v in enumerate(u):
-            _number(f"voltage_v[{i}]", v, 0.0, MAX_VOLTAGE_V)
+        if isinstance(voltage_v, np.ndarray) and voltage_v.shape == (N_FINGERS,):
+            u = voltage_v.astype(np.float64)  # a copy (the hot path: every 1 ms segment)
+        else:
+            u = np.broadcast_to(np.asarray(voltage_v, dtype=np.float64), (N_FINGERS,)).copy()
+        if not bool(np.all((u >= 0.0) & (u <= MAX_VOLTAGE_V))):  # NaN fails too
+            for i, v in enumerate(u):
+                _number(f"voltage_v[{i}]", v, 0.0, MAX_VOLTAGE_V)
         self._u = u
         self._outputs = None
 
@@ -403,7 +415,37 @@ class DEAGripperPlant:
 
     def step(self, dt_s: float) -> None:
         """Advance by ``dt_s`` [s] with fixed RK4 substeps at the held voltages; breakdown is
-        checked after every substep and latched (see module doc)."""
+        checked after every substep and latched (see module doc).
+
+        Runs the compiled kernel (:func:`dea_kernel.advance`), bit-identical to
+        :meth:`step_reference` (tested); ``use_kernel = False`` selects the reference.
+
+        :raises ModelError: ``dt_s`` not in [0, inf), or the state became non-finite.
+        """
+        if not self.use_kernel:
+            self.step_reference(dt_s)
+            return
+        dt = float(dt_s)
+        if not (math.isfinite(dt) and dt >= 0.0):
+            raise ModelError(f"dt_s={dt_s} must be in [0, inf)")
+        km = self._kernel
+        x = self._x.copy()
+        status, t = advance(
+            x, self._time_s, dt, self._u, self._broken, self._breakdown_time, km.fp, km.ogden,
+            km.work,
+        )  # fmt: skip
+        if status != STATUS_OK:
+            raise ModelError(
+                f"state became non-finite at t={t:.6f} s "
+                f"(integration.substep_s={self.params.substep_s} too large?)"
+            )
+        self._x = x
+        self._time_s = t
+        self._outputs = None
+
+    def step_reference(self, dt_s: float) -> None:
+        """:meth:`step` in plain Python and numpy (:meth:`derivatives`, :func:`rk4_step`): the
+        reference the kernel is tested against."""
         x = self._x
         t = self._time_s
         for h in substeps(dt_s, self.params.substep_s):
