@@ -53,6 +53,75 @@ def _install_stop_handlers() -> list[int]:
     return requested
 
 
+STOP_GRACE_S = 1.8
+"""A node process that has not closed its node this long after SIGINT/SIGTERM prints every
+thread's stack and exits 1 (:func:`_start_stop_watchdog`)."""
+
+_WAKEUP: list[Any] = []  # the socket pair of the stop watchdog (kept open for the process)
+
+
+def _start_stop_watchdog(closed: Any, building: Any) -> None:
+    """Bound the time from a stop signal to the process's end, even with a stuck main thread.
+
+    CPython runs a Python signal handler only when the main thread returns to the interpreter
+    loop: a main thread stuck in a C call (a DDS call that never returns) ignores SIGTERM. The C
+    handler still writes the signal number to the wakeup fd (``signal.set_wakeup_fd``), which a
+    daemon thread waits on: once a SIGINT/SIGTERM arrived, if ``closed`` (an Event the runner
+    sets when the node is closed and the context shut down) is not set within
+    :data:`STOP_GRACE_S`, it dumps every thread's stack to stderr (the node's log) and ends the
+    process with exit code 1: a stop that hung is reported, and takes at most ~2 s. While
+    ``building`` is set (the node's constructor runs: numba compiles the plant's kernels for
+    seconds in C) nothing was published yet: the process then ends with exit code 0, one line
+    and no stacks.
+    """
+    import faulthandler
+    import signal
+    import socket
+    import threading
+
+    r, w = socket.socketpair()
+    w.setblocking(False)
+    try:
+        signal.set_wakeup_fd(w.fileno(), warn_on_full_buffer=False)
+    except ValueError:  # not the main thread (a test calling run_node): no watchdog
+        r.close()
+        w.close()
+        return
+    _WAKEUP[:] = [r, w]
+    stops = {int(signal.SIGINT), int(signal.SIGTERM)}
+
+    def watch() -> None:
+        while True:
+            try:
+                data = r.recv(64)
+            except OSError:
+                return
+            if not data:
+                return
+            if stops.intersection(data):
+                break
+        if closed.wait(STOP_GRACE_S):
+            return
+        if building.is_set():
+            print(
+                "[stop watchdog] stopped while the node was being built: exit 0",
+                file=sys.stderr,
+                flush=True,
+            )
+            os._exit(0)
+        print(
+            f"[stop watchdog] the node did not close within {STOP_GRACE_S:g} s of the stop "
+            "signal (its main thread is stuck): every thread's stack follows; exit 1",
+            file=sys.stderr,
+            flush=True,
+        )
+        faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
+        sys.stderr.flush()
+        os._exit(1)
+
+    threading.Thread(target=watch, name="stop-watchdog", daemon=True).start()
+
+
 def _keep_recording_stops(requested: list[int]) -> None:
     """A node that installed its own SIGINT/SIGTERM handler (the recorder: it never interrupts
     a write) keeps it, chained after recording the signal, so an exception its handler causes
@@ -149,11 +218,19 @@ def run_node(
     # SIGINT/SIGTERM only ask the loop to stop: rclpy's own handlers would shut the context
     # down under a running callback ("publisher's context is invalid") and before close()
     stop = _install_stop_handlers()
+    import threading
+
+    closed = threading.Event()
+    building = threading.Event()
+    building.set()
+    if fast_exit:
+        _start_stop_watchdog(closed, building)
     node: Node | None = None
     code = 0
     try:
         try:
             node = factory()
+            building.clear()
         except (ParameterError, ValueError) as exc:
             if stop or not rclpy.ok():
                 return 0  # SIGINT/SIGTERM while the node was being built: a clean stop
@@ -206,6 +283,7 @@ def run_node(
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
+        closed.set()
     if fast_exit:
         sys.stdout.flush()
         sys.stderr.flush()

@@ -1,0 +1,91 @@
+"""The stop watchdog of a node process (nodes/runner.py): a SIGTERM to a node whose main thread
+is stuck (here a callback that sleeps 120 s: Python records the signal, but the spin loop never
+gets to look at it) still ends the process within ~2 s, exit code 1, every thread's stack in
+its stderr; stopped while its constructor is stuck (numba compiling), exit 0 with one line; a
+node that is not stuck exits 0 and prints nothing of the kind (each a real process, by PID)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+NODE = textwrap.dedent(
+    """
+    import sys, time
+    from rclpy.node import Node
+    from soft_gripper_ros.nodes.runner import run_node
+
+    STUCK = sys.argv[1] == "stuck"
+
+    class Node_(Node):
+        def __init__(self):
+            super().__init__("watchdog_probe")
+            if sys.argv[1] == "building":
+                print("running", flush=True)
+                time.sleep(120)  # a constructor that does not come back (numba compiling)
+            self.n = 0
+            self.create_timer(0.05, self.tick)
+
+        def tick(self):
+            self.n += 1
+            if self.n == 3:
+                print("running", flush=True)
+                if STUCK:
+                    time.sleep(120)  # a main thread that does not come back
+
+    sys.exit(run_node(Node_, [sys.argv[0]], use_sim_time=False, fast_exit=True))
+    """
+)
+
+
+def _run(tmp_path: Path, mode: str) -> tuple[int, str]:
+    script = tmp_path / "probe.py"
+    script.write_text(NODE)
+    proc = subprocess.Popen(
+        [sys.executable, str(script), mode],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        stdin=subprocess.DEVNULL,
+        text=True,
+    )
+    try:
+        assert proc.stdout is not None
+        line = proc.stdout.readline()  # blocks until the node runs (or the process ends)
+        assert line.strip() == "running", (line, proc.stderr.read() if proc.poll() else "")
+        time.sleep(0.3)  # the stuck probe is inside its sleep by now (not a deadline)
+        os.kill(proc.pid, signal.SIGTERM)
+        code = proc.wait(timeout=60)  # a safety net: the stuck sleep alone is 120 s
+        return code, proc.stderr.read()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=30)
+
+
+@pytest.mark.multiprocess
+def test_sigterm_to_a_stuck_node_ends_it_with_its_stacks(tmp_path: Path, ros_domain: int) -> None:
+    code, err = _run(tmp_path, "stuck")
+    assert code == 1, err
+    assert "[stop watchdog]" in err and "did not close" in err, err
+    assert "in tick" in err, err  # the stuck callback is in the dump
+
+
+@pytest.mark.multiprocess
+def test_sigterm_while_the_node_is_built_ends_it_cleanly(tmp_path: Path, ros_domain: int) -> None:
+    code, err = _run(tmp_path, "building")
+    assert code == 0, err
+    assert "stopped while the node was being built" in err and "Thread" not in err, err
+
+
+@pytest.mark.multiprocess
+def test_sigterm_to_a_running_node_is_a_clean_stop(tmp_path: Path, ros_domain: int) -> None:
+    code, err = _run(tmp_path, "fine")
+    assert code == 0, err
+    assert "[stop watchdog]" not in err, err
