@@ -39,8 +39,8 @@ _DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 
 def dump_yaml(data: Any) -> str:
     """``yaml.safe_dump(data, sort_keys=False, default_flow_style=False)``, with libyaml's
-    emitter where PyYAML has it: the same text (checked on every reference bag's metadata),
-    5x faster (the recorder writes metadata.yaml at every topic registration and twice when it
+    emitter where PyYAML has it: the same data (long quoted strings may fold differently, they
+    load back equal; the text is identical on every reference bag's metadata), 5x faster (the recorder writes metadata.yaml at every topic registration and twice when it
     finishes: 40 ms a time in pure Python, on the SIGTERM path of a 2 s budget)."""
     return yaml.dump(data, Dumper=_DUMPER, sort_keys=False, default_flow_style=False)
 

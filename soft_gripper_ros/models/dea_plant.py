@@ -310,6 +310,13 @@ class DEAGripperPlant:
         self.use_kernel: bool = True
         """True: :meth:`step` runs the compiled kernel; False: :meth:`step_reference`."""
         self.reset()
+        # compile (or load from numba's cache) now, not in the first tick: a node being built
+        # may take its time, a running tick should not (a stop in it would look like a hang)
+        km = self._kernel
+        advance(
+            self._x.copy(), 0.0, 1e-3, self._u.copy(), self._broken.copy(),
+            self._breakdown_time.copy(), km.fp, km.ogden, km.work.copy(),
+        )  # fmt: skip
 
     # ---- state -------------------------------------------------------------------------
 

@@ -79,15 +79,23 @@ class ParticipantNode(Node):
         self._decode: dict[str, Callable[[Any], Any]] = {}
         self._specs = {s.topic: s for s in participant.inputs()}
         self.message_info_nodes: list[Node] = []
-        """Nodes whose callbacks take MessageInfo (run_node spins them on a
-        SingleThreadedExecutor; this node runs on the EventsExecutor)."""
+        """Nodes whose callbacks take MessageInfo (run_node drains their subscriptions by direct
+        takes; this node runs on the EventsExecutor)."""
         if any(s.external for s in participant.inputs()):
+            from rclpy.parameter import Parameter
+
+            # no executor spins this node (run_node drains its subscriptions by direct takes):
+            # nothing on it that needs one (no /clock TimeSource, no type-description service)
             ext = Node(
                 f"{self.get_name()}_users",
                 namespace=self.get_namespace(),
                 context=self.context,
                 start_parameter_services=False,
                 enable_rosout=False,
+                parameter_overrides=[
+                    Parameter("use_sim_time", value=False),
+                    Parameter("start_type_description_service", value=False),
+                ],
             )
             self.lock.external_node = ext
             self.message_info_nodes.append(ext)

@@ -121,7 +121,9 @@ def no_sub_events() -> SubscriptionEventCallbacks:
     """``event_callbacks`` of the lockstep's own subscriptions (see :func:`no_pub_events`); a
     user's volatile publisher that does not match a counted (transient-local) subscription is
     expected (the external subscription takes its messages), not a warning. The users' command
-    subscriptions keep rclpy's default handlers (a best-effort publisher is warned about)."""
+    subscriptions take them too: they live on a side node that no executor spins (its messages
+    are taken directly), so a handler there would never run; a user's incompatible publisher is
+    warned about in the user's own process (rclpy's default publisher handler)."""
     return SubscriptionEventCallbacks(use_default_callbacks=False)
 
 
@@ -485,7 +487,9 @@ class LockstepParticipant:
                 msg_type, topic, callback, LOCKSTEP_QOS, raw=raw, event_callbacks=no_sub_events()
             )
             node = self.external_node or self._node
-            node.create_subscription(msg_type, topic, external_with_info, qos, raw=raw)
+            node.create_subscription(
+                msg_type, topic, external_with_info, qos, raw=raw, event_callbacks=no_sub_events()
+            )
         else:
             sub = self._node.create_subscription(
                 msg_type, topic, callback, qos, raw=raw, event_callbacks=no_sub_events()

@@ -177,10 +177,12 @@ class RecorderNode(Node):
             self._classes[name] = cls
             qos = subscription_qos(infos)
             if self.lock is not None and not self._started():
-                # lockstep: the participants' writers are transient local, and so is this
-                # subscription: a user's (volatile) command publisher does not match it; the
+                # lockstep: LOCKSTEP_QOS (manual-by-topic liveliness) matches only the
+                # participants' writers: a user's command publisher does not reach it; the
                 # command reaches the bag as the applying participant republishes it (stamped
-                # with the tick it takes effect from), once
+                # with the tick it takes effect from), once. So a topic that only others write
+                # (a user's /tf_static, the 3-D view's /tf) is not in a lockstep bag: record it
+                # with a second recorder, lockstep:=false (README, node parameters)
                 self.lock.subscribe(cls, name, LOCKSTEP_QOS, raw=True)
                 self._subs[name] = True
             else:

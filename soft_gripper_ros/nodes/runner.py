@@ -32,7 +32,7 @@ def make_executor(kind: str | None = None) -> Any:
     return EventsExecutor()
 
 
-def _install_stop_handlers() -> list[int]:
+def _install_stop_handlers(on_stop: Callable[[], None] | None = None) -> list[int]:
     """Replace rclpy's SIGINT/SIGTERM handlers by ones that only record the signal.
 
     :returns: a list that is non-empty once a stop was requested (truthy: stop).
@@ -46,6 +46,8 @@ def _install_stop_handlers() -> list[int]:
 
     def handler(signum: int, frame: Any) -> None:
         requested.append(signum)
+        if on_stop is not None:
+            on_stop()
 
     handler.records_stop = True  # type: ignore[attr-defined]
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -60,16 +62,20 @@ thread's stack and exits 1 (:func:`_start_stop_watchdog`)."""
 _WAKEUP: list[Any] = []  # the socket pair of the stop watchdog (kept open for the process)
 
 
-def _start_stop_watchdog(closed: Any, building: Any) -> None:
+def _start_stop_watchdog(closed: Any, building: Any, handled: list[int]) -> None:
     """Bound the time from a stop signal to the process's end, even with a stuck main thread.
 
     CPython runs a Python signal handler only when the main thread returns to the interpreter
-    loop: a main thread stuck in a C call (a DDS call that never returns) ignores SIGTERM. The C
-    handler still writes the signal number to the wakeup fd (``signal.set_wakeup_fd``), which a
-    daemon thread waits on: once a SIGINT/SIGTERM arrived, if ``closed`` (an Event the runner
-    sets when the node is closed and the context shut down) is not set within
-    :data:`STOP_GRACE_S`, it dumps every thread's stack to stderr (the node's log) and ends the
-    process with exit code 1: a stop that hung is reported, and takes at most ~2 s. While
+    loop: a main thread stuck in a C call that releases the GIL (a wait inside DDS that never
+    returns) ignores SIGTERM. The C handler still writes the signal number to the wakeup fd
+    (``signal.set_wakeup_fd``), which a daemon thread waits on: once a SIGINT/SIGTERM arrived,
+    if ``closed`` (an Event the runner sets when the node is closed and the context shut down)
+    is not set within :data:`STOP_GRACE_S`, it dumps every thread's stack to stderr (the node's
+    log) and ends the process with exit code 1: a stop that hung is reported, and takes at most
+    ~2 s. Once the Python handler ran, ``faulthandler.dump_traceback_later`` covers the rest of
+    the stop, including a C call that holds the GIL (this thread cannot run then). A main thread
+    that holds the GIL in C *before* the handler could run is beyond both (no Python runs at
+    all); the launcher's SIGKILL ends it. While
     ``building`` is set (the node's constructor runs: numba compiles the plant's kernels for
     seconds in C) nothing was published yet: the process then ends with exit code 0, one line
     and no stacks.
@@ -102,6 +108,8 @@ def _start_stop_watchdog(closed: Any, building: Any) -> None:
                 break
         if closed.wait(STOP_GRACE_S):
             return
+        if handled and not building.is_set():
+            return  # the Python handler ran: faulthandler's timer is armed (see run_node)
         if building.is_set():
             print(
                 "[stop watchdog] stopped while the node was being built: exit 0",
@@ -217,20 +225,31 @@ def run_node(
     init_context(args=argv, context=get_default_context(), private_domain=False)
     # SIGINT/SIGTERM only ask the loop to stop: rclpy's own handlers would shut the context
     # down under a running callback ("publisher's context is invalid") and before close()
-    stop = _install_stop_handlers()
+    import faulthandler
     import threading
 
     closed = threading.Event()
     building = threading.Event()
     building.set()
+
+    def arm_exit_timer() -> None:
+        # the stop was seen (the Python handler ran): from now on a hang of the teardown, even
+        # in a C call that holds the GIL (rcl_publish does), is ended by faulthandler's own C
+        # thread: every thread's stack on stderr, then exit 1
+        if not building.is_set() and not closed.is_set():
+            faulthandler.dump_traceback_later(STOP_GRACE_S, exit=True)
+
+    stop = _install_stop_handlers(arm_exit_timer if fast_exit else None)
     if fast_exit:
-        _start_stop_watchdog(closed, building)
+        _start_stop_watchdog(closed, building, stop)
     node: Node | None = None
     code = 0
     try:
         try:
             node = factory()
             building.clear()
+            if stop and fast_exit:
+                arm_exit_timer()  # stopped while being built: the close is bounded too
         except (ParameterError, ValueError) as exc:
             if stop or not rclpy.ok():
                 return 0  # SIGINT/SIGTERM while the node was being built: a clean stop
@@ -284,6 +303,8 @@ def run_node(
         if rclpy.ok():
             rclpy.shutdown()
         closed.set()
+        if fast_exit:
+            faulthandler.cancel_dump_traceback_later()
     if fast_exit:
         sys.stdout.flush()
         sys.stderr.flush()

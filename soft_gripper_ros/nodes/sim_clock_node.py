@@ -440,8 +440,9 @@ class SimClockNode(Node):
             # this process did not run (SIGSTOP, a swapped-out or starved machine): the
             # acknowledgements of that time may sit unread in its queue, so the time it was
             # stopped is not the participants' silence: the deadline moves by the gap
-            self._last_progress_wall += gap
-            self._last_sent_wall = min(self._last_sent_wall + gap, now)
+            self._last_progress_wall = min(self._last_progress_wall + gap, now)
+            # (the time of the last send stays: the participants did hear nothing, so a
+            # heartbeat goes out at once if one is due)
             self.get_logger().warning(
                 f"sim_clock itself did not run for {gap:.2f} s: the participants' watchdog "
                 "does not count that time"
