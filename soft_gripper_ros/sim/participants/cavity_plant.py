@@ -92,7 +92,7 @@ from soft_gripper_ros.sim.participants.ports import (
     TickInputs,
     Timing,
 )
-from soft_gripper_ros.sim.participants.valve_bank import DRIVE_TOPIC, DriveSchedule
+from soft_gripper_ros.sim.participants.valve_bank import DRIVE_TOPIC, drive_input
 
 JOINT_STATES_TOPIC = "/cavity/joint_states"
 CHAMBER_PRESSURE_TOPIC = "/cavity/chamber_pressure"
@@ -417,16 +417,7 @@ class CavityPlantParticipant(Participant):
         self.frame_id = frame_id
 
     def inputs(self) -> list[PortSpec]:
-        return [
-            PortSpec(
-                DRIVE_TOPIC,
-                PortKind.ARRAY,
-                description="valve state per channel",
-                timing=Timing.SAME_TICK,
-                required=True,
-                value_type=DriveSchedule,
-            )
-        ]
+        return [drive_input()]
 
     def outputs(self) -> list[PortSpec]:
         s = self._state_every

@@ -26,7 +26,7 @@ from soft_gripper_ros.control import voltage_steps  # noqa: F401 - registers the
 from soft_gripper_ros.control.types import Measurements
 from soft_gripper_ros.sim.controller import ControllerOutput, ControllerParticipant
 from soft_gripper_ros.sim.participants.base import Participant, TickInfo
-from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, RejectionReporter
+from soft_gripper_ros.sim.participants.common import RejectionReporter
 from soft_gripper_ros.sim.participants.dea_plant import (
     GRASP_TOPIC,
     JOINT_STATES_TOPIC,
@@ -36,12 +36,10 @@ from soft_gripper_ros.sim.participants.dea_plant import (
     TIP_TOPIC,
 )
 from soft_gripper_ros.sim.participants.grasp_controller import (
-    CANCEL_SERVICE,
     COMMAND_TOPIC,
-    RESULT_TOPIC,
-    SET_CLOSED_SERVICE,
-    STATUS_TOPIC,
     GraspController,
+    command_input,
+    sequencer_outputs,
 )
 from soft_gripper_ros.sim.participants.hv_amplifier import (
     ARM_TOPIC,
@@ -56,7 +54,6 @@ from soft_gripper_ros.sim.participants.ports import (
     PortKind,
     PortSpec,
     Published,
-    ServiceSpec,
     TickInputs,
 )
 
@@ -159,15 +156,7 @@ class DEAController(Participant):
         out.append(PortSpec(TIP_TOPIC, PortKind.ARRAY, "m"))
         out.append(PortSpec(GRASP_TOPIC, PortKind.ARRAY, ""))
         out.append(PortSpec(CAMERA_TOPIC, PortKind.ARRAY, "rad, m", every_ticks=0))
-        out.append(
-            PortSpec(
-                COMMAND_TOPIC,
-                PortKind.TEXT,
-                description="a sequence name or 'cancel'",
-                every_ticks=0,
-                external=True,
-            )
-        )
+        out.append(command_input())
         return out
 
     def outputs(self) -> list[PortSpec]:
@@ -177,22 +166,11 @@ class DEAController(Participant):
         ]
         for topic, kind in _AUX_TOPICS.values():
             out.append(PortSpec(topic, kind, every_ticks=0))
-        out.append(PortSpec(STATUS_TOPIC, PortKind.STATUS, every_ticks=0))
-        out.append(PortSpec(RESULT_TOPIC, PortKind.TEXT, "JSON", every_ticks=0))
-        out.append(
-            PortSpec(
-                DIAGNOSTICS_TOPIC, PortKind.DIAGNOSTICS, "", "rejected commands", every_ticks=0
-            )
-        )
+        out += sequencer_outputs()
         return out
 
-    def services(self) -> list[ServiceSpec]:
-        return [
-            ServiceSpec(SET_CLOSED_SERVICE, "set_bool", "true runs 'close', false runs 'open'"),
-            ServiceSpec(CANCEL_SERVICE, "trigger", "the 'cancel' command"),
-        ]
-
     # the E-Gripper controller's service replies, command checks and abort on a lost participant
+    services = GraspController.services
     call_service = GraspController.call_service
     _on_command = GraspController._on_command
     on_participants_lost = GraspController.on_participants_lost

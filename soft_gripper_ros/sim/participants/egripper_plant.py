@@ -37,7 +37,7 @@ from soft_gripper_ros.sim.participants.ports import (
     TickInputs,
     Timing,
 )
-from soft_gripper_ros.sim.participants.valve_bank import DRIVE_TOPIC, DriveSchedule
+from soft_gripper_ros.sim.participants.valve_bank import drive_input
 from soft_gripper_ros.sim.plant import PlantParticipant
 
 SEGMENT_NAMES = CHAMBER_NAMES[:9]
@@ -160,14 +160,7 @@ class EGripperPlantParticipant(Participant):
 
     def inputs(self) -> list[PortSpec]:
         return [
-            PortSpec(
-                DRIVE_TOPIC,
-                PortKind.ARRAY,
-                description="valve state per channel",
-                timing=Timing.SAME_TICK,
-                required=True,
-                value_type=DriveSchedule,
-            ),
+            drive_input(),
             PortSpec(
                 RIG_TOPIC,
                 PortKind.FLAG,

@@ -116,6 +116,26 @@ def result_to_json(row: ResultRow) -> str:
     )
 
 
+def command_input() -> PortSpec:
+    """``/grasp/command`` of every gripper's controller: users may publish it too."""
+    return PortSpec(
+        COMMAND_TOPIC,
+        PortKind.TEXT,
+        description="a sequence name or 'cancel'",
+        every_ticks=0,
+        external=True,
+    )
+
+
+def sequencer_outputs() -> list[PortSpec]:
+    """Status, result and the rejections' diagnostics of every gripper's controller."""
+    return [
+        PortSpec(STATUS_TOPIC, PortKind.STATUS, every_ticks=0),
+        PortSpec(RESULT_TOPIC, PortKind.TEXT, "JSON", every_ticks=0),
+        PortSpec(DIAGNOSTICS_TOPIC, PortKind.DIAGNOSTICS, "", "rejected commands", every_ticks=0),
+    ]
+
+
 class GraspController(Participant):
     """Runs grasp sequences (config/sequences.yaml) on the bench.
 
@@ -182,15 +202,7 @@ class GraspController(Participant):
         out += [PortSpec(laser_topic(n), PortKind.RANGE, "m") for n in LASERS]
         out.append(PortSpec(TENSION_TOPIC, PortKind.FORCE, "N", required=True))
         out.append(PortSpec(JOINT_STATES_TOPIC, PortKind.JOINTS, "rad", required=True))
-        out.append(
-            PortSpec(
-                COMMAND_TOPIC,
-                PortKind.TEXT,
-                description="a sequence name or 'cancel'",
-                every_ticks=0,
-                external=True,
-            )
-        )
+        out.append(command_input())
         return out
 
     def outputs(self) -> list[PortSpec]:
@@ -199,13 +211,7 @@ class GraspController(Participant):
             out.append(PortSpec(setpoint_topic(ch), PortKind.SCALAR, "Pa gauge", every_ticks=0))
             out.append(PortSpec(directional_topic(ch), PortKind.FLAG, every_ticks=0))
         out.append(PortSpec(RIG_TOPIC, PortKind.FLAG, every_ticks=0))
-        out.append(PortSpec(STATUS_TOPIC, PortKind.STATUS, every_ticks=0))
-        out.append(PortSpec(RESULT_TOPIC, PortKind.TEXT, "JSON", every_ticks=0))
-        out.append(
-            PortSpec(
-                DIAGNOSTICS_TOPIC, PortKind.DIAGNOSTICS, "", "rejected commands", every_ticks=0
-            )
-        )
+        out += sequencer_outputs()
         return out
 
     def services(self) -> list[ServiceSpec]:

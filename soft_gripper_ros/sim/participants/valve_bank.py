@@ -122,6 +122,18 @@ class DriveSchedule(SegmentSchedule):
     drive_type = ValveDrive
 
 
+def drive_input() -> PortSpec:
+    """The plant's same-tick input of the valve bank's drive schedule (every pneumatic plant)."""
+    return PortSpec(
+        DRIVE_TOPIC,
+        PortKind.ARRAY,
+        description="valve state per channel",
+        timing=Timing.SAME_TICK,
+        required=True,
+        value_type=DriveSchedule,
+    )
+
+
 class ValveBank(Participant):
     """Proportional + solenoid directional valve per channel.
 

@@ -32,21 +32,18 @@ from soft_gripper_ros.models.constants import P_ATM_PA
 from soft_gripper_ros.sim.controller import ControllerOutput, ControllerParticipant
 from soft_gripper_ros.sim.participants.base import Participant, TickInfo
 from soft_gripper_ros.sim.participants.bench_sensors import pressure_topic
-from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, RejectionReporter
+from soft_gripper_ros.sim.participants.common import RejectionReporter
 from soft_gripper_ros.sim.participants.grasp_controller import (
-    CANCEL_SERVICE,
     COMMAND_TOPIC,
-    RESULT_TOPIC,
-    SET_CLOSED_SERVICE,
-    STATUS_TOPIC,
     GraspController,
+    command_input,
+    sequencer_outputs,
 )
 from soft_gripper_ros.sim.participants.ports import (
     Joints,
     PortKind,
     PortSpec,
     Published,
-    ServiceSpec,
     TickInputs,
 )
 from soft_gripper_ros.sim.participants.valve_bank import directional_topic, setpoint_topic
@@ -195,15 +192,7 @@ class VarStiffController(Participant):
         out.append(PortSpec(JOINT_STATES_TOPIC, PortKind.JOINTS, "rad", required=True))
         out.append(PortSpec(STATE_TOPIC, PortKind.ARRAY, "", required=True))
         out.append(PortSpec(LOAD_TOPIC, PortKind.ARRAY, ""))
-        out.append(
-            PortSpec(
-                COMMAND_TOPIC,
-                PortKind.TEXT,
-                description="a sequence name or 'cancel'",
-                every_ticks=0,
-                external=True,
-            )
-        )
+        out.append(command_input())
         return out
 
     def outputs(self) -> list[PortSpec]:
@@ -213,22 +202,11 @@ class VarStiffController(Participant):
             out.append(PortSpec(directional_topic(ch), PortKind.FLAG, every_ticks=0))
         for topic, kind in _AUX_TOPICS.values():
             out.append(PortSpec(topic, kind, every_ticks=0))
-        out.append(PortSpec(STATUS_TOPIC, PortKind.STATUS, every_ticks=0))
-        out.append(PortSpec(RESULT_TOPIC, PortKind.TEXT, "JSON", every_ticks=0))
-        out.append(
-            PortSpec(
-                DIAGNOSTICS_TOPIC, PortKind.DIAGNOSTICS, "", "rejected commands", every_ticks=0
-            )
-        )
+        out += sequencer_outputs()
         return out
 
-    def services(self) -> list[ServiceSpec]:
-        return [
-            ServiceSpec(SET_CLOSED_SERVICE, "set_bool", "true runs 'close', false runs 'open'"),
-            ServiceSpec(CANCEL_SERVICE, "trigger", "the 'cancel' command"),
-        ]
-
     # the E-Gripper controller's service replies, command checks and abort on a lost participant
+    services = GraspController.services
     call_service = GraspController.call_service
     _on_command = GraspController._on_command
     on_participants_lost = GraspController.on_participants_lost

@@ -93,7 +93,7 @@ from soft_gripper_ros.sim.participants.ports import (
     Timing,
 )
 from soft_gripper_ros.sim.participants.vacuum_valve import VACUUM_DRIVE_TOPIC, VacuumSchedule
-from soft_gripper_ros.sim.participants.valve_bank import DRIVE_TOPIC, DriveSchedule
+from soft_gripper_ros.sim.participants.valve_bank import DRIVE_TOPIC, drive_input
 
 JOINT_STATES_TOPIC = "/varstiff/joint_states"
 STATE_TOPIC = "/varstiff/state"
@@ -520,14 +520,7 @@ class VarStiffPlantParticipant(Participant):
 
     def inputs(self) -> list[PortSpec]:
         return [
-            PortSpec(
-                DRIVE_TOPIC,
-                PortKind.ARRAY,
-                description="valve state per channel",
-                timing=Timing.SAME_TICK,
-                required=True,
-                value_type=DriveSchedule,
-            ),
+            drive_input(),
             PortSpec(
                 VACUUM_DRIVE_TOPIC,
                 PortKind.ARRAY,
