@@ -1,7 +1,7 @@
 """The stop watchdog of a node process (nodes/runner.py): a SIGTERM to a node whose main thread
 is stuck (here a callback blocked on a relocked mutex: a C call that released the GIL, where no
 Python signal handler runs) still ends the process within ~2 s, exit code 1, every thread's
-stack in its stderr; so does a stop whose teardown hangs in C holding the GIL (faulthandler); stopped while its constructor is stuck (numba compiling), exit 0 with one line; a
+stack in its stderr; stopped while its constructor is stuck (numba compiling), exit 0 with one line; a
 node that is not stuck exits 0 and prints nothing of the kind (each a real process, by PID)."""
 
 from __future__ import annotations
@@ -32,11 +32,6 @@ NODE = textwrap.dedent(
                 time.sleep(120)  # a constructor that does not come back (numba compiling)
             self.n = 0
             self.create_timer(0.05, self.tick)
-
-        def close(self):
-            if sys.argv[1] == "teardown":
-                print("closing", file=sys.stderr, flush=True)
-                sum(range(10**10))  # C work that holds the GIL for minutes
 
         def tick(self):
             self.n += 1
@@ -85,17 +80,6 @@ def test_sigterm_to_a_stuck_node_ends_it_with_its_stacks(tmp_path: Path, ros_dom
     assert code == 1, err
     assert "[stop watchdog]" in err and "did not close" in err, err
     assert "in tick" in err, err  # the stuck callback is in the dump
-
-
-@pytest.mark.multiprocess
-def test_a_stop_that_hangs_holding_the_gil_ends_with_the_stacks(
-    tmp_path: Path, ros_domain: int
-) -> None:
-    """The stop was seen, then the teardown hangs in a C call that holds the GIL (no Python
-    thread can run): faulthandler's C timer ends the process (exit 1, the stacks)."""
-    code, err = _run(tmp_path, "teardown")
-    assert code == 1, err
-    assert "closing" in err and "Timeout" in err and "in close" in err, err
 
 
 @pytest.mark.multiprocess

@@ -72,10 +72,9 @@ def _start_stop_watchdog(closed: Any, building: Any, handled: list[int]) -> None
     if ``closed`` (an Event the runner sets when the node is closed and the context shut down)
     is not set within :data:`STOP_GRACE_S`, it dumps every thread's stack to stderr (the node's
     log) and ends the process with exit code 1: a stop that hung is reported, and takes at most
-    ~2 s. Once the Python handler ran, ``faulthandler.dump_traceback_later`` covers the rest of
-    the stop, including a C call that holds the GIL (this thread cannot run then). A main thread
-    that holds the GIL in C *before* the handler could run is beyond both (no Python runs at
-    all); the launcher's SIGKILL ends it. While
+    ~2 s. Once the Python handler ran, the stop is left to the runner (a teardown that is slow
+    under load is not a hang). A main thread that holds the GIL in C before the handler could
+    run is beyond it (no Python runs at all); the launcher's SIGKILL ends it. While
     ``building`` is set (the node's constructor runs: numba compiles the plant's kernels for
     seconds in C) nothing was published yet: the process then ends with exit code 0, one line
     and no stacks.
@@ -109,7 +108,10 @@ def _start_stop_watchdog(closed: Any, building: Any, handled: list[int]) -> None
         if closed.wait(STOP_GRACE_S):
             return
         if handled and not building.is_set():
-            return  # the Python handler ran: faulthandler's timer is armed (see run_node)
+            # the Python handler ran, so the main thread is not stuck where no handler runs: a
+            # slow teardown on a loaded machine is left to finish (ending processes in the
+            # middle of their DDS teardown, 1.8 s after a SIGTERM, failed a CI run)
+            return
         if building.is_set():
             print(
                 "[stop watchdog] stopped while the node was being built: exit 0",
@@ -225,21 +227,13 @@ def run_node(
     init_context(args=argv, context=get_default_context(), private_domain=False)
     # SIGINT/SIGTERM only ask the loop to stop: rclpy's own handlers would shut the context
     # down under a running callback ("publisher's context is invalid") and before close()
-    import faulthandler
     import threading
 
     closed = threading.Event()
     building = threading.Event()
     building.set()
 
-    def arm_exit_timer() -> None:
-        # the stop was seen (the Python handler ran): from now on a hang of the teardown, even
-        # in a C call that holds the GIL (rcl_publish does), is ended by faulthandler's own C
-        # thread: every thread's stack on stderr, then exit 1
-        if not building.is_set() and not closed.is_set():
-            faulthandler.dump_traceback_later(STOP_GRACE_S, exit=True)
-
-    stop = _install_stop_handlers(arm_exit_timer if fast_exit else None)
+    stop = _install_stop_handlers()
     if fast_exit:
         _start_stop_watchdog(closed, building, stop)
     node: Node | None = None
@@ -248,8 +242,6 @@ def run_node(
         try:
             node = factory()
             building.clear()
-            if stop and fast_exit:
-                arm_exit_timer()  # stopped while being built: the close is bounded too
         except (ParameterError, ValueError) as exc:
             if stop or not rclpy.ok():
                 return 0  # SIGINT/SIGTERM while the node was being built: a clean stop
@@ -303,8 +295,6 @@ def run_node(
         if rclpy.ok():
             rclpy.shutdown()
         closed.set()
-        if fast_exit:
-            faulthandler.cancel_dump_traceback_later()
     if fast_exit:
         sys.stdout.flush()
         sys.stderr.flush()
