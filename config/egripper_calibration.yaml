@@ -13,24 +13,24 @@ segments:
 valves:
   p1:
     proportional:
-      sonic_conductance_m3_s_pa: 1.01353869e-09
+      sonic_conductance_m3_s_pa: 1.20812932e-09
   p2:
     proportional:
-      sonic_conductance_m3_s_pa: 1.01353869e-09
+      sonic_conductance_m3_s_pa: 1.20812932e-09
   p3:
     proportional:
-      sonic_conductance_m3_s_pa: 1.01353869e-09
+      sonic_conductance_m3_s_pa: 1.20812932e-09
 mechanics:
-  mu_static: 0.708115283
-  mu_kinetic: 0.531086462
+  mu_static: 0.70814794
+  mu_kinetic: 0.531110955
   palm_pad_offset_m: 0.005
 fit:
   paper: 001_48d883bd2c40a80c.txt
   command: soft-gripper calibrate
   date: '2026-12-15'
   bench: soft_gripper_ros.sim.bench.Bench (valves -> plant -> sensors -> controller)
-  runs: 20
-  wall_s: 129.6
+  runs: 25
+  wall_s: 33.3
   response_time:
     fitted:
     - valves.p1/p2/p3.proportional.sonic_conductance_m3_s_pa = conductance_scale x config/egripper.yaml
@@ -40,7 +40,7 @@ fit:
       not fitted: calibration.egripper.DAMPING_RATIO)'
     target: 001 Sec. 4.2, Table 2, E-Gripper row
     sequence: 'response_time_test (mechanics.object_mounted: false, 001 Fig. 11)'
-    conductance_scale: 1.013539
+    conductance_scale: 1.208129
     damping_scale: 0.3
     pressures_kpa:
     - 30.0
@@ -55,44 +55,44 @@ fit:
     - 0.277
     - 0.321
     model_s:
-    - 0.07419
-    - 0.15094
-    - 0.20041
-    - 0.24388
-    - 0.27199
+    - 0.07123
+    - 0.14362
+    - 0.1978
+    - 0.25554
+    - 0.30447
     relative_residuals:
-    - 0.124
-    - 0.0938
-    - 0.0438
-    - -0.1196
-    - -0.1527
+    - 0.0792
+    - 0.0407
+    - 0.0302
+    - -0.0775
+    - -0.0515
     tolerance: 0.1
     optimizer: scipy.optimize.least_squares (trf, log-scaled conductance factor, bounds [0.05, 20.0],
       forward-difference Jacobian, step 0.05 in log; residual t_model/t_paper - 1)
     at_bound: []
-    nfev: 3
-    status: '`ftol` termination condition is satisfied.'
+    nfev: 6
+    status: '`xtol` termination condition is satisfied.'
     segment_response_s:
       30 kPa:
-      - 0.0285
-      - 0.0487
-      - 0.0697
+      - 0.0337
+      - 0.047
+      - 0.0712
       60 kPa:
-      - 0.0653
-      - 0.1029
-      - 0.156
+      - 0.0641
+      - 0.0973
+      - 0.1436
       90 kPa:
-      - 0.1018
-      - 0.1568
-      - 0.2244
+      - 0.0947
+      - 0.1424
+      - 0.1978
       120 kPa:
-      - 0.1347
-      - 0.2042
-      - 0.2907
+      - 0.1222
+      - 0.1806
+      - 0.2555
       150 kPa:
-      - 0.1648
-      - 0.2482
-      - 0.3533
+      - 0.1474
+      - 0.2177
+      - 0.3045
     segment_order_tip_middle_root:
       30 kPa: true
       60 kPa: true
@@ -110,7 +110,7 @@ fit:
     model_n: 35.28
     residual_n: 0.28
     tolerance: 0.1
-    mu_static: 0.70812
+    mu_static: 0.70815
     mu_bounds:
     - 0.2
     - 1.0
@@ -127,7 +127,7 @@ fit:
       straight line through the held load-test points, 001 Fig. 14)'
     sequence: sphere_grasp_load_test
     paper_kpa: 43.0
-    model_kpa: 77.34
+    model_kpa: 77.37
     tolerance: 0.1
     seat_offset_m: 0.005
     bounds_m:
@@ -136,4 +136,4 @@ fit:
     optimizer: scipy.optimize.brentq on onset(seat) - 43 kPa
     evaluations: 3
     status: target 43 kPa not reached by the seat in [0, 45] mm (onset 76.3 / 57.0 kPa there); the nominal
-      5 mm is kept; with the fitted mu_static the onset is 77.3 kPa
+      5 mm is kept; with the fitted mu_static the onset is 77.4 kPa

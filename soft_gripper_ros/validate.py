@@ -59,11 +59,6 @@ PAPER_TITLES: dict[str, str] = {
 }
 
 KNOWN_MISSES: dict[str, str] = {
-    "response time at 30 kPa": "issue 6: with the main-stage regulator the calibrated Table 2 "
-    "curve is flatter than the paper's (slower at 30 kPa, faster at 120 / 150 kPa); "
-    "test/test_paper_validation.py strict xfail",
-    "response time at 120 kPa": "issue 6: the flatter Table 2 curve (see 30 kPa); strict xfail",
-    "response time at 150 kPa": "issue 6: the flatter Table 2 curve (see 30 kPa); strict xfail",
     "grip onset": "config/egripper_calibration.yaml fit.workspace_height: the seat height cannot "
     "bring the onset down to 43 kPa anywhere in [0, 45] mm, the nominal seat is kept; "
     "test/test_paper_validation.py strict xfail",

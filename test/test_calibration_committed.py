@@ -122,10 +122,12 @@ def test_egripper_response_fit_is_stationary_at_the_committed_conductance(egripp
     step = -float(jac @ r0) / float(jac @ jac)
     predicted_reduction = float(jac @ r0) ** 2 / float(jac @ jac) / 2.0
     cost = float(r0 @ r0) / 2.0
-    ftol = 1e-3  # fit_response's tolerance (xtol = ftol), the criterion the fit stopped on
-    assert "ftol" in fit["status"]
-    assert predicted_reduction <= ftol * cost, (step, predicted_reduction, cost)
-    assert abs(step) < 0.01  # < 1 % of the conductance
+    ftol = 1e-3  # fit_response's tolerance (xtol = ftol)
+    # the fit stops on ftol (the cost no longer falls) or xtol (the step no longer moves)
+    assert "ftol" in fit["status"] or "xtol" in fit["status"], fit["status"]
+    if "ftol" in fit["status"]:
+        assert predicted_reduction <= ftol * cost, (step, predicted_reduction, cost)
+    assert abs(step) < 0.01, (step, predicted_reduction, cost)  # < 1 % of the conductance
 
 
 def test_egripper_friction_root_brackets_the_committed_mu(egripper) -> None:

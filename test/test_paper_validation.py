@@ -27,23 +27,9 @@ def rows() -> list[dict]:
     return out
 
 
-_TABLE2_MISS = pytest.mark.xfail(
-    strict=True,
-    reason="known miss with the main-stage regulator (issue 6): the fingertip laser reading "
-    "saturates as the finger curls, so the calibrated curve is flatter than Table 2 "
-    "(74/272 ms at 30/150 kPa vs 66/321); strict: passes again -> this marker must go",
-)
-
-
 @pytest.mark.parametrize(
     "pressure_kpa",
-    [
-        pytest.param(30, marks=_TABLE2_MISS),
-        60,
-        90,
-        pytest.param(120, marks=_TABLE2_MISS),
-        pytest.param(150, marks=_TABLE2_MISS),
-    ],
+    [30, 60, 90, 120, 150],
 )
 def test_response_time_within_10_percent_of_table_2(rows, pressure_kpa) -> None:
     row = next(r for r in rows if r["quantity"] == f"response time at {pressure_kpa} kPa")
@@ -99,3 +85,15 @@ def test_every_claimed_row_holds_or_is_a_documented_miss(rows) -> None:
         r["quantity"] for r in claimed if r["quantity"] in KNOWN_MISSES and verdict(r) == "PASS"
     ]
     assert not fixed, f"no longer misses, remove them from validate.KNOWN_MISSES: {fixed}"
+
+
+@pytest.mark.parametrize("pressure_kpa", [30, 60, 90, 120, 150])
+def test_response_time_is_the_slowest_segment(rows, pressure_kpa) -> None:
+    """Table 2's row is the finger's response: its slowest segment's (001 Sec. 4.2, the three
+    charged in parallel); the root's, the largest chamber (001 Fig. 12)."""
+    by_name = {r["quantity"]: r["value"] for r in rows}
+    per = [
+        by_name[f"segment response time {n} at {pressure_kpa} kPa"]
+        for n in ("tip", "middle", "root")
+    ]
+    assert by_name[f"response time at {pressure_kpa} kPa"] == max(per) == per[2]

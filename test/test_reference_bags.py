@@ -134,3 +134,39 @@ def test_replaying_the_valve_commands_reproduces_the_states(tmp_path: Path) -> N
     assert worst <= 1e-9, f"max |angle difference| {worst:.3g} rad"
     # the window moved the fingers (the test would catch a replay that did nothing)
     assert max(float(np.max(np.abs(v))) for v in want.values()) > 0.05
+
+
+def test_response_bag_holds_are_still() -> None:
+    """Issue 6: in the last 100 ms of every hold of the response test, chamber pressure <= 0.5 kPa
+    and segment angle <= 0.3 deg peak to peak (the proportional regulator senses its own outlet;
+    the sampled-data chatter reached 2.5 kPa / 2.4 deg). Read from the reference bag, i.e. from
+    what the multi-process demo recorded."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    bag = ROOT / "bags" / "response_time_test"
+    series: dict[str, list[tuple[float, list[float]]]] = {"p": [], "a": [], "d": []}
+    with open(next(bag.glob("*.mcap")), "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        topics = ["/egripper/chamber_pressure", "/egripper/joint_states", "/valves/p1/directional"]
+        for _s, channel, message, msg in reader.iter_decoded_messages(topics=topics):
+            t = message.log_time * 1e-9
+            if channel.topic == topics[0]:
+                series["p"].append((t, list(msg.data)[:9]))
+            elif channel.topic == topics[1]:
+                series["a"].append((t, list(msg.position)))
+            else:
+                series["d"].append((t, [float(msg.data)]))
+    ends = [
+        t
+        for (t, (v,)), (_, (before,)) in zip(series["d"][1:], series["d"], strict=False)
+        if before and not v
+    ]
+    assert len(ends) == 5, ends  # the five Table 2 holds
+    for key, limit in (("p", 500.0), ("a", np.radians(0.3))):
+        t = np.array([s[0] for s in series[key]])
+        v = np.array([s[1] for s in series[key]])
+        for end in ends:
+            window = v[(t > end - 0.1 - 1e-9) & (t <= end + 1e-9)]
+            assert len(window) >= 10
+            assert (window.max(0) - window.min(0)).max() <= limit, (key, end)

@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 9950000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 13573
+  message_count: 13578
   topics_with_message_count:
   - topic_metadata:
       name: /diagnostics
@@ -22,7 +22,22 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -44,13 +59,35 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
     message_count: 0
+  - topic_metadata:
+      name: /egripper/shape
+      type: visualization_msgs/msg/MarkerArray
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
+    message_count: 249
   - topic_metadata:
       name: /sensors/laser/fingertip
       type: sensor_msgs/msg/Range
@@ -66,7 +103,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -88,7 +125,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -110,7 +147,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -132,7 +169,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -154,7 +191,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -176,7 +213,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -198,7 +235,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -206,8 +243,8 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_8dc3deaf06b2ab281f9f9a742a8961c328ca7cec16e3fd6586d3a5c83fa78f77
     message_count: 995
   - topic_metadata:
-      name: /valves/load/directional
-      type: std_msgs/msg/Bool
+      name: /grasp/command
+      type: std_msgs/msg/String
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -220,189 +257,13 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9
-    message_count: 1
-  - topic_metadata:
-      name: /valves/load/set_pressure
-      type: std_msgs/msg/Float64
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-    message_count: 1
-  - topic_metadata:
-      name: /valves/p1/directional
-      type: std_msgs/msg/Bool
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9
-    message_count: 11
-  - topic_metadata:
-      name: /valves/p1/set_pressure
-      type: std_msgs/msg/Float64
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-    message_count: 7
-  - topic_metadata:
-      name: /valves/p2/directional
-      type: std_msgs/msg/Bool
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9
-    message_count: 11
-  - topic_metadata:
-      name: /valves/p2/set_pressure
-      type: std_msgs/msg/Float64
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-    message_count: 7
-  - topic_metadata:
-      name: /valves/p3/directional
-      type: std_msgs/msg/Bool
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9
-    message_count: 11
-  - topic_metadata:
-      name: /valves/p3/set_pressure
-      type: std_msgs/msg/Float64
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-    message_count: 7
-  - topic_metadata:
-      name: /egripper/shape
-      type: visualization_msgs/msg/MarkerArray
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
-    message_count: 249
+      type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
+    message_count: 0
   - topic_metadata:
       name: /grasp/result
       type: std_msgs/msg/String
@@ -418,13 +279,13 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
-    message_count: 25
+    message_count: 30
   - topic_metadata:
       name: /grasp/status
       type: diagnostic_msgs/msg/DiagnosticStatus
@@ -440,7 +301,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -462,7 +323,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -470,8 +331,8 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9
     message_count: 1
   - topic_metadata:
-      name: /grasp/command
-      type: std_msgs/msg/String
+      name: /valves/load/directional
+      type: std_msgs/msg/Bool
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -484,13 +345,287 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
-    message_count: 0
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9
+    message_count: 1
+  - topic_metadata:
+      name: /valves/load/set_pressure
+      type: std_msgs/msg/Float64
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
+    message_count: 1
+  - topic_metadata:
+      name: /valves/p1/directional
+      type: std_msgs/msg/Bool
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9
+    message_count: 11
+  - topic_metadata:
+      name: /valves/p1/set_pressure
+      type: std_msgs/msg/Float64
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
+    message_count: 7
+  - topic_metadata:
+      name: /valves/p2/directional
+      type: std_msgs/msg/Bool
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9
+    message_count: 11
+  - topic_metadata:
+      name: /valves/p2/set_pressure
+      type: std_msgs/msg/Float64
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
+    message_count: 7
+  - topic_metadata:
+      name: /valves/p3/directional
+      type: std_msgs/msg/Bool
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9
+    message_count: 11
+  - topic_metadata:
+      name: /valves/p3/set_pressure
+      type: std_msgs/msg/Float64
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
+    message_count: 7
   - topic_metadata:
       name: /egripper/chamber_pressure
       type: std_msgs/msg/Float64MultiArray
@@ -506,7 +641,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -528,7 +663,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -550,7 +685,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -572,7 +707,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -594,7 +729,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -616,7 +751,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -638,7 +773,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -655,6 +790,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 9950000000
-    message_count: 13573
+    message_count: 13578
   custom_data: null
   ros_distro: kilted

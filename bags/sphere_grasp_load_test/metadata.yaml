@@ -22,7 +22,22 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -44,79 +59,13 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
     message_count: 0
-  - topic_metadata:
-      name: /grasp/command
-      type: std_msgs/msg/String
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
-    message_count: 0
-  - topic_metadata:
-      name: /grasp/result
-      type: std_msgs/msg/String
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
-    message_count: 18
-  - topic_metadata:
-      name: /grasp/status
-      type: diagnostic_msgs/msg/DiagnosticStatus
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_b0e3e692ea2d54a8af2f4ef1930e81556a2db55216b771f8a7d2724ed47bf0e4
-    message_count: 61
   - topic_metadata:
       name: /sensors/laser/fingertip
       type: sensor_msgs/msg/Range
@@ -132,7 +81,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -154,7 +103,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -176,7 +125,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -198,7 +147,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -220,7 +169,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -242,7 +191,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -264,87 +213,13 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_8dc3deaf06b2ab281f9f9a742a8961c328ca7cec16e3fd6586d3a5c83fa78f77
     message_count: 1581
-  - topic_metadata:
-      name: /valves/p1/directional
-      type: std_msgs/msg/Bool
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9
-    message_count: 5
-  - topic_metadata:
-      name: /valves/p1/set_pressure
-      type: std_msgs/msg/Float64
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-    message_count: 319
   - topic_metadata:
       name: /egripper/shape
       type: visualization_msgs/msg/MarkerArray
@@ -360,13 +235,79 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
     message_count: 396
+  - topic_metadata:
+      name: /grasp/command
+      type: std_msgs/msg/String
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
+    message_count: 0
+  - topic_metadata:
+      name: /grasp/result
+      type: std_msgs/msg/String
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
+    message_count: 18
+  - topic_metadata:
+      name: /grasp/status
+      type: diagnostic_msgs/msg/DiagnosticStatus
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_b0e3e692ea2d54a8af2f4ef1930e81556a2db55216b771f8a7d2724ed47bf0e4
+    message_count: 61
   - topic_metadata:
       name: /rig/object_mounted
       type: std_msgs/msg/Bool
@@ -382,7 +323,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -404,7 +345,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -419,7 +360,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -441,7 +382,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -456,13 +397,87 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
     message_count: 392
+  - topic_metadata:
+      name: /valves/p1/directional
+      type: std_msgs/msg/Bool
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9
+    message_count: 5
+  - topic_metadata:
+      name: /valves/p1/set_pressure
+      type: std_msgs/msg/Float64
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: manual_by_topic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
+    message_count: 319
   - topic_metadata:
       name: /valves/p2/directional
       type: std_msgs/msg/Bool
@@ -478,7 +493,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -493,7 +508,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -515,7 +530,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -530,7 +545,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -552,7 +567,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -567,7 +582,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -589,7 +604,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -604,7 +619,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -626,7 +641,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -648,7 +663,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -670,7 +685,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -692,7 +707,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -714,7 +729,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -736,7 +751,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
@@ -758,7 +773,7 @@ rosbag2_bagfile_information:
         lifespan:
           sec: 9223372036
           nsec: 854775807
-        liveliness: automatic
+        liveliness: manual_by_topic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807

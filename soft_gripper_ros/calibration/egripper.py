@@ -13,6 +13,10 @@ independent fits, in this order, each on one published result of 001_48d883bd2c4
    ``models/regulator.py``) and the segment damping C_j (001 Eq. 17; the nominal C_j is critical
    damping, so the factor is the damping ratio). Least squares on the relative errors ``t_model / t_paper - 1``
    (``scipy.optimize.least_squares``, trust-region reflective, log-scaled factors, bounds).
+   The response time is the finger's: the slowest segment's 90 % rise (the three are charged in
+   parallel and 001 follows each with the laser; ``control/runners.py``), not the fingertip
+   laser's, which saturates as the finger curls (it made the fitted curve flatter than Table 2:
+   +12 % at 30 kPa, -15 % at 150 kPa).
 2. **Gripping force** (001 Sec. 4.3.1, Fig. 14: 35 N at 150 kPa). Sequence ``load_test_150``
    (reseat, close to 150 kPa, pull until slip), the sphere mounted. One parameter, the static
    friction coefficient ``mu_static`` (``mu_kinetic`` kept at 0.75 ``mu_static``, the 20-30 %
@@ -322,40 +326,15 @@ class BenchRunner:
 
     def segment_response_times(self, values: CalibratedValues) -> dict[float, list[float]]:
         """Per-segment response times [s] of ``response_time_test`` (001 Sec. 4.2, Fig. 12):
-        the 90 % rise of each segment angle of finger 0 from the directional-valve command
-        (:func:`soft_gripper_ros.control.metrics.segment_response_times_s`), per pressure."""
-        from soft_gripper_ros.control.metrics import segment_response_times_s
-        from soft_gripper_ros.sim.bench import Bench
-
-        start = time.monotonic()
-        bench = Bench(
-            model_overrides=model_overrides(values, self.nominal, False),
-            autostart=[RESPONSE_SEQUENCE],
-        )
-        t, charge, angles = [], [], []
-        tick_s = bench.tick_ns * 1e-9
-
-        def record(b: Any) -> bool:
-            t.append(b.tick_index * tick_s)
-            charge.append(b.valves.core.channels["p1"].directional.charge_commanded)
-            angles.append(np.array(b.plant.last_outputs.segment_angle_rad[0], dtype=float))
-            return bool(b.controller.core.autostart_done)
-
-        result = bench.run(until=record, max_sim_time_s=120.0)
-        self.runs += 1
-        self.bench_wall_s += time.monotonic() - start
-        pressures = [
-            float(r.condition["pressure_kpa"])
-            for r in result.results
-            if r.quantity == "response_time"
-        ]
-        t_arr, c_arr, a_arr = np.array(t), np.array(charge, dtype=int), np.array(angles)
-        rises = np.flatnonzero(np.diff(c_arr) == 1) + 1
-        falls = np.flatnonzero(np.diff(c_arr) == -1) + 1
+        the controller's ``segment_response_time`` rows (the 90 % rise of each segment angle of
+        finger 0 from the directional-valve command, the rows whose slowest is Table 2's
+        ``response_time``), per pressure, ``[tip, middle, root]``."""
+        rows = self._run(RESPONSE_SEQUENCE, model_overrides(values, self.nominal, False))
         out: dict[float, list[float]] = {}
-        for p, i0, i1 in zip(pressures, rises, falls, strict=False):
-            window = slice(max(0, i0 - 10), i1)
-            out[p] = segment_response_times_s(t_arr[window], a_arr[window], float(t_arr[i0]))
+        for r in rows:
+            if r.quantity == "segment_response_time":
+                per = out.setdefault(float(r.condition["pressure_kpa"]), [math.nan] * 3)
+                per[int(r.condition["segment"]) - 1] = float(r.value)
         self.log(
             "  segment response times (tip, middle, root) ms: "
             + "; ".join(

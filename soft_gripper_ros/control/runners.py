@@ -418,31 +418,45 @@ class ResponseTimeRunner(Runner):
         self.detail = "regulator settling, lines vented"
 
     def _measure(self, ctx: Context, m: Measurements, quantity: str) -> None:
+        """Rows of one charge (``response_time``) or vent (``vent_response_time``) stage.
+
+        The charge: 001 Sec. 4.2 follows each finger segment with the laser, and the three
+        segments are charged in parallel, so the finger has responded when its slowest segment
+        has: ``response_time`` (Table 2) is the largest of the ``segment_response_time`` rows
+        (the root's, 001 Fig. 12). The fingertip laser's own rise is the
+        ``fingertip_response_time`` row (reported): it saturates as the finger curls (the
+        displacement along the beam stops growing), so it is not the gripper's response. A
+        gripper without three segment angles gets the laser's rise as ``response_time``.
+        """
         s = self.step
         condition = {"pressure_kpa": s.pressure_pa / KPA}
-        try:
-            value = response_time_s(self.times, self.values, self.t_stage_s, s.fraction)
-            ctx.add_row(m, quantity, value, "s", condition)
-        except MetricError as exc:
-            ctx.add_row(m, quantity, math.nan, "s", condition, str(exc))
-            ctx.warn(f"{s.name}: {quantity}: {exc}")
+        per_segment: list[float] = []
         if quantity == "response_time" and len(self.joint_times) >= 3:
-            # 001 Sec. 4.2 / Fig. 12: each segment's own response (finger 0's segment angles)
             try:
                 per_segment = segment_response_times_s(
                     self.joint_times, self.segment_angles, self.t_stage_s, s.fraction
                 )
             except MetricError as exc:
                 ctx.warn(f"{s.name}: segment_response_time: {exc}")
-                per_segment = []
-            for segment, value in enumerate(per_segment, start=1):
-                ctx.add_row(
-                    m,
-                    "segment_response_time",
-                    value,
-                    "s",
-                    {**condition, "segment": float(segment)},
-                )
+        laser_quantity = "fingertip_response_time" if per_segment else quantity
+        try:
+            value = response_time_s(self.times, self.values, self.t_stage_s, s.fraction)
+            ctx.add_row(m, laser_quantity, value, "s", condition)
+        except MetricError as exc:
+            ctx.add_row(m, laser_quantity, math.nan, "s", condition, str(exc))
+            ctx.warn(f"{s.name}: {laser_quantity}: {exc}")
+        if not per_segment:
+            return
+        for segment, value in enumerate(per_segment, start=1):
+            ctx.add_row(
+                m, "segment_response_time", value, "s", {**condition, "segment": float(segment)}
+            )
+        if all(math.isfinite(v) for v in per_segment):
+            ctx.add_row(m, quantity, max(per_segment), "s", condition, "slowest segment")
+        else:
+            note = "a segment gave no response time"
+            ctx.add_row(m, quantity, math.nan, "s", condition, note)
+            ctx.warn(f"{s.name}: {quantity}: {note}")
 
     def tick(self, ctx: Context, m: Measurements) -> StepResult:
         s = self.step

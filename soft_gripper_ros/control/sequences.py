@@ -597,8 +597,11 @@ class ResponseTimeStep:
 
     The proportional valves are set to ``pressure_pa`` with the directional valves venting and
     left ``settle_s`` to settle; then the directional valves charge the lines (t_cmd) for
-    ``hold_s`` and vent for ``vent_s``. ``metrics.response_time_s`` on the ``laser`` samples
-    gives a ``response_time`` row (charge) and a ``vent_response_time`` row (discharge).
+    ``hold_s`` and vent for ``vent_s``. The charge gives one ``segment_response_time`` row
+    per segment (``metrics.segment_response_times_s`` on the joint states' segment angles; the
+    paper's laser follows each segment), ``response_time`` = the slowest of them (the finger has
+    responded when its last segment has; Table 2) and ``fingertip_response_time`` from the
+    ``laser`` samples (reported); the discharge a ``vent_response_time`` row from the laser.
     """
 
     name: str
