@@ -10,7 +10,9 @@ Keys: ``plant_rtf_9ch``, ``plant_angle_error_rad``, ``plant_speedup_vs_lsoda``,
 process, no ROS); ``loop_rtf_one_process`` (every node a ROS node in one process, lockstep, as
 fast as possible); ``loop_rtf_multiprocess`` (every node its own process, with the recorder);
 ``wallclock_rtf`` and ``wallclock_cpu_cores`` (every node its own process at real_time_factor
-1.0); ``demo_wall_s`` (the README's demo); ``recorder_offline_msgs_per_s``;
+1.0); ``wallclock_rtf_one_process`` and ``wallclock_cpu_cores_one_process`` (the same run
+with the bench in one process, ``bench_all``'s graph mode: the real-time path; not an issue-6
+key, the same targets); ``demo_wall_s`` (the README's demo); ``recorder_offline_msgs_per_s``;
 ``recorder_lost_messages`` (published minus recorded, every recorded topic, multi-process run);
 ``dea_bench_rtf`` and ``dea_loop_rtf_multiprocess``: the same targets for the DEA bench;
 ``varstiff_bench_rtf`` and ``varstiff_loop_rtf_multiprocess``: for the variable-stiffness bench
@@ -42,6 +44,8 @@ TARGETS: dict[str, tuple[str, float, str]] = {
     "loop_rtf_multiprocess": (">=", 3.0, "x real time"),
     "wallclock_rtf": ("~", 1.0, "+-0.02"),
     "wallclock_cpu_cores": ("<=", 1.0, "cores"),
+    "wallclock_rtf_one_process": ("~", 1.0, "+-0.02"),
+    "wallclock_cpu_cores_one_process": ("<=", 1.0, "cores"),
     "demo_wall_s": ("<=", 30.0, "s"),
     "recorder_offline_msgs_per_s": (">=", 100_000.0, "msg/s"),
     "recorder_lost_messages": ("<=", 0.0, "messages"),
@@ -175,6 +179,18 @@ def measure(tiny: bool, only: set[str] | None) -> dict[str, Any]:
         if res:
             out["wallclock_rtf"] = res["rtf"]
             out["wallclock_cpu_cores"] = res["cpu_cores"]
+    if want("wallclock_rtf_one_process", "wallclock_cpu_cores_one_process"):
+        res = run(
+            "wallclock_one_process",
+            loop.loop_run,
+            True,
+            loop.DEMO_SEQUENCES,
+            2.0 if tiny else 60.0,
+            1.0,
+        )
+        if res:
+            out["wallclock_rtf_one_process"] = res["rtf"]
+            out["wallclock_cpu_cores_one_process"] = res["cpu_cores"]
     if want("demo_wall_s") and not tiny:
         res = run("demo_wall_s", loop.demo_wall_s)
         if res:

@@ -19,6 +19,8 @@ def test_every_issue_key_has_a_target_and_a_verdict() -> None:
         "loop_rtf_multiprocess",
         "wallclock_rtf",
         "wallclock_cpu_cores",
+        "wallclock_rtf_one_process",
+        "wallclock_cpu_cores_one_process",
         "demo_wall_s",
         "recorder_offline_msgs_per_s",
         "recorder_lost_messages",

@@ -91,6 +91,7 @@ def _graph_mode(p: dict, nodes: list) -> int:
         f"graph mode: {[n.get_name() for n in part_nodes]} in one process, tick "
         f"{c['tick_period_s'] * 1e3:g} ms, real_time_factor {c['real_time_factor']:g}"
     )
+    log.info("all participants ready")  # the same line as sim_clock's (perf.loop reads it)
     published: dict[str, int] = {}
     t0 = time.monotonic()
     try:
