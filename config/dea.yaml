@@ -72,9 +72,10 @@ finger:
   # Not in 000: structural damping ratio of the two mechanical modes (the membrane's own loss is
   # the Eq. (7) branch). 0.2: a finger that rings for a few cycles, as thin VHB actuators do.
   damping_ratio: 0.2
-  # Modelled: a slack membrane carries no compression (tension-field theory). Without it the
-  # section has no stable equilibrium at 5.4 kV (electromechanical instability), which contradicts
-  # the 12.51 mm the paper measures there (tested).
+  # Modelled: a slack membrane carries no compression (tension-field theory): a 50-70 um film
+  # across the ~1.3 mm coil gap buckles under ~1 kPa. Without it the electroded half would carry
+  # -100 to -230 kPa at 5.4 kV; that solid finger reaches 12.51 mm mechanically but breaks down at
+  # 5.29 kV with the breakdown law below (tested; soft_gripper_ros/models/dea.py "Wrinkling").
   wrinkling: true
 gripper:
   palm_radius_m: 0.020               # not in 000 (Fig. 1b, adjustable): finger roots on a 20 mm circle

@@ -70,8 +70,10 @@ def test_prediction_1_layer_325_within_10_percent(rows: list[dict]) -> None:
     strict=True,
     reason=(
         "known miss (issue 9 DEA report): -13.8 %. With Table 1's soft Ogden law the electroded "
-        "half is slack at 5.4 kV, so the bending saturates and falls with the pre-stretch, while "
-        "the paper's rises 6.05 -> 6.91 mm. Remove this marker once the model meets it."
+        "half of the 1-layer fingers is slack from 4.39 / 3.97 kV, so at 5.4 kV the bending is the "
+        "passive half's moment, which falls with the pre-stretch (ratio 0.950 for any spring rate "
+        "or fibre count; 1.17-1.19 while taut), while the paper's rises 6.05 -> 6.91 mm "
+        "(test_dea_prestretch.py). Remove this marker once the model meets it."
     ),
 )
 def test_prediction_1_layer_350_within_10_percent(rows: list[dict]) -> None:
@@ -89,11 +91,12 @@ def test_two_layer_350_reported_with_its_breakdown(rows: list[dict]) -> None:
     assert 3000.0 < volts["value"] < 5400.0
 
 
-def test_without_wrinkling_the_calibration_point_is_unreachable() -> None:
-    """Why wrinkling is on (2/2): with a film that carried compression no spring stiffness gives a
-    stable 12.51 mm at 5.4 kV (softer springs snap before)."""
+def test_without_wrinkling_the_calibrated_finger_breaks_down() -> None:
+    """A film that carried compression: the spring stiffness that gives 12.51 mm at 5.4 kV exists
+    mechanically (test_dea_prestretch.py), but that finger breaks down before 5.4 kV with the
+    breakdown law of config/dea.yaml, and the fit says so."""
     solid = replace(load_params(calibration=False).finger, wrinkling=False)
-    with pytest.raises(CalibrationError, match="stable range"):
+    with pytest.raises(CalibrationError, match="breaks down"):
         fit_bending_stiffness(solid)
 
 

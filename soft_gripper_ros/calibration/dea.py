@@ -202,15 +202,15 @@ def fit_bending_stiffness(finger: DEAFingerParams, xtol: float = 1e-7) -> Bendin
     log_b = float(brentq(residual, lo, hi, xtol=xtol, rtol=1e-12))
     b = 10.0**log_b
     state = point_state(with_bending_stiffness(finger, b), point)
-    if abs(state.tip_displacement_m * 1e3 - point.displacement_mm) > 1e-3 * point.displacement_mm:
-        raise CalibrationError(
-            f"{B_PATH}={b:.4g}: the fit ended at {state.tip_displacement_m * 1e3:.3f} mm, not "
-            f"{point.displacement_mm} mm (the target lies beyond the stable range)"
-        )
     if state.broken_down:
         raise CalibrationError(
             f"{point.label} breaks down at {state.voltage_v:.0f} V < {VOLTAGE_V:.0f} V with "
             f"{B_PATH}={b:.4g}: the breakdown parameters of config/dea.yaml contradict the paper"
+        )
+    if abs(state.tip_displacement_m * 1e3 - point.displacement_mm) > 1e-3 * point.displacement_mm:
+        raise CalibrationError(
+            f"{B_PATH}={b:.4g}: the fit ended at {state.tip_displacement_m * 1e3:.3f} mm, not "
+            f"{point.displacement_mm} mm (the target lies beyond the stable range)"
         )
     return BendingFit(
         bending_stiffness_n_m2=b,

@@ -72,13 +72,26 @@ when the Maxwell stress exceeds the elastic stress of the electroded half, its t
 (the material stretch of the wrinkled state is not resolved). With Table 1's soft law and
 eps_r = 4.5 the electroded half reaches zero tension below 5.4 kV in all four of the paper's
 fingers (at 3.97-4.54 kV), so this choice decides the bending at 5.4 kV (beyond the wrinkle voltage the bending
-saturates: the moment is y_c F_a). Why: without it the electroded half of the calibrated finger
-would carry a nominal stress of -22 kPa at 5.4 kV, while a ~70 um film spanning the ~1.3 mm gap
-between two coils buckles under ~1 kPa (pi^2 E t^2 / (3 (1 - nu^2) a^2), E = 3 mu_0 = 48 kPa); and
-with it off no spring bending stiffness gives a stable 12.51 mm at 5.4 kV (a softer spring
-snaps: electromechanical instability), so the calibration point cannot be reached (tested).
+saturates: the moment is y_c F_a). Why: a solid film would carry compression it cannot carry.
+Without the cut-off the electroded half carries a nominal stress of about -100 to -230 kPa at
+5.4 kV, while a 50-70 um film spanning the ~1.3 mm gap between two coils buckles under ~1 kPa
+(pi^2 E t^2 / (3 (1 - nu^2) a^2), E = 3 mu_0 = 48 kPa). Mechanically the solid film does have a
+stable 12.51 mm at 5.4 kV (B = 3.03e-4 N m^2, session-6 study), but that finger breaks down at
+5.29 kV with the breakdown law of config/dea.yaml, so the calibration fails there (tested).
 ``wrinkling: false`` keeps the compressive stress (a solid model, like the paper's COMSOL one) for
 comparison; the static ramp then reports an instability (``stable`` False) when there is one.
+
+*Why the 1-layer 350 % prediction misses* (-13.8 %; test/test_dea_prestretch.py). Once the
+electroded half is slack, (B / L_e) theta = y_c F_a with F_a = n t0 (L2 / 2) s_1(lambda_1a,
+lambda_p) and L2 = 40 mm / lambda_p: Table 1's law is a near constant-force string (s_1 grows
+2.5 % from 325 to 350 % while lambda_p grows 7.7 %), so the saturated bending falls as the
+pre-stretch rises (ratio 0.950, whatever the spring's axial rate, the number of fibres per half,
+or a relaxed-energy treatment of the slack film). While the film is still taut (1-4 kV) the
+model has the paper's trend (ratio 1.17-1.19; paper 1.14, its FEM 1.17). The electroded half of
+the 1-layer fingers goes slack at 4.39 / 3.97 kV, below the 5.4 kV of the measurements: a
+stiffer or stretch-dependent material law than Table 1's, or a lower permittivity, would keep
+them taut, but nothing in 000 fixes either, and fitting them to the prediction points is not
+allowed.
 
 *Dielectric breakdown.* The field of the electroded half E = U lambda_1b lambda_2 / t0 is compared
 with a strength that falls with thinner membranes,
