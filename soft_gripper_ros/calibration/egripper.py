@@ -80,8 +80,13 @@ GRIP_ONSET_KPA: float = 43.0
 where there is a minimum gripping force": the onset of the held-force line (issue 6 decision)."""
 
 SEAT_BOUNDS: tuple[float, float] = (0.0, 0.045)
-"""Workspace (seat) height above the finger-base plane [m]: from the palm face to half the
-straight finger's reach above it (001 gives no value; "the marked workspace", Sec. 4.3.1)."""
+"""Workspace (seat) height of the sphere above the finger-base plane [m] (001 gives no value; "the
+marked workspace", Sec. 4.3.1). Lower 0: the palm face flush with the finger bases (below -2.9 mm
+the straight open fingers already touch the seated sphere). Upper 45 mm: from ~30 mm up only the
+fingertip's last link holds the sphere under load (a pinch, not 001's enveloping grip), and from
+~42 mm the 35 N at 150 kPa needs mu_static > 1 (MU_BOUNDS); the wrapped 180 mm finger ends at the
+sphere's equator at ~85 mm. Session-6 study (docs/ARCHITECTURE.md, "Why the grip onset
+misses"): no seat in [-2.9, 85] mm gives an onset of 43 kPa +-10 % with R^2 >= 0.98."""
 
 MU_KINETIC_RATIO: float = 0.75
 """mu_kinetic / mu_static (silicone sliding friction 20-30 % below static; kept fixed)."""
