@@ -106,16 +106,16 @@ load_cylinder:
   inlet_area_m2: 2.0e-6              # hose/fittings; the throttle valve (item 9) is in the valve
 
 integration:
-  # Fixed RK4 substeps, chosen per 2 ms tick from the state (EGripperPlant.substep_now_s).
-  # Free fingers: 1e-3 s (2 per tick) is converged. Near and in contact (a contact point within
-  # contact_margin_m of the sphere) the joint-resolved fingers have stiffer modes: 5e-4 s keeps
-  # segment angles and grip capacity of the 60/100/150 kPa step grasps within 0.1 % of 2.5e-4 s
-  # (test_egripper_plant.py checks it; 1e-3 s was +0.4 % at 150 kPa). With the sphere seated the
-  # straight root is already 4.6 mm from it, so the sphere grasp runs on the fine substep and the
-  # free-finger response test (sphere removed) on the coarse one. The loading cylinder's pressure mode caps
-  # substep_s at ~1.02e-3 s (EGripperPlant constructor check).
+  # Fixed RK4 substeps, chosen per step from the state (EGripperPlant.substep_now_s): substep_s
+  # while no contact point is within contact_margin_m of the sphere, contact_substep_s near and in
+  # contact (absent = substep_s). 1e-3 s for both since session 6 (the loading cylinder's pressure mode caps substep_s
+  # at ~1.02e-3 s, EGripperPlant constructor check). Error bound, against the same model at
+  # step / 10 over the demo's sphere grasp and load test (soft-gripper benchmark,
+  # plant_angle_error_rad): 1.7e-4 rad on every joint angle (5e-4 s near contact: 4.5e-5 rad, at
+  # twice the cost); on the stiffest case, a 150 kPa step grasp, grip capacity and segment angles
+  # within 0.5 % of a 4x finer step (test_egripper_plant.py; 5e-4 s: 0.1 %). The calibrated
+  # quantities are claimed to 10 %.
   substep_s: 1.0e-3
-  contact_substep_s: 5.0e-4
   contact_margin_m: 0.005
 
 # Contact/object/rig parameters: keys and provenance owned by models/contact.py

@@ -21,8 +21,8 @@ valves:
     proportional:
       sonic_conductance_m3_s_pa: 1.20812932e-09
 mechanics:
-  mu_static: 0.70814794
-  mu_kinetic: 0.531110955
+  mu_static: 0.704496403
+  mu_kinetic: 0.528372302
   palm_pad_offset_m: 0.005
 fit:
   paper: 001_48d883bd2c40a80c.txt
@@ -30,7 +30,7 @@ fit:
   date: '2026-12-15'
   bench: soft_gripper_ros.sim.bench.Bench (valves -> plant -> sensors -> controller)
   runs: 25
-  wall_s: 33.3
+  wall_s: 36.0
   response_time:
     fitted:
     - valves.p1/p2/p3.proportional.sonic_conductance_m3_s_pa = conductance_scale x config/egripper.yaml
@@ -107,16 +107,16 @@ fit:
     sequence: load_test_150
     pressure_kpa: 150.0
     paper_n: 35.0
-    model_n: 35.28
-    residual_n: 0.28
+    model_n: 34.68
+    residual_n: -0.32
     tolerance: 0.1
-    mu_static: 0.70815
+    mu_static: 0.7045
     mu_bounds:
     - 0.2
     - 1.0
     optimizer: scipy.optimize.brentq on F(mu_static) - 35 N, then the better of root -/+ xtol
     evaluations: 9
-    status: brentq root 0.7056; F = 34.64 / 35.28 N at mu -/+ 0.0025; the closer one is kept
+    status: brentq root 0.7070; F = 34.68 / 35.34 N at mu -/+ 0.0025; the closer one is kept
   not_fitted: first-contact pressure, all-segments contact, the force at the other pressures (linearity
     from the grip onset) and the response-time shape are predictions of config/egripper.yaml
   workspace_height:
@@ -135,5 +135,5 @@ fit:
     - 0.045
     optimizer: scipy.optimize.brentq on onset(seat) - 43 kPa
     evaluations: 3
-    status: target 43 kPa not reached by the seat in [0, 45] mm (onset 76.3 / 57.0 kPa there); the nominal
+    status: target 43 kPa not reached by the seat in [0, 45] mm (onset 76.3 / 57.2 kPa there); the nominal
       5 mm is kept; with the fitted mu_static the onset is 77.4 kPa

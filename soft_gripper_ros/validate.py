@@ -59,8 +59,9 @@ PAPER_TITLES: dict[str, str] = {
 }
 
 KNOWN_MISSES: dict[str, str] = {
-    "grip onset": "config/egripper_calibration.yaml fit.workspace_height: the seat height cannot "
-    "bring the onset down to 43 kPa anywhere in [0, 45] mm, the nominal seat is kept; "
+    "grip onset": "no seat height in its physical range (-2.9 to ~85 mm, friction refitted at "
+    "each) gives 43 kPa +-10 % with R^2 >= 0.98: below ~70 kPa the grip cannot hold the sphere "
+    "(docs/ARCHITECTURE.md, 'Why the grip onset misses'); the nominal seat is kept; "
     "test/test_paper_validation.py strict xfail",
     "DEA 1-layer 350 % tip displacement at 5.4 kV": "the electroded half of the 1-layer 350 % "
     "finger goes slack (wrinkles) well below 5.4 kV and its bending saturates below the paper's; "

@@ -59,9 +59,10 @@ def test_force_grows_with_pressure_once_enveloped(rows) -> None:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="known miss (config/egripper_calibration.yaml fit.workspace_height): the seat height "
-    "cannot bring the grip onset to 43 kPa (57-77 kPa over [0, 45] mm); strict: passes again -> "
-    "this marker and validate.KNOWN_MISSES['grip onset'] must go",
+    reason="known miss (docs/ARCHITECTURE.md, 'Why the grip onset misses'): no seat height in its "
+    "physical range (-2.9 to ~85 mm, friction refitted) gives 43 kPa +-10 % with R^2 >= 0.98; "
+    "the nominal seat gives 77 kPa; strict: passes again -> this marker and "
+    "validate.KNOWN_MISSES['grip onset'] must go",
 )
 def test_grip_onset_within_10_percent_of_43_kpa(rows) -> None:
     row = next(r for r in rows if r["quantity"] == "grip onset")

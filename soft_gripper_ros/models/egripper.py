@@ -40,13 +40,14 @@ inconsistent with the 66-321 ms responses of 001 Table 2. J_j and C_j are theref
 defaulted to physical estimates (config/egripper.yaml) and calibrated on Table 2 later.
 
 Integration: fixed RK4 substeps, ports held over a ``step``: ``integration.substep_s``
-(default 1e-3 s, 2 per 2 ms tick) while no contact point is within ``contact_margin_m`` (5 mm)
-of the object, ``contact_substep_s`` (5e-4 s) near and in contact, chosen per step from the
-state (:meth:`EGripperPlant.substep_now_s`). The constructor rejects a substep too coarse for
-the fastest pressure mode (:meth:`EGripperPlant.pressure_stiffness_per_s`). Free fingers are
-converged at 1e-3 s; in contact the joint-resolved fingers need 5e-4 s: segment angles and grip
-capacity of the 60-150 kPa step grasps agree with 2.5e-4 s to < 0.1 % (tested; 1e-3 s was
-+0.4 % at 150 kPa). The derivative uses the mechanics model's output-free hot path
+(default 1e-3 s) while no contact point is within ``contact_margin_m`` (5 mm) of the object,
+``contact_substep_s`` (default: the same) near and in contact, chosen per step from the state
+(:meth:`EGripperPlant.substep_now_s`). The constructor rejects a substep too coarse for the
+fastest pressure mode (:meth:`EGripperPlant.pressure_stiffness_per_s`). Error bound at 1e-3 s
+(config/egripper.yaml): 1.7e-4 rad on the joint angles over the demo schedule against step / 10;
+grip capacity and segment angles of a 150 kPa step grasp within 0.5 % of a 4x finer step
+(tested; 5e-4 s near contact, the default until session 6, gave 0.1 % at twice the cost).
+The derivative uses the mechanics model's output-free hot path
 (``torques_and_rates``) when it has one; ``outputs()`` evaluates the full result once per tick.
 """
 

@@ -225,7 +225,7 @@ def measure_plant(tiny: bool = False) -> dict[str, Any]:
         "plant_batch_wall_10_s": b10,
         "plant_capture_wall_s": capture_wall,
         "plant_integrator": (
-            "fixed-step RK4, substep 1 ms free / 0.5 ms within 5 mm of contact (reference: / 10)"
+            "fixed-step RK4, substep 1 ms (config/egripper.yaml integration; reference: / 10)"
         ),
         "machine": platform.platform(),
         "cpus": os.cpu_count(),
