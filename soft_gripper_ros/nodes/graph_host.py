@@ -18,12 +18,14 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
+from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from soft_gripper_ros.nodes.codecs import CODECS, stamp_msg
-from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS, LOCKSTEP_QOS
+from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS, LOCKSTEP_QOS, no_pub_events
 from soft_gripper_ros.sim.lockstep.graph import Graph
 from soft_gripper_ros.sim.participants.base import Participant
 from soft_gripper_ros.sim.participants.ports import PortSpec, Published
@@ -46,7 +48,8 @@ class GraphHost:
     :param nodes: the ROS node of each participant (its parameters already read).
     :param tick_period_ns: control period [ns].
     :param clock_node: the node that publishes ``/clock``.
-    :param record_topics: topics written to ``recorder`` (None = no bag).
+    :param record_topics: topics written to ``recorder`` (None = every topic the graph
+        publishes except the internal ``/_...`` couplings).
     :param recorder: a :class:`soft_gripper_ros.bag.recorder.RecorderCore` (or None).
     """
 
@@ -67,7 +70,13 @@ class GraphHost:
         self._record = set(record_topics or ())
         self.clock_node = clock_node
         self._own_names = {n.get_name() for n in nodes} | {clock_node.get_name()}
-        self._clock_pub = clock_node.create_publisher(ClockMsg, "/clock", 10)
+        self.side_nodes: dict[str, Node] = {}
+        """Per participant node, the node of its users' command subscriptions (no executor
+        spins it: :meth:`drain_users` takes their messages directly, as the multi-process host
+        does)."""
+        self._clock_pub = clock_node.create_publisher(
+            ClockMsg, "/clock", 10, event_callbacks=no_pub_events()
+        )
         for part, node in zip(participants, nodes, strict=True):
             name = node.get_name()
             for spec in part.outputs():
@@ -77,11 +86,37 @@ class GraphHost:
                     self._add_external(node, spec)
             for svc in part.services():
                 self._add_service(node, name, svc.name, svc.kind)
+        self._clocks: list[Any] = []
+        self.adopt_clocks(self.nodes)
+        if recorder is not None and record_topics is None:
+            # no list given (the recorder's ``topics`` empty = all): every topic the graph
+            # publishes, its outputs and the applied users' commands; internal couplings excluded
+            self._record = {t for t in self._codec if not t.startswith("/_")}
         if recorder is not None:
             for topic in sorted(self._record):
                 codec = self._codec.get(topic)
                 if codec is not None:
                     recorder.add_topic(topic, _type_name(codec.msg_type), _recorder_qos())
+
+    def adopt_clocks(self, nodes: Sequence[Node]) -> None:
+        """Set these nodes' ROS clocks each tick (the ``use_sim_time`` ones), instead of their
+        ``/clock`` subscriptions (the hosted nodes are adopted by the constructor; the process's
+        other nodes, e.g. ``bench_all`` and ``recorder``, by the caller).
+
+        Each ``use_sim_time`` node's time source subscribes to ``/clock``; in one process that is
+        one callback per node and tick, each a full executor turn (wait set built in Python):
+        most of the CPU at ``real_time_factor`` 1.0. The host sets the tick's time on every clock
+        directly (``ROSClock.set_ros_time_override``, what the time source does on a ``/clock``
+        message) and drops those subscriptions; ``/clock`` is still published for every other
+        process.
+        """
+        for node in nodes:
+            clock = node.get_clock()
+            if getattr(clock, "ros_time_is_active", False) and clock not in self._clocks:
+                for sub in list(node.subscriptions):
+                    if sub.topic_name == "/clock":
+                        node.destroy_subscription(sub)
+                self._clocks.append(clock)
 
     # -- wiring -------------------------------------------------------------------------------
     def _add_output(self, node: Node, spec: PortSpec) -> None:
@@ -89,13 +124,17 @@ class GraphHost:
             return
         codec = CODECS[spec.kind]
         self._codec[spec.topic] = codec
-        self._pubs[spec.topic] = node.create_publisher(codec.msg_type, spec.topic, LOCKSTEP_QOS)
+        self._pubs[spec.topic] = node.create_publisher(
+            codec.msg_type, spec.topic, LOCKSTEP_QOS, event_callbacks=no_pub_events()
+        )
 
     def _add_external(self, node: Node, spec: PortSpec) -> None:
         codec = CODECS[spec.kind]
         self._codec.setdefault(spec.topic, codec)
         if spec.topic not in self._pubs:  # the republished (applied) users' commands
-            self._pubs[spec.topic] = node.create_publisher(codec.msg_type, spec.topic, LOCKSTEP_QOS)
+            self._pubs[spec.topic] = node.create_publisher(
+                codec.msg_type, spec.topic, LOCKSTEP_QOS, event_callbacks=no_pub_events()
+            )
 
         def on_msg(msg: Any, info: Any = None, topic: str = spec.topic) -> None:
             self.graph.inject(topic, codec.decode(msg))
@@ -116,7 +155,43 @@ class GraphHost:
                 return
             self.graph.inject(topic, codec.decode(msg))
 
-        node.create_subscription(codec.msg_type, spec.topic, on_msg_info, COMMAND_QOS)
+        self._side_node(node).create_subscription(
+            codec.msg_type, spec.topic, on_msg_info, COMMAND_QOS
+        )
+
+    def _side_node(self, node: Node) -> Node:
+        """The ``<name>_users`` node of ``node``'s command subscriptions (created once).
+
+        In one executor, every message on a command topic is an executor turn (a wait set built
+        in Python, ~1 ms with this graph's entities), and the bench's own commands (the
+        controller's setpoints, 8 per tick) come back on these subscriptions only to be skipped:
+        at ``real_time_factor`` 1.0 that was most of the process's CPU. Direct takes cost
+        microseconds.
+        """
+        name = node.get_name()
+        side = self.side_nodes.get(name)
+        if side is None:
+            from rclpy.parameter import Parameter
+
+            side = Node(
+                f"{name}_users",
+                namespace=node.get_namespace(),
+                context=node.context,
+                start_parameter_services=False,
+                enable_rosout=False,
+                parameter_overrides=[
+                    Parameter("use_sim_time", value=False),
+                    Parameter("start_type_description_service", value=False),
+                ],
+            )
+            self.side_nodes[name] = side
+        return side
+
+    def drain_users(self) -> int:
+        """Take the users' messages on command topics (into the graph). :returns: how many."""
+        from soft_gripper_ros.nodes.runner import _drain
+
+        return _drain([sub for n in self.side_nodes.values() for sub in n.subscriptions])
 
     def _add_service(self, node: Node, owner: str, name: str, kind: str) -> None:
         from std_srvs.srv import SetBool, Trigger
@@ -136,6 +211,9 @@ class GraphHost:
         """One tick: the graph steps, outputs are published and recorded."""
         produced = self.graph.step()
         stamp = self.graph.tick_index * self.graph.tick_period_ns
+        now = Time(nanoseconds=stamp, clock_type=ClockType.ROS_TIME)
+        for clock in self._clocks:
+            clock.set_ros_time_override(now)
         self._clock_pub.publish(ClockMsg(clock=stamp_msg(stamp)))
         record = self._recorder is not None
         per_topic: dict[str, list[bytes]] = {}
@@ -195,20 +273,28 @@ class GraphHost:
         every = 1 if real_time_factor > 0 else 10
         while not should_stop():
             k = self.graph.tick_index + 1
-            if k % every == 0:
-                spin_once(0.0)
             if max_sim_time_s and k * period_s > max_sim_time_s + 1e-12:
                 break
             if real_time_factor > 0:
+                # wall-clock pace: wait for the tick's due time inside the executor (services,
+                # parameters; a wait returns as soon as a callback is ready); a late tick gets
+                # one pass
                 due = start + k * period_s / real_time_factor
-                while time.monotonic() < due and not should_stop():
-                    spin_once(min(0.005, max(0.0, due - time.monotonic())))
+                waited = False
+                while (now := time.monotonic()) < due and not should_stop():
+                    spin_once(min(0.05, due - now))
+                    waited = True
+                if not waited:
+                    spin_once(0.0)
+            elif k % every == 0:
+                spin_once(0.0)
+            self.drain_users()
             self.step()
             if self.graph.wants_stop:
                 break
 
     def destroy(self) -> None:
-        for n in self.nodes:
+        for n in [*self.side_nodes.values(), *self.nodes]:
             n.destroy_node()
 
     @property
