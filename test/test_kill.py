@@ -283,7 +283,8 @@ def test_clock_hang_then_sigkill_plant_only_the_plant_is_dropped_then_sigterm_st
             waited[name] = (None, time.monotonic() - start)
         logs = {n: launcher.log_tail(n, 6000) for n, (c, _) in waited.items() if c != 0}
         assert all(c == 0 for c, _ in waited.values()), (waited, logs)
-        assert all(t < 2.0 for _, t in waited.values()), waited
+        slow = {n: launcher.log_tail(n, 3000) for n, (_, t) in waited.items() if t >= 2.0}
+        assert all(t < 2.0 for _, t in waited.values()), (waited, slow)
     with BagReader(tmp_path / "bag") as reader:
         assert reader.complete
         diag_names = set()

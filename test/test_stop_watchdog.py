@@ -33,6 +33,13 @@ NODE = textwrap.dedent(
             self.n = 0
             self.create_timer(0.05, self.tick)
 
+        def destroy_node(self):
+            if sys.argv[1] == "slow_teardown":
+                # a middleware teardown that takes long (Fast DDS deleting the participant
+                # with a dead peer): here a sleep, GIL released
+                time.sleep(30)
+            return super().destroy_node()
+
         def tick(self):
             self.n += 1
             if self.n == 3:
@@ -94,3 +101,18 @@ def test_sigterm_to_a_running_node_is_a_clean_stop(tmp_path: Path, ros_domain: i
     code, err = _run(tmp_path, "fine")
     assert code == 0, err
     assert "[stop watchdog]" not in err, err
+
+
+@pytest.mark.multiprocess
+def test_sigterm_with_a_slow_middleware_teardown_exits_0_in_time(
+    tmp_path: Path, ros_domain: int
+) -> None:
+    """The node is closed, only destroy_node/rclpy.shutdown are slow: not waited for beyond
+    TEARDOWN_BOUND_S (exit 0, the phases in the log), so the process ends well within 2 s."""
+    start = time.monotonic()
+    code, err = _run(tmp_path, "slow_teardown")
+    took = time.monotonic() - start
+    assert code == 0, err
+    assert "middleware teardown is still running" in err and "node closed +" in err, err
+    assert "Thread" not in err, err  # no stack dump: nothing is stuck
+    assert took < 25.0  # a safety net only: without the bound the teardown alone is 30 s

@@ -59,10 +59,19 @@ STOP_GRACE_S = 1.8
 """A node process that has not closed its node this long after SIGINT/SIGTERM prints every
 thread's stack and exits 1 (:func:`_start_stop_watchdog`)."""
 
+TEARDOWN_BOUND_S = 1.4
+"""A node process whose node is closed (its own work done: valves safe, the recorder's bag
+complete) but whose middleware teardown (``destroy_node``, ``rclpy.shutdown``: Fast DDS
+deleting its participant) still runs this long after SIGINT/SIGTERM exits 0 without waiting
+for it (:func:`_start_stop_watchdog`); its peers then learn of its end by the DDS lease, as
+after a kill."""
+
 _WAKEUP: list[Any] = []  # the socket pair of the stop watchdog (kept open for the process)
 
 
-def _start_stop_watchdog(closed: Any, building: Any, handled: list[int]) -> None:
+def _start_stop_watchdog(
+    closed: Any, building: Any, handled: list[int], node_closed: Any = None, phases: Any = None
+) -> None:
     """Bound the time from a stop signal to the process's end, even with a stuck main thread.
 
     CPython runs a Python signal handler only when the main thread returns to the interpreter
@@ -77,7 +86,11 @@ def _start_stop_watchdog(closed: Any, building: Any, handled: list[int]) -> None
     run is beyond it (no Python runs at all); the launcher's SIGKILL ends it. While
     ``building`` is set (the node's constructor runs: numba compiles the plant's kernels for
     seconds in C) nothing was published yet: the process then ends with exit code 0, one line
-    and no stacks.
+    and no stacks. Once ``node_closed`` is set (the node closed; only the middleware teardown is
+    left), a teardown still running :data:`TEARDOWN_BOUND_S` after the signal is not waited for:
+    exit 0, with the stop's phase times (``phases``: name -> monotonic time) in the log. A CI run
+    saw every node of a graph, one of whose participants had been killed, take 2.2-2.7 s to end
+    after a SIGTERM, all by the same ~2 s.
     """
     import faulthandler
     import signal
@@ -105,7 +118,21 @@ def _start_stop_watchdog(closed: Any, building: Any, handled: list[int]) -> None
                 return
             if stops.intersection(data):
                 break
-        if closed.wait(STOP_GRACE_S):
+        t_signal = time.monotonic()
+        if closed.wait(TEARDOWN_BOUND_S):
+            return
+        if handled and node_closed is not None and node_closed.is_set():
+            marks = dict(phases or {})
+            times = ", ".join(f"{k} +{v - t_signal:.2f} s" for k, v in marks.items())
+            print(
+                f"[stop watchdog] the node is closed ({times}); its middleware teardown is still "
+                f"running {time.monotonic() - t_signal:.2f} s after the stop signal: exit 0 "
+                "without it",
+                file=sys.stderr,
+                flush=True,
+            )
+            os._exit(0)
+        if closed.wait(max(0.0, STOP_GRACE_S - (time.monotonic() - t_signal))):
             return
         if handled and not building.is_set():
             # the Python handler ran, so the main thread is not stuck where no handler runs: a
@@ -230,12 +257,14 @@ def run_node(
     import threading
 
     closed = threading.Event()
+    node_closed = threading.Event()
     building = threading.Event()
     building.set()
+    phases: dict[str, float] = {}
 
     stop = _install_stop_handlers()
     if fast_exit:
-        _start_stop_watchdog(closed, building, stop)
+        _start_stop_watchdog(closed, building, stop, node_closed, phases)
     node: Node | None = None
     code = 0
     try:
@@ -287,11 +316,15 @@ def run_node(
         # else: a signal shut the context down while a callback ran ("context is invalid"):
         # that is the requested clean stop, exit 0
     finally:
+        phases["loop left"] = time.monotonic()
         if node is not None:
             close = getattr(node, "close", None)
             if callable(close):
                 close()
+            phases["node closed"] = time.monotonic()
+            node_closed.set()
             node.destroy_node()
+            phases["node destroyed"] = time.monotonic()
         if rclpy.ok():
             rclpy.shutdown()
         closed.set()
