@@ -108,13 +108,13 @@ load_cylinder:
 integration:
   # Fixed RK4 substeps, chosen per step from the state (EGripperPlant.substep_now_s): substep_s
   # while no contact point is within contact_margin_m of the sphere, contact_substep_s near and in
-  # contact (absent = substep_s). 1e-3 s for both since session 6 (the loading cylinder's pressure mode caps substep_s
-  # at ~1.02e-3 s, EGripperPlant constructor check). Error bound, against the same model at
+  # contact (absent = substep_s). 1e-3 s for both since session 6 (the loading cylinder's
+  # pressure mode caps substep_s at ~1.02e-3 s, EGripperPlant constructor check). Error bound, against the same model at
   # step / 10 over the demo's sphere grasp and load test (soft-gripper benchmark,
   # plant_angle_error_rad): 1.7e-4 rad on every joint angle (5e-4 s near contact: 4.5e-5 rad, at
   # twice the cost); on the stiffest case, a 150 kPa step grasp, grip capacity and segment angles
-  # within 0.5 % of a 4x finer step (test_egripper_plant.py; 5e-4 s: 0.1 %). The calibrated
-  # quantities are claimed to 10 %.
+  # within 0.03 % / 0.006 % of a 4x finer step (test_egripper_plant.py asserts 0.3 %). The
+  # calibrated quantities are claimed to 10 %.
   substep_s: 1.0e-3
   contact_margin_m: 0.005
 

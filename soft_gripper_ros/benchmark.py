@@ -167,30 +167,20 @@ def measure(tiny: bool, only: set[str] | None) -> dict[str, Any]:
             out["loop_multiprocess_detail"] = {
                 k: res[k] for k in ("sim_time_s", "wall_s", "cpu_cores", "published")
             }
-    if want("wallclock_rtf", "wallclock_cpu_cores"):
-        res = run(
-            "wallclock",
-            loop.loop_run,
-            False,
-            loop.DEMO_SEQUENCES,
-            2.0 if tiny else 60.0,
-            1.0,
-        )
-        if res:
-            out["wallclock_rtf"] = res["rtf"]
-            out["wallclock_cpu_cores"] = res["cpu_cores"]
-    if want("wallclock_rtf_one_process", "wallclock_cpu_cores_one_process"):
-        res = run(
-            "wallclock_one_process",
-            loop.loop_run,
-            True,
-            loop.DEMO_SEQUENCES,
-            2.0 if tiny else 60.0,
-            1.0,
-        )
-        if res:
-            out["wallclock_rtf_one_process"] = res["rtf"]
-            out["wallclock_cpu_cores_one_process"] = res["cpu_cores"]
+    for suffix, one_process in (("", False), ("_one_process", True)):
+        rtf_key, cpu_key = f"wallclock_rtf{suffix}", f"wallclock_cpu_cores{suffix}"
+        if want(rtf_key, cpu_key):
+            res = run(
+                f"wallclock{suffix}",
+                loop.loop_run,
+                one_process,
+                loop.DEMO_SEQUENCES,
+                2.0 if tiny else 60.0,
+                1.0,
+            )
+            if res:
+                out[rtf_key] = res["rtf"]
+                out[cpu_key] = res["cpu_cores"]
     if want("demo_wall_s") and not tiny:
         res = run("demo_wall_s", loop.demo_wall_s)
         if res:

@@ -125,8 +125,7 @@ def test_egripper_response_fit_is_stationary_at_the_committed_conductance(egripp
     ftol = 1e-3  # fit_response's tolerance (xtol = ftol)
     # the fit stops on ftol (the cost no longer falls) or xtol (the step no longer moves)
     assert "ftol" in fit["status"] or "xtol" in fit["status"], fit["status"]
-    if "ftol" in fit["status"]:
-        assert predicted_reduction <= ftol * cost, (step, predicted_reduction, cost)
+    assert predicted_reduction <= ftol * cost, (step, predicted_reduction, cost)
     assert abs(step) < 0.01, (step, predicted_reduction, cost)  # < 1 % of the conductance
 
 

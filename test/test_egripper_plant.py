@@ -357,8 +357,8 @@ def test_a_finger_stopped_by_the_sphere_keeps_bending_distal_joints() -> None:
 
 def test_default_substep_is_converged_in_contact() -> None:
     """The default substeps against a 4x finer fixed one on a 150 kPa step grasp of the sphere
-    (the stiffest contact case): grip capacity and segment angles within 0.5 % (the bound
-    config/egripper.yaml states; 2e-3 s is rejected by the constructor)."""
+    (the stiffest contact case): grip capacity and segment angles within 0.3 % (measured at the
+    1 ms default: 0.03 % and 0.006 %; 2e-3 s is rejected by the constructor)."""
     results = []
     default = EGripperParams.from_yaml(CONFIG)
     fine = (default.contact_substep_s or default.substep_s) / 4
@@ -372,8 +372,8 @@ def test_default_substep_is_converged_in_contact() -> None:
         assert out.in_contact[:, :2].all()  # tip and middle segments press on the sphere
         results.append(out)
     coarse, fine_out = results
-    assert coarse.grip_capacity_n == pytest.approx(fine_out.grip_capacity_n, rel=5e-3)
-    np.testing.assert_allclose(coarse.segment_angle_rad, fine_out.segment_angle_rad, rtol=5e-3)
+    assert coarse.grip_capacity_n == pytest.approx(fine_out.grip_capacity_n, rel=3e-3)
+    np.testing.assert_allclose(coarse.segment_angle_rad, fine_out.segment_angle_rad, rtol=3e-3)
 
 
 def test_substep_follows_the_distance_to_the_object() -> None:

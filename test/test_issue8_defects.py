@@ -328,7 +328,13 @@ def test_defect_1_user_commands_in_the_bag_as_applied_and_replayable(bench: Benc
     (latest wins), fewer than were sent, the burst's last value among them; stamped with the
     tick that applied them (the p1 chambers start filling there); and a replay of the bag's
     valve commands into a fresh (in-process) bench reproduces the joint states."""
-    # the graph stopped by SIGTERM (defect 3) finishes the bag; the checks need the ticks to t1
+    # the graph stopped by SIGTERM (defect 3) finishes the bag; the checks need the ticks to t1:
+    # t1 is the /clock of the tick sent last, whose outputs may still be on their way when the
+    # test runs alone (the recorder acknowledges a tick once it has its messages: two ticks on)
+    if bench.stopped is None:
+        bench.obs.spin_until(
+            lambda: bench.obs.sim_ns[0] >= bench.burst["t1_ns"] + 2 * TICK_NS, "tick t1 recorded"
+        )
     assert bench.stop_graph()["recorder"][0] == 0, bench.launcher.log_tail("recorder")
     rows = _bag_rows(bench.out / "bag")
 

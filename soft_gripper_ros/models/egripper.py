@@ -45,8 +45,8 @@ Integration: fixed RK4 substeps, ports held over a ``step``: ``integration.subst
 (:meth:`EGripperPlant.substep_now_s`). The constructor rejects a substep too coarse for the
 fastest pressure mode (:meth:`EGripperPlant.pressure_stiffness_per_s`). Error bound at 1e-3 s
 (config/egripper.yaml): 1.7e-4 rad on the joint angles over the demo schedule against step / 10;
-grip capacity and segment angles of a 150 kPa step grasp within 0.5 % of a 4x finer step
-(tested; 5e-4 s near contact, the default until session 6, gave 0.1 % at twice the cost).
+grip capacity and segment angles of a 150 kPa step grasp within 0.03 % / 0.006 % of a 4x finer
+step (tested to 0.3 %; 5e-4 s near contact was the default until session 6, at twice the cost).
 The derivative uses the mechanics model's output-free hot path
 (``torques_and_rates``) when it has one; ``outputs()`` evaluates the full result once per tick.
 """

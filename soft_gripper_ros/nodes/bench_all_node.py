@@ -84,11 +84,10 @@ def _graph_mode(p: dict, nodes: list) -> int:
         recorder,
     )
     host.adopt_clocks([n for n in nodes if n not in host.nodes])  # bench_all, recorder
-    nodes.extend(host.side_nodes.values())  # destroyed with the others; no executor spins them
     ex = SingleThreadedExecutor()
     for n in nodes:
-        if n not in host.side_nodes.values():
-            ex.add_node(n)
+        ex.add_node(n)
+    nodes.extend(host.side_nodes.values())  # destroyed with the others; no executor spins them
     log = clock.get_logger()
     log.info(
         f"graph mode: {[n.get_name() for n in part_nodes]} in one process, tick "

@@ -25,7 +25,13 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from soft_gripper_ros.nodes.codecs import CODECS, stamp_msg
-from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS, LOCKSTEP_QOS, no_pub_events
+from soft_gripper_ros.nodes.lockstep_ros import (
+    COMMAND_QOS,
+    LOCKSTEP_QOS,
+    drain_users,
+    no_pub_events,
+    users_node,
+)
 from soft_gripper_ros.sim.lockstep.graph import Graph
 from soft_gripper_ros.sim.participants.base import Participant
 from soft_gripper_ros.sim.participants.ports import PortSpec, Published
@@ -86,6 +92,7 @@ class GraphHost:
                     self._add_external(node, spec)
             for svc in part.services():
                 self._add_service(node, name, svc.name, svc.kind)
+        self._user_subs = [sub for n in self.side_nodes.values() for sub in n.subscriptions]
         self._clocks: list[Any] = []
         self.adopt_clocks(self.nodes)
         if recorder is not None and record_topics is None:
@@ -136,9 +143,6 @@ class GraphHost:
                 codec.msg_type, spec.topic, LOCKSTEP_QOS, event_callbacks=no_pub_events()
             )
 
-        def on_msg(msg: Any, info: Any = None, topic: str = spec.topic) -> None:
-            self.graph.inject(topic, codec.decode(msg))
-
         # our own publications on the topic (the controller's commands, the republished
         # users' commands) come back on this subscription: skip them by publisher
         ours = {n.get_name() for n in self.nodes} | {node.get_name()}
@@ -169,29 +173,13 @@ class GraphHost:
         microseconds.
         """
         name = node.get_name()
-        side = self.side_nodes.get(name)
-        if side is None:
-            from rclpy.parameter import Parameter
-
-            side = Node(
-                f"{name}_users",
-                namespace=node.get_namespace(),
-                context=node.context,
-                start_parameter_services=False,
-                enable_rosout=False,
-                parameter_overrides=[
-                    Parameter("use_sim_time", value=False),
-                    Parameter("start_type_description_service", value=False),
-                ],
-            )
-            self.side_nodes[name] = side
-        return side
+        if name not in self.side_nodes:
+            self.side_nodes[name] = users_node(node)
+        return self.side_nodes[name]
 
     def drain_users(self) -> int:
         """Take the users' messages on command topics (into the graph). :returns: how many."""
-        from soft_gripper_ros.nodes.runner import _drain
-
-        return _drain([sub for n in self.side_nodes.values() for sub in n.subscriptions])
+        return drain_users(self._user_subs)
 
     def _add_service(self, node: Node, owner: str, name: str, kind: str) -> None:
         from std_srvs.srv import SetBool, Trigger

@@ -27,6 +27,7 @@ from soft_gripper_ros.nodes.lockstep_ros import (
     EXTERNAL_SUFFIX,
     LOCKSTEP_QOS,
     LockstepParticipant,
+    users_node,
 )
 from soft_gripper_ros.sim.lockstep.barrier import Tick
 from soft_gripper_ros.sim.participants.base import Participant, ServiceReply, TickInfo
@@ -82,21 +83,7 @@ class ParticipantNode(Node):
         """Nodes whose callbacks take MessageInfo (run_node drains their subscriptions by direct
         takes; this node runs on the EventsExecutor)."""
         if any(s.external for s in participant.inputs()):
-            from rclpy.parameter import Parameter
-
-            # no executor spins this node (run_node drains its subscriptions by direct takes):
-            # nothing on it that needs one (no /clock TimeSource, no type-description service)
-            ext = Node(
-                f"{self.get_name()}_users",
-                namespace=self.get_namespace(),
-                context=self.context,
-                start_parameter_services=False,
-                enable_rosout=False,
-                parameter_overrides=[
-                    Parameter("use_sim_time", value=False),
-                    Parameter("start_type_description_service", value=False),
-                ],
-            )
+            ext = users_node(self)
             self.lock.external_node = ext
             self.message_info_nodes.append(ext)
         for spec in participant.inputs():

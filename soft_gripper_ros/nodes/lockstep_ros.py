@@ -127,6 +127,67 @@ def no_sub_events() -> SubscriptionEventCallbacks:
     return SubscriptionEventCallbacks(use_default_callbacks=False)
 
 
+SIDE_BATCH = 200
+"""At most this many users' messages taken per :func:`drain_users` (every 10 ms or tick)."""
+
+
+def drain_users(subscriptions: Sequence[Any]) -> int:
+    """Take the messages of users' command subscriptions (on :func:`users_node` nodes, callbacks
+    with MessageInfo) until none is left, at most :data:`SIDE_BATCH`, and run their callbacks: a flood is taken as
+    it arrives, so the per-tick policy (latest wins) sees the newest messages, not a backlog.
+
+    Direct takes, round robin over the subscriptions (each topic in order), instead of an
+    executor's ``spin_once``: an empty ``spin_once(0)`` of a SingleThreadedExecutor cost ~400 us
+    here (it builds a wait set in Python), three per 10 ms in every participant process; an
+    empty take costs a few microseconds.
+
+    :returns: the number of messages taken.
+    """
+    from rclpy.exceptions import InvalidHandle
+    from rclpy.subscription import Subscription
+
+    taken = 0
+    progress = True
+    while progress and taken < SIDE_BATCH:
+        progress = False
+        for sub in subscriptions:
+            try:
+                with sub.handle:
+                    got = sub.handle.take_message(sub.msg_type, sub.raw)
+            except InvalidHandle:
+                continue  # destroyed while stopping
+            if got is None:
+                continue
+            progress = True
+            taken += 1
+            if sub._callback_type is Subscription.CallbackType.MessageOnly:  # noqa: SLF001
+                sub.callback(got[0])
+            else:
+                sub.callback(*got)
+    return taken
+
+
+def users_node(owner: Node) -> Node:
+    """The ``<name>_users`` node beside ``owner`` that carries its users' command subscriptions
+    (callbacks with MessageInfo). No executor spins it (:func:`drain_users` takes its messages
+    directly: rclpy 9.1's EventsExecutor rejects MessageInfo callbacks, and in a
+    SingleThreadedExecutor each message is a full turn), so nothing on it needs one: no
+    ``/clock`` time source, no parameter or type-description services, no rosout."""
+    from rclpy.parameter import Parameter
+
+    return Node(
+        f"{owner.get_name()}_users",
+        namespace=owner.get_namespace(),
+        context=owner.context,
+        start_parameter_services=False,
+        enable_rosout=False,
+        parameter_overrides=[
+            Parameter("use_sim_time", value=False),
+            Parameter("start_type_description_service", value=False),
+        ],
+    )
+
+
 def encode_counts(counts: dict[str, int]) -> list[KeyValue]:
     """Counts as diagnostic key-values (sorted by topic)."""
     return [KeyValue(key=k, value=str(v)) for k, v in sorted(counts.items())]

@@ -16,6 +16,8 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
+from soft_gripper_ros.nodes.lockstep_ros import drain_users
+
 
 def make_executor(kind: str | None = None) -> Any:
     """The executor for a node process.
@@ -32,7 +34,7 @@ def make_executor(kind: str | None = None) -> Any:
     return EventsExecutor()
 
 
-def _install_stop_handlers(on_stop: Callable[[], None] | None = None) -> list[int]:
+def _install_stop_handlers() -> list[int]:
     """Replace rclpy's SIGINT/SIGTERM handlers by ones that only record the signal.
 
     :returns: a list that is non-empty once a stop was requested (truthy: stop).
@@ -46,8 +48,6 @@ def _install_stop_handlers(on_stop: Callable[[], None] | None = None) -> list[in
 
     def handler(signum: int, frame: Any) -> None:
         requested.append(signum)
-        if on_stop is not None:
-            on_stop()
 
     handler.records_stop = True  # type: ignore[attr-defined]
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -70,7 +70,7 @@ _WAKEUP: list[Any] = []  # the socket pair of the stop watchdog (kept open for t
 
 
 def _start_stop_watchdog(
-    closed: Any, building: Any, handled: list[int], node_closed: Any = None, phases: Any = None
+    closed: Any, building: Any, handled: list[int], node_closed: Any, phases: dict[str, float]
 ) -> None:
     """Bound the time from a stop signal to the process's end, even with a stuck main thread.
 
@@ -121,9 +121,8 @@ def _start_stop_watchdog(
         t_signal = time.monotonic()
         if closed.wait(TEARDOWN_BOUND_S):
             return
-        if handled and node_closed is not None and node_closed.is_set():
-            marks = dict(phases or {})
-            times = ", ".join(f"{k} +{v - t_signal:.2f} s" for k, v in marks.items())
+        if handled and node_closed.is_set():
+            times = ", ".join(f"{k} +{v - t_signal:.2f} s" for k, v in dict(phases).items())
             print(
                 f"[stop watchdog] the node is closed ({times}); its middleware teardown is still "
                 f"running {time.monotonic() - t_signal:.2f} s after the stop signal: exit 0 "
@@ -137,7 +136,18 @@ def _start_stop_watchdog(
         if handled and not building.is_set():
             # the Python handler ran, so the main thread is not stuck where no handler runs: a
             # slow teardown on a loaded machine is left to finish (ending processes in the
-            # middle of their DDS teardown, 1.8 s after a SIGTERM, failed a CI run)
+            # middle of their DDS teardown, 1.8 s after a SIGTERM, failed a CI run); where it
+            # is goes to the log
+            times = ", ".join(f"{k} +{v - t_signal:.2f} s" for k, v in dict(phases).items())
+            print(
+                f"[stop watchdog] the node has not closed {STOP_GRACE_S:g} s after the stop "
+                f"signal ({times or 'still in its loop'}); every thread's stack follows, the stop "
+                "goes on",
+                file=sys.stderr,
+                flush=True,
+            )
+            faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
+            sys.stderr.flush()
             return
         if building.is_set():
             print(
@@ -182,46 +192,6 @@ def with_sim_time(args: Sequence[str] | None) -> list[str]:
     """Command-line args with ``use_sim_time:=true`` first, so a later user ``-p`` overrides it."""
     argv = list(sys.argv if args is None else args)
     return [argv[0] if argv else "node", "--ros-args", "-p", "use_sim_time:=true", *argv[1:]]
-
-
-SIDE_BATCH = 200
-"""At most this many users' messages taken per drain of the side node (every 10 ms)."""
-
-
-def _drain(subscriptions: Sequence[Any]) -> int:
-    """Take the side node's messages (users' messages on command topics, with MessageInfo)
-    until none is left, at most :data:`SIDE_BATCH`, and run their callbacks: a flood is taken as
-    it arrives, so the per-tick policy (latest wins) sees the newest messages, not a backlog.
-
-    Direct takes, round robin over the subscriptions (each topic in order), instead of an
-    executor's ``spin_once``: an empty ``spin_once(0)`` of a SingleThreadedExecutor cost ~400 us
-    here (it builds a wait set in Python), three per 10 ms in every participant process; an
-    empty take costs a few microseconds.
-
-    :returns: the number of messages taken.
-    """
-    from rclpy.exceptions import InvalidHandle
-    from rclpy.subscription import Subscription
-
-    taken = 0
-    progress = True
-    while progress and taken < SIDE_BATCH:
-        progress = False
-        for sub in subscriptions:
-            try:
-                with sub.handle:
-                    got = sub.handle.take_message(sub.msg_type, sub.raw)
-            except InvalidHandle:
-                continue  # destroyed while stopping
-            if got is None:
-                continue
-            progress = True
-            taken += 1
-            if sub._callback_type is Subscription.CallbackType.MessageOnly:  # noqa: SLF001
-                sub.callback(got[0])
-            else:
-                sub.callback(*got)
-    return taken
 
 
 def run_node(
@@ -303,7 +273,7 @@ def run_node(
                 ex.spin_once(timeout_sec=0.01)
                 now = time.monotonic()
                 if now >= next_side:  # users' messages: looked at every 10 ms of wall time
-                    _drain(side)
+                    drain_users(side)
                     next_side = now + 0.01
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
