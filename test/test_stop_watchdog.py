@@ -40,6 +40,12 @@ NODE = textwrap.dedent(
                 time.sleep(30)
             return super().destroy_node()
 
+        def close(self):
+            if sys.argv[1] == "slow_close":
+                # a close that does not come back (GIL released): the stop was handled, the
+                # node never closes
+                time.sleep(60)
+
         def tick(self):
             self.n += 1
             if self.n == 3:
@@ -116,3 +122,23 @@ def test_sigterm_with_a_slow_middleware_teardown_exits_0_in_time(
     assert "middleware teardown is still running" in err and "node closed +" in err, err
     assert "Thread" not in err, err  # no stack dump: nothing is stuck
     assert took < 25.0  # a safety net only: without the bound the teardown alone is 30 s
+
+
+@pytest.mark.multiprocess
+def test_sigterm_with_a_close_that_never_returns_is_reported_hung(
+    tmp_path: Path, ros_domain: int
+) -> None:
+    """The Python handler ran (the loop was left) but close() never returns: the stacks go to
+    the log at STOP_GRACE_S and the process ends at HUNG_STOP_S with exit 1 and the hung frame
+    named, instead of running on until a harness's SIGKILL (seen once: a node still alive 30 s
+    after a SIGTERM, with no trace)."""
+    from soft_gripper_ros.nodes.runner import HUNG_STOP_S
+
+    start = time.monotonic()
+    code, err = _run(tmp_path, "slow_close")
+    took = time.monotonic() - start
+    assert code == 1, err
+    assert "the stop goes on" in err and "the stop hung" in err, err
+    assert "in close" in err, err  # the hung frame is in the dump
+    assert "loop left +" in err, err  # the phases so far
+    assert took < HUNG_STOP_S + 40.0  # a safety net only: the close alone is 60 s

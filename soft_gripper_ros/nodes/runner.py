@@ -59,6 +59,13 @@ STOP_GRACE_S = 1.8
 """A node process that has not closed its node this long after SIGINT/SIGTERM prints every
 thread's stack and exits 1 (:func:`_start_stop_watchdog`)."""
 
+HUNG_STOP_S = 10.0
+"""A node process whose stop was handled (the Python handler ran) but whose node has still not
+closed this long after SIGINT/SIGTERM (a ``close()`` or an executor shutdown that does not come
+back) prints every thread's stack again and exits 1: a stop is reported as hung, never left to
+run on (a test harness or launcher would otherwise wait for its SIGKILL, with no trace). Ten
+times any close measured here (the recorder's bag footer included: < 0.5 s under load)."""
+
 TEARDOWN_BOUND_S = 1.4
 """A node process whose node is closed (its own work done: valves safe, the recorder's bag
 complete) but whose middleware teardown (``destroy_node``, ``rclpy.shutdown``: Fast DDS
@@ -82,7 +89,10 @@ def _start_stop_watchdog(
     is not set within :data:`STOP_GRACE_S`, it dumps every thread's stack to stderr (the node's
     log) and ends the process with exit code 1: a stop that hung is reported, and takes at most
     ~2 s. Once the Python handler ran, the stop is left to the runner (a teardown that is slow
-    under load is not a hang). A main thread that holds the GIL in C before the handler could
+    under load is not a hang), with every thread's stack in the log at :data:`STOP_GRACE_S`, and
+    bounded: a node that has still not closed :data:`HUNG_STOP_S` after the signal (a ``close()``
+    or an executor shutdown that does not come back) ends with exit code 1 and its stacks again;
+    one that closed meanwhile exits 0 without waiting for its middleware teardown. A main thread that holds the GIL in C before the handler could
     run is beyond it (no Python runs at all); the launcher's SIGKILL ends it. While
     ``building`` is set (the node's constructor runs: numba compiles the plant's kernels for
     seconds in C) nothing was published yet: the process then ends with exit code 0, one line
@@ -148,7 +158,31 @@ def _start_stop_watchdog(
             )
             faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
             sys.stderr.flush()
-            return
+            while not closed.wait(0.05):
+                if node_closed.is_set():  # closed since: only the middleware teardown is left
+                    times = ", ".join(f"{k} +{v - t_signal:.2f} s" for k, v in dict(phases).items())
+                    print(
+                        f"[stop watchdog] the node is closed ({times}); its middleware teardown "
+                        f"is still running {time.monotonic() - t_signal:.2f} s after the stop "
+                        "signal: exit 0 without it",
+                        file=sys.stderr,
+                        flush=True,
+                    )
+                    os._exit(0)
+                if time.monotonic() - t_signal < HUNG_STOP_S:
+                    continue
+                times = ", ".join(f"{k} +{v - t_signal:.2f} s" for k, v in dict(phases).items())
+                print(
+                    f"[stop watchdog] the node did not close within {HUNG_STOP_S:g} s of the "
+                    f"stop signal ({times or 'still in its loop'}): the stop hung; every "
+                    "thread's stack follows; exit 1",
+                    file=sys.stderr,
+                    flush=True,
+                )
+                faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
+                sys.stderr.flush()
+                os._exit(1)
+            return  # closed: the runner ends the process
         if building.is_set():
             print(
                 "[stop watchdog] stopped while the node was being built: exit 0",
