@@ -56,6 +56,7 @@ from rclpy.qos import (
     QoSProfile,
     ReliabilityPolicy,
 )
+from rclpy.time import Time
 
 from soft_gripper_ros.sim.lockstep.barrier import (
     READY_TICK,
@@ -186,6 +187,29 @@ def users_node(owner: Node) -> Node:
             Parameter("start_type_description_service", value=False),
         ],
     )
+
+
+def adopt_clock(node: Node) -> Any:
+    """Take a ``use_sim_time`` node's clock off ``/clock``: returns its ROS clock (None when the
+    node runs on another time) after destroying the ``/clock`` subscription its time source
+    made; the caller sets the tick's time on it (``set_ros_time_override``, what the time source
+    does on a ``/clock`` message).
+
+    A participant's time is the tick's: ``/sim/tick`` carries t_k, published with the ``/clock``
+    message of the same t_k, and the node does nothing between ticks that reads the time. The
+    ``/clock`` subscription was one more cross-process delivery per node and tick (a wake-up, a
+    message conversion, an executor dispatch: ~0.1-0.2 ms of CPU each here, 8 per tick); a
+    floor measurement of the bench's message set without them ran x2.3 instead of x1.8-2.1
+    (``bench/bench_ros_floor.py``). ``sim_clock`` still publishes ``/clock`` for every other
+    node (a user's, rviz, the player's consumers).
+    """
+    clock = node.get_clock()
+    if not getattr(clock, "ros_time_is_active", False):
+        return None
+    for sub in list(node.subscriptions):
+        if sub.topic_name == "/clock":
+            node.destroy_subscription(sub)
+    return clock
 
 
 def encode_counts(counts: dict[str, int]) -> list[KeyValue]:
@@ -438,6 +462,7 @@ class LockstepParticipant:
         self._counter = PublishCounter()
         self._pending: Tick | None = None
         self._last_index = READY_TICK
+        self._ros_clock = adopt_clock(node)
         self._ack_pub = node.create_publisher(
             DiagnosticStatus, ACK_TOPIC, SYNC_QOS, event_callbacks=no_pub_events()
         )
@@ -792,6 +817,10 @@ class LockstepParticipant:
             return  # a run in progress (or its history): wait to be re-admitted by a rebase
         if self._pending_rebase is not None:
             self._apply_rebase(self._pending_rebase, force=True)
+        if self._ros_clock is not None:
+            self._ros_clock.set_ros_time_override(
+                Time(nanoseconds=tick.stamp_ns, clock_type=ClockType.ROS_TIME)
+            )
         self._pending = tick
         self._try_run()
 
