@@ -4,16 +4,16 @@ Wire format (no custom interfaces: the PyPI ROS wheels have no rosidl generator,
 types keep the bench readable by every tool):
 
 * ``/sim/tick`` (``diagnostic_msgs/DiagnosticStatus``): ``name='tick'``, ``hardware_id`` = tick
-  index, ``message`` = stamp [ns], ``values`` = expected cumulative counts ``{topic: count}``
-  plus one entry ``@nodes`` (:data:`NODES_KEY`) = the participants' ROS node names as the
-  clock collected them from the acks' ``message``, comma-separated and sorted. Keys starting
-  with ``@`` are not counts (:func:`decode_counts` skips them). A participant keeps the first
+  index, ``message`` = stamp [ns], ``values`` = one entry ``@counts`` (:data:`COUNTS_KEY`):
+  the expected cumulative counts as ``topic=count`` pairs joined by ``;``, sorted, plus one
+  entry ``@nodes`` (:data:`NODES_KEY`) = the participants' ROS node names as the clock
+  collected them from the acks' ``message``, comma-separated and sorted. A participant keeps the first
   non-empty ``@nodes`` set it receives and uses it to tell participants' messages from users'
   on ``external`` subscriptions.
 * ``/sim/ack`` (``diagnostic_msgs/DiagnosticStatus``): ``name`` = participant, ``message`` = the
   participant's ROS node name (``Node.get_name()``; the clock collects these into ``@nodes``),
   ``hardware_id`` = tick index (-1 = ready), ``values`` = the participant's cumulative counts
-  ``{topic: count}``.
+  (one ``@counts`` entry, as the tick's).
 
   Acks may carry ``@same_tick`` (the participant's same-tick input topics, with its ready
   ack), ``@rebased`` (the index of the rebase it applied) and ``@instance`` (an id of the
@@ -212,9 +212,19 @@ def adopt_clock(node: Node) -> Any:
     return clock
 
 
+COUNTS_KEY = "@counts"
+"""Key of the one entry carrying the cumulative counts: ``topic=count`` pairs joined by ``;``,
+sorted by topic (ROS names hold neither character)."""
+
+
 def encode_counts(counts: dict[str, int]) -> list[KeyValue]:
-    """Counts as diagnostic key-values (sorted by topic)."""
-    return [KeyValue(key=k, value=str(v)) for k, v in sorted(counts.items())]
+    """Counts as one diagnostic key-value (:data:`COUNTS_KEY`, sorted by topic).
+
+    One entry, not one per topic: every participant converts each tick message to Python
+    objects, and a ``KeyValue`` object per counted topic (31 in the E-Gripper bench) made
+    that conversion ~190 us and its decoding ~60 us, per participant and tick (8 of them);
+    one string is ~30 us for both (measured here)."""
+    return [KeyValue(key=COUNTS_KEY, value=";".join(f"{k}={v}" for k, v in sorted(counts.items())))]
 
 
 NODES_KEY = "@nodes"
@@ -222,8 +232,15 @@ NODES_KEY = "@nodes"
 
 
 def decode_counts(values: Sequence[KeyValue]) -> dict[str, int]:
-    """Inverse of :func:`encode_counts` (entries whose key starts with '@' are not counts)."""
-    return {kv.key: int(kv.value) for kv in values if not kv.key.startswith("@")}
+    """Inverse of :func:`encode_counts` (the other entries, keys starting with '@', are not
+    counts)."""
+    for kv in values:
+        if kv.key == COUNTS_KEY:
+            if not kv.value:
+                return {}
+            pairs = (item.rpartition("=") for item in kv.value.split(";"))
+            return {topic: int(count) for topic, _, count in pairs}
+    return {}
 
 
 DROPPED_KEY = "@dropped"
