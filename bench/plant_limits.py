@@ -25,9 +25,12 @@ the four facts the argument in docs/PERFORMANCE.md ("The limit of plant_rtf_9ch"
 A measurement, not a test (the machine's load changes the times; the counts and errors do not).
 Run on an otherwise idle machine::
 
-    .venv/bin/python bench/plant_limits.py [--eig] [--rk4] [--stiff] [--floor] [--span 2.0 4.0]
+    .venv/bin/python bench/plant_limits.py [--eig] [--rk4] [--stiff] [--floor] [--rosw]
+        [--span 2.0 4.0]
 
-(no option: all four). Figures of 2026-12-15 are in docs/PERFORMANCE.md.
+(no option: all five). 5. **A linearly implicit W-method** (``--rosw``): ROS2 with the central-difference
+Jacobian per drive segment, at 1 to 20 steps per segment, and with J = 0 (Heun's explicit
+method) for comparison: the joint-angle error against the same reference. Figures of 2026-12-15 are in docs/PERFORMANCE.md.
 """
 
 from __future__ import annotations
@@ -223,6 +226,46 @@ def stiff(rep: Replay, k0: int, k1: int, ref: np.ndarray, t_rhs_s: float) -> Non
             )
 
 
+def rosw(rep: Replay, k0: int, k1: int, ref: np.ndarray) -> None:
+    """ROS2 (Verwer, Spee, Blom and Hundsdorfer 1999: a linearly implicit Rosenbrock-W method of
+    order 2 for any matrix W = I - gamma h J, gamma = 1 + 1/sqrt(2)): two evaluations and two
+    solves per step, no Newton iterations. J is the central-difference Jacobian at the start of
+    each drive segment (or 0: then the method is Heun's, explicit)."""
+    import warnings
+
+    from scipy.linalg import lu_factor, lu_solve
+
+    gamma = 1.0 + 1.0 / math.sqrt(2.0)
+    span = rep.t[k1] - rep.t[k0]
+    x = rep.x0.copy()
+    rep.advance(x, 0, k0)
+    print(f"\n== 5. a linearly implicit W-method (ROS2) over {rep.t[k0]:.2f}-{rep.t[k1]:.2f} s")
+    for sub, use_jac in ((1, True), (4, True), (20, True), (20, False), (40, False)):
+        y = x.copy()
+        theta = np.empty((k1 - k0, 45))
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                for k in range(k0, k1):
+                    rep.prepare(k)
+                    jac = rep.jacobian(y, k) if use_jac else np.zeros((y.size, y.size))
+                    h = rep.dts[k] / sub
+                    lu = lu_factor(np.eye(y.size) - gamma * h * jac)
+                    for _ in range(sub):
+                        k1v = lu_solve(lu, rep.rhs(y, k))
+                        k2v = lu_solve(lu, rep.rhs(y + h * k1v, k) - 2.0 * k1v)
+                        y = y + 1.5 * h * k1v + 0.5 * h * k2v
+                    theta[k - k0] = y[10:55]
+            err = f"{np.abs(theta - ref).max():.2e} rad"
+        except ValueError:  # lu_solve refuses a non-finite right-hand side
+            err = "diverged"
+        steps = sub * (k1 - k0) / span
+        print(
+            f"  {sub:2d} steps per segment ({steps:5.0f}/s, {2 * steps:5.0f} evaluations/s), "
+            f"J = {'central differences' if use_jac else '0 (Heun)':19s}: error {err}"
+        )
+
+
 def rhs_cost(rep: Replay, k0: int, k1: int) -> float:
     """Wall time of one right-hand-side evaluation inside the kernel's RK4 loop [s] (the replay
     of segments [k0, k1) divided by its 4 evaluations per step; best of 3)."""
@@ -317,21 +360,24 @@ def main() -> None:
     ap.add_argument("--rk4", action="store_true")
     ap.add_argument("--stiff", action="store_true")
     ap.add_argument("--floor", action="store_true")
+    ap.add_argument("--rosw", action="store_true", help="the W-method prototype (slow: ~3 min)")
     ap.add_argument("--span", nargs=2, type=float, default=(2.0, 4.0), metavar=("T0", "T1"))
     ap.add_argument("--points", type=int, default=12, help="states of the eigenvalue scan")
     a = ap.parse_args()
-    every = not (a.eig or a.rk4 or a.stiff or a.floor)
+    every = not (a.eig or a.rk4 or a.stiff or a.floor or a.rosw)
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()}")
     rep = Replay(until_s=max(a.span[1] + 0.1, 16.0 if (every or a.eig) else 0.0))
     k0, k1 = rep.segment(a.span[0]), rep.segment(a.span[1])
     t_rhs = rhs_cost(rep, k0, k1)
     if every or a.eig:
         eig(rep, a.points)
-    ref = rk4(rep, k0, k1) if (every or a.rk4 or a.stiff) else None
+    ref = rk4(rep, k0, k1) if (every or a.rk4 or a.stiff or a.rosw) else None
     if every or a.stiff:
         stiff(rep, k0, k1, ref, t_rhs)
     if every or a.floor:
         floor(t_rhs)
+    if every or a.rosw:
+        rosw(rep, k0, k1, ref)
     print(f"\nload average at the end {os.getloadavg()}")
 
 

@@ -198,9 +198,9 @@ def adopt_clock(node: Node) -> Any:
     A participant's time is the tick's: ``/sim/tick`` carries t_k, published with the ``/clock``
     message of the same t_k, and the node does nothing between ticks that reads the time. The
     ``/clock`` subscription was one more cross-process delivery per node and tick (a wake-up, a
-    message conversion, an executor dispatch: ~0.1-0.2 ms of CPU each here, 8 per tick); a
-    floor measurement of the bench's message set without them ran x2.3 instead of x1.8-2.1
-    (``bench/bench_ros_floor.py``). ``sim_clock`` still publishes ``/clock`` for every other
+    message conversion, an executor dispatch: ~0.1-0.2 ms of CPU each here, 7 per tick: six
+    participants and the recorder); the lean variant of the floor measurement of the bench's
+    message set ran x2.3 without them instead of x1.7-2.1 (``bench/bench_ros_floor.py``). ``sim_clock`` still publishes ``/clock`` for every other
     node (a user's, rviz, the player's consumers).
     """
     clock = node.get_clock()
@@ -222,8 +222,8 @@ def encode_counts(counts: dict[str, int]) -> list[KeyValue]:
 
     One entry, not one per topic: every participant converts each tick message to Python
     objects, and a ``KeyValue`` object per counted topic (31 in the E-Gripper bench) made
-    that conversion ~190 us and its decoding ~60 us, per participant and tick (8 of them);
-    one string is ~30 us for both (measured here)."""
+    that conversion ~190 us and its decoding ~60 us, per receiver and tick (7: six
+    participants and the recorder); one string is ~30 us for both (measured here)."""
     return [KeyValue(key=COUNTS_KEY, value=";".join(f"{k}={v}" for k, v in sorted(counts.items())))]
 
 
