@@ -65,3 +65,71 @@ def test_messages_arrive_exactly_one_tick_later(rclpy_context) -> None:
     for index, values in cons.log[:40]:
         expected = [] if index == 0 else [index - 1] * (1 + ((index - 1) % 2 == 0))
         assert values == expected, (index, values)
+
+
+def test_a_participant_takes_its_time_from_the_tick_not_from_clock(rclpy_context) -> None:
+    """adopt_clock: a use_sim_time participant has no /clock subscription; the tick that runs
+    sets its ROS time to t_k (a heartbeat or an old tick does not); without use_sim_time the
+    node keeps its own time and nothing is removed."""
+    from soft_gripper_ros.nodes.lockstep_ros import notice_msg, tick_to_msg
+    from soft_gripper_ros.sim.lockstep.barrier import Tick
+
+    sim = Node(
+        "time_probe",
+        context=rclpy_context,
+        parameter_overrides=[Parameter("use_sim_time", value=True)],
+    )
+    wall = Node("wall_probe", context=rclpy_context)
+    seen: list[int] = []
+    try:
+        assert any(s.topic_name == "/clock" for s in sim.subscriptions)  # its time source's
+        lock = LockstepParticipant(
+            sim, "probe", lambda tick, d: seen.append(sim.get_clock().now().nanoseconds)
+        )
+        assert not any(s.topic_name == "/clock" for s in sim.subscriptions)
+        assert sim.get_clock().now().nanoseconds == 0
+        lock._on_tick_msg(tick_to_msg(Tick(0, 0, {}), ["time_probe"]))
+        lock._on_tick_msg(tick_to_msg(Tick(1, 10_000_000, {}), ["time_probe"]))
+        lock._on_tick_msg(tick_to_msg(Tick(2, 20_000_000, {}), ["time_probe"]))
+        assert seen == [0, 10_000_000, 20_000_000]  # each step sees its own tick's time
+        lock._on_tick_msg(notice_msg("heartbeat", 2, (), "waiting"))
+        lock._on_tick_msg(tick_to_msg(Tick(1, 10_000_000, {}), ["time_probe"]))  # history
+        assert sim.get_clock().now().nanoseconds == 20_000_000
+
+        clock_subs = [s for s in wall.subscriptions if s.topic_name == "/clock"]
+        before = wall.get_clock().now().nanoseconds
+        LockstepParticipant(wall, "wall", lambda tick, d: None)
+        assert [s for s in wall.subscriptions if s.topic_name == "/clock"] == clock_subs
+        assert wall.get_clock().now().nanoseconds >= before > 0  # still system time
+    finally:
+        sim.destroy_node()
+        wall.destroy_node()
+
+
+def test_counts_travel_as_one_entry_and_round_trip() -> None:
+    """The tick's and the acks' cumulative counts are one '@counts' key-value (topic=count;...),
+    sorted, and decode back exactly; other '@' entries are not counts."""
+    from diagnostic_msgs.msg import KeyValue
+
+    from soft_gripper_ros.nodes.lockstep_ros import (
+        COUNTS_KEY,
+        decode_counts,
+        encode_counts,
+        msg_to_tick,
+        tick_to_msg,
+    )
+    from soft_gripper_ros.sim.lockstep.barrier import Tick
+
+    counts = {"/b/x": 3, "/a/y_z": 12345678901, "/diagnostics": 0}
+    values = encode_counts(counts)
+    assert [kv.key for kv in values] == [COUNTS_KEY]
+    assert values[0].value == "/a/y_z=12345678901;/b/x=3;/diagnostics=0"
+    assert decode_counts([KeyValue(key="@nodes", value="a=1"), *values]) == counts
+    assert decode_counts(encode_counts({})) == {} and decode_counts([]) == {}
+    tick = msg_to_tick(tick_to_msg(Tick(7, 70_000_000, counts, final=True), ["n1", "n2"]))
+    assert (tick.index, tick.stamp_ns, dict(tick.expected_counts), tick.final) == (
+        7,
+        70_000_000,
+        counts,
+        True,
+    )
