@@ -34,9 +34,17 @@ def make_executor(kind: str | None = None) -> Any:
     return EventsExecutor()
 
 
-def _install_stop_handlers() -> list[int]:
+BUILDING_STOP_LINE = b"[stop watchdog] stopped while the node was being built: exit 0\n"
+"""What a node process stopped during its construction writes to stderr before exiting 0."""
+
+
+def _install_stop_handlers(building: Any = None) -> list[int]:
     """Replace rclpy's SIGINT/SIGTERM handlers by ones that only record the signal.
 
+    :param building: an Event set while the node is being constructed: a stop then ends the
+        process at once with exit code 0 (:data:`BUILDING_STOP_LINE`), as nothing was published
+        and no device is live yet. Before, the stop waited for the watchdog's 1.8 s, and under a
+        doubled load (16 processes starting on 2 cores) its thread ran late: 2.95 s.
     :returns: a list that is non-empty once a stop was requested (truthy: stop).
     """
     import signal
@@ -48,6 +56,9 @@ def _install_stop_handlers() -> list[int]:
 
     def handler(signum: int, frame: Any) -> None:
         requested.append(signum)
+        if building is not None and building.is_set():
+            os.write(2, BUILDING_STOP_LINE)  # not print: this may interrupt a print
+            os._exit(0)
 
     handler.records_stop = True  # type: ignore[attr-defined]
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -266,7 +277,9 @@ def run_node(
     building.set()
     phases: dict[str, float] = {}
 
-    stop = _install_stop_handlers()
+    # a node process's main (fast_exit) ends at once when stopped while being built; a caller
+    # in-process (a test) gets the normal path (the factory's return or error)
+    stop = _install_stop_handlers(building if fast_exit else None)
     if fast_exit:
         _start_stop_watchdog(closed, building, stop, node_closed, phases)
     node: Node | None = None
