@@ -51,7 +51,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from soft_gripper_ros.models import egripper_kernel as K  # noqa: E402
 from soft_gripper_ros.models.egripper import EGripperPlant  # noqa: E402
-from soft_gripper_ros.perf.plant import capture_schedule  # noqa: E402
+from soft_gripper_ros.perf.plant import _cut, _replay, capture_schedule  # noqa: E402
 
 PRESSURES = np.r_[0:10, 196:200]
 """State indices of the 10 chamber and 4 hose pressures (egripper_kernel layout, n = 200)."""
@@ -88,20 +88,15 @@ class Replay:
 
     def advance(self, x: np.ndarray, k0: int, k1: int, refine: float = 1.0) -> np.ndarray:
         """RK4 (the kernel) over segments [k0, k1) in place; returns the angles per segment."""
-        km = EGripperPlant(self.params).kernel_model()
-        km.fp[K.F_H_FREE] /= refine
-        km.fp[K.F_H_CONTACT] /= refine
-        theta = np.empty((k1 - k0, 45))
-        K.integrate_schedule(
-            x,
-            self.dts[k0:k1].copy(),
-            km.fp,
-            np.ascontiguousarray(self.drives[k0:k1]),
-            self.mounted[k0:k1].copy(),
-            *km.args(),
-            theta,
-        )
+        theta, _, _, final = self.replay(x, k0, k1, refine)
+        x[:] = final
         return theta
+
+    def replay(self, x: np.ndarray, k0: int, k1: int, refine: float = 1.0) -> tuple:
+        """The benchmark's own compiled replay (``perf.plant._replay``) of segments [k0, k1)
+        from ``x``: (angles, wall s, RK4 steps, final state)."""
+        schedule = _cut((self.dts, self.drives, self.mounted), slice(k0, k1))
+        return _replay(self.params, x, schedule, refine)
 
     def prepare(self, k: int) -> None:
         """The model's held inputs of segment k (mounted flag, chamber paths)."""
@@ -271,22 +266,10 @@ def rhs_cost(rep: Replay, k0: int, k1: int) -> float:
     of segments [k0, k1) divided by its 4 evaluations per step; best of 3)."""
     x = rep.x0.copy()
     rep.advance(x, 0, k0)
-    km = EGripperPlant(rep.params).kernel_model()
     best = float("inf")
     for _ in range(3):
-        y = x.copy()
-        theta = np.empty((k1 - k0, 45))
-        start = time.perf_counter()
-        steps = K.integrate_schedule(
-            y,
-            rep.dts[k0:k1].copy(),
-            km.fp,
-            np.ascontiguousarray(rep.drives[k0:k1]),
-            rep.mounted[k0:k1].copy(),
-            *km.args(),
-            theta,
-        )
-        best = min(best, (time.perf_counter() - start) / (4 * steps))
+        _, wall, steps, _ = rep.replay(x, k0, k1)
+        best = min(best, wall / (4 * steps))
     return best
 
 

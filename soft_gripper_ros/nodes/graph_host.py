@@ -28,6 +28,7 @@ from soft_gripper_ros.nodes.codecs import CODECS, stamp_msg
 from soft_gripper_ros.nodes.lockstep_ros import (
     COMMAND_QOS,
     LOCKSTEP_QOS,
+    adopt_clock,
     drain_users,
     no_pub_events,
     users_node,
@@ -114,15 +115,12 @@ class GraphHost:
         one callback per node and tick, each a full executor turn (wait set built in Python):
         most of the CPU at ``real_time_factor`` 1.0. The host sets the tick's time on every clock
         directly (``ROSClock.set_ros_time_override``, what the time source does on a ``/clock``
-        message) and drops those subscriptions; ``/clock`` is still published for every other
-        process.
+        message) and drops those subscriptions (:func:`lockstep_ros.adopt_clock`, as a
+        multi-process participant does); ``/clock`` is still published for every other process.
         """
         for node in nodes:
-            clock = node.get_clock()
-            if getattr(clock, "ros_time_is_active", False) and clock not in self._clocks:
-                for sub in list(node.subscriptions):
-                    if sub.topic_name == "/clock":
-                        node.destroy_subscription(sub)
+            clock = adopt_clock(node)
+            if clock is not None and clock not in self._clocks:
                 self._clocks.append(clock)
 
     # -- wiring -------------------------------------------------------------------------------

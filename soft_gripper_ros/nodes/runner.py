@@ -140,75 +140,61 @@ def _start_stop_watchdog(
             if stops.intersection(data):
                 break
         t_signal = time.monotonic()
+
+        def say(text: str, stacks: bool = False) -> None:
+            print(f"[stop watchdog] {text}", file=sys.stderr, flush=True)
+            if stacks:
+                faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
+                sys.stderr.flush()
+
+        def times(default: str = "") -> str:
+            return (
+                ", ".join(f"{k} +{v - t_signal:.2f} s" for k, v in dict(phases).items()) or default
+            )
+
+        def exit_without_teardown() -> None:
+            say(
+                f"the node is closed ({times()}); its middleware teardown is still running "
+                f"{time.monotonic() - t_signal:.2f} s after the stop signal: exit 0 without it"
+            )
+            os._exit(0)
+
         if closed.wait(TEARDOWN_BOUND_S):
             return
         if handled and node_closed.is_set():
-            times = ", ".join(f"{k} +{v - t_signal:.2f} s" for k, v in dict(phases).items())
-            print(
-                f"[stop watchdog] the node is closed ({times}); its middleware teardown is still "
-                f"running {time.monotonic() - t_signal:.2f} s after the stop signal: exit 0 "
-                "without it",
-                file=sys.stderr,
-                flush=True,
-            )
-            os._exit(0)
+            exit_without_teardown()
         if closed.wait(max(0.0, STOP_GRACE_S - (time.monotonic() - t_signal))):
             return
         if handled and not building.is_set():
             # the Python handler ran, so the main thread is not stuck where no handler runs: a
             # slow teardown on a loaded machine is left to finish (ending processes in the
-            # middle of their DDS teardown, 1.8 s after a SIGTERM, failed a CI run); where it
-            # is goes to the log
-            times = ", ".join(f"{k} +{v - t_signal:.2f} s" for k, v in dict(phases).items())
-            print(
-                f"[stop watchdog] the node has not closed {STOP_GRACE_S:g} s after the stop "
-                f"signal ({times or 'still in its loop'}); every thread's stack follows, the stop "
-                "goes on",
-                file=sys.stderr,
-                flush=True,
+            # middle of their DDS teardown, 1.8 s after a SIGTERM, failed a CI run), with where
+            # it is in the log, up to HUNG_STOP_S
+            say(
+                f"the node has not closed {STOP_GRACE_S:g} s after the stop signal "
+                f"({times('still in its loop')}); every thread's stack follows, the stop goes on",
+                stacks=True,
             )
-            faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
-            sys.stderr.flush()
             while not closed.wait(0.05):
                 if node_closed.is_set():  # closed since: only the middleware teardown is left
-                    times = ", ".join(f"{k} +{v - t_signal:.2f} s" for k, v in dict(phases).items())
-                    print(
-                        f"[stop watchdog] the node is closed ({times}); its middleware teardown "
-                        f"is still running {time.monotonic() - t_signal:.2f} s after the stop "
-                        "signal: exit 0 without it",
-                        file=sys.stderr,
-                        flush=True,
+                    exit_without_teardown()
+                if time.monotonic() - t_signal >= HUNG_STOP_S:
+                    say(
+                        f"the node did not close within {HUNG_STOP_S:g} s of the stop signal "
+                        f"({times('still in its loop')}): the stop hung; every thread's stack "
+                        "follows; exit 1",
+                        stacks=True,
                     )
-                    os._exit(0)
-                if time.monotonic() - t_signal < HUNG_STOP_S:
-                    continue
-                times = ", ".join(f"{k} +{v - t_signal:.2f} s" for k, v in dict(phases).items())
-                print(
-                    f"[stop watchdog] the node did not close within {HUNG_STOP_S:g} s of the "
-                    f"stop signal ({times or 'still in its loop'}): the stop hung; every "
-                    "thread's stack follows; exit 1",
-                    file=sys.stderr,
-                    flush=True,
-                )
-                faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
-                sys.stderr.flush()
-                os._exit(1)
+                    os._exit(1)
             return  # closed: the runner ends the process
-        if building.is_set():
-            print(
-                "[stop watchdog] stopped while the node was being built: exit 0",
-                file=sys.stderr,
-                flush=True,
-            )
+        if building.is_set():  # the handler's own exit did not run (no Python ran since)
+            os.write(2, BUILDING_STOP_LINE)
             os._exit(0)
-        print(
-            f"[stop watchdog] the node did not close within {STOP_GRACE_S:g} s of the stop "
-            "signal (its main thread is stuck): every thread's stack follows; exit 1",
-            file=sys.stderr,
-            flush=True,
+        say(
+            f"the node did not close within {STOP_GRACE_S:g} s of the stop signal (its main "
+            "thread is stuck): every thread's stack follows; exit 1",
+            stacks=True,
         )
-        faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
-        sys.stderr.flush()
         os._exit(1)
 
     threading.Thread(target=watch, name="stop-watchdog", daemon=True).start()
