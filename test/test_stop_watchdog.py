@@ -110,18 +110,16 @@ def test_sigterm_to_a_running_node_is_a_clean_stop(tmp_path: Path, ros_domain: i
 
 
 @pytest.mark.multiprocess
-def test_sigterm_with_a_slow_middleware_teardown_exits_0_in_time(
-    tmp_path: Path, ros_domain: int
-) -> None:
-    """The node is closed, only destroy_node/rclpy.shutdown are slow: not waited for beyond
-    TEARDOWN_BOUND_S (exit 0, the phases in the log), so the process ends well within 2 s."""
+def test_sigterm_does_not_wait_for_the_middleware_teardown(tmp_path: Path, ros_domain: int) -> None:
+    """Once the node is closed the process ends without destroy_node/rclpy.shutdown (Fast DDS'
+    teardown holds the GIL, so nothing could bound it): a 30 s destroy_node is never run, the
+    process exits 0 at once, nothing of the watchdog in the log."""
     start = time.monotonic()
     code, err = _run(tmp_path, "slow_teardown")
     took = time.monotonic() - start
     assert code == 0, err
-    assert "middleware teardown is still running" in err and "node closed +" in err, err
-    assert "Thread" not in err, err  # no stack dump: nothing is stuck
-    assert took < 25.0  # a safety net only: without the bound the teardown alone is 30 s
+    assert "[stop watchdog]" not in err and "Thread" not in err, err
+    assert took < 25.0  # a safety net only: with the teardown the process alone takes 30 s
 
 
 @pytest.mark.multiprocess

@@ -77,18 +77,11 @@ back) prints every thread's stack again and exits 1: a stop is reported as hung,
 run on (a test harness or launcher would otherwise wait for its SIGKILL, with no trace). Ten
 times any close measured here (the recorder's bag footer included: < 0.5 s under load)."""
 
-TEARDOWN_BOUND_S = 1.4
-"""A node process whose node is closed (its own work done: valves safe, the recorder's bag
-complete) but whose middleware teardown (``destroy_node``, ``rclpy.shutdown``: Fast DDS
-deleting its participant) still runs this long after SIGINT/SIGTERM exits 0 without waiting
-for it (:func:`_start_stop_watchdog`); its peers then learn of its end by the DDS lease, as
-after a kill."""
-
 _WAKEUP: list[Any] = []  # the socket pair of the stop watchdog (kept open for the process)
 
 
 def _start_stop_watchdog(
-    closed: Any, building: Any, handled: list[int], node_closed: Any, phases: dict[str, float]
+    closed: Any, building: Any, handled: list[int], phases: dict[str, float]
 ) -> None:
     """Bound the time from a stop signal to the process's end, even with a stuck main thread.
 
@@ -96,22 +89,18 @@ def _start_stop_watchdog(
     loop: a main thread stuck in a C call that releases the GIL (a wait inside DDS that never
     returns) ignores SIGTERM. The C handler still writes the signal number to the wakeup fd
     (``signal.set_wakeup_fd``), which a daemon thread waits on: once a SIGINT/SIGTERM arrived,
-    if ``closed`` (an Event the runner sets when the node is closed and the context shut down)
-    is not set within :data:`STOP_GRACE_S`, it dumps every thread's stack to stderr (the node's
-    log) and ends the process with exit code 1: a stop that hung is reported, and takes at most
-    ~2 s. Once the Python handler ran, the stop is left to the runner (a teardown that is slow
-    under load is not a hang), with every thread's stack in the log at :data:`STOP_GRACE_S`, and
-    bounded: a node that has still not closed :data:`HUNG_STOP_S` after the signal (a ``close()``
-    or an executor shutdown that does not come back) ends with exit code 1 and its stacks again;
-    one that closed meanwhile exits 0 without waiting for its middleware teardown. A main thread that holds the GIL in C before the handler could
-    run is beyond it (no Python runs at all); the launcher's SIGKILL ends it. While
-    ``building`` is set (the node's constructor runs: numba compiles the plant's kernels for
-    seconds in C) nothing was published yet: the process then ends with exit code 0, one line
-    and no stacks. Once ``node_closed`` is set (the node closed; only the middleware teardown is
-    left), a teardown still running :data:`TEARDOWN_BOUND_S` after the signal is not waited for:
-    exit 0, with the stop's phase times (``phases``: name -> monotonic time) in the log. A CI run
-    saw every node of a graph, one of whose participants had been killed, take 2.2-2.7 s to end
-    after a SIGTERM, all by the same ~2 s.
+    if ``closed`` (an Event the runner sets once the node is closed) is not set within
+    :data:`STOP_GRACE_S`, it dumps every thread's stack to stderr (the node's log) and ends the
+    process with exit code 1: a stop that hung is reported, and takes at most ~2 s. Once the
+    Python handler ran, the stop is left to the runner (a close that is slow under load is not
+    a hang), with every thread's stack and the stop's phase times (``phases``: name ->
+    monotonic time) in the log at :data:`STOP_GRACE_S`, and bounded: a node that has still not
+    closed :data:`HUNG_STOP_S` after the signal (a ``close()`` or an executor shutdown that does
+    not come back) ends with exit code 1 and its stacks again. A main thread that holds the GIL
+    in C before the handler could run is beyond it (no Python runs at all); the launcher's
+    SIGKILL ends it. While ``building`` is set (the node's constructor runs: numba compiles the
+    plant's kernels for seconds in C) nothing was published yet: the process ends with exit
+    code 0 and one line (from the signal handler itself, or from here if no Python ran since).
     """
     import faulthandler
     import signal
@@ -141,59 +130,38 @@ def _start_stop_watchdog(
                 break
         t_signal = time.monotonic()
 
-        def say(text: str, stacks: bool = False) -> None:
-            print(f"[stop watchdog] {text}", file=sys.stderr, flush=True)
-            if stacks:
-                faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
-                sys.stderr.flush()
-
-        def times(default: str = "") -> str:
-            return (
-                ", ".join(f"{k} +{v - t_signal:.2f} s" for k, v in dict(phases).items()) or default
+        def say(text: str) -> None:
+            times = ", ".join(f"{k} +{v - t_signal:.2f} s" for k, v in dict(phases).items())
+            print(
+                f"[stop watchdog] {text} ({times or 'still in its loop'}); every thread's stack "
+                "follows",
+                file=sys.stderr,
+                flush=True,
             )
+            faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
+            sys.stderr.flush()
 
-        def exit_without_teardown() -> None:
-            say(
-                f"the node is closed ({times()}); its middleware teardown is still running "
-                f"{time.monotonic() - t_signal:.2f} s after the stop signal: exit 0 without it"
-            )
-            os._exit(0)
-
-        if closed.wait(TEARDOWN_BOUND_S):
-            return
-        if handled and node_closed.is_set():
-            exit_without_teardown()
-        if closed.wait(max(0.0, STOP_GRACE_S - (time.monotonic() - t_signal))):
+        if closed.wait(STOP_GRACE_S):
             return
         if handled and not building.is_set():
             # the Python handler ran, so the main thread is not stuck where no handler runs: a
-            # slow teardown on a loaded machine is left to finish (ending processes in the
-            # middle of their DDS teardown, 1.8 s after a SIGTERM, failed a CI run), with where
-            # it is in the log, up to HUNG_STOP_S
+            # slow close on a loaded machine is left to finish, with where it is in the log, up
+            # to HUNG_STOP_S
             say(
-                f"the node has not closed {STOP_GRACE_S:g} s after the stop signal "
-                f"({times('still in its loop')}); every thread's stack follows, the stop goes on",
-                stacks=True,
+                f"the node has not closed {STOP_GRACE_S:g} s after the stop signal; the stop goes on"
             )
-            while not closed.wait(0.05):
-                if node_closed.is_set():  # closed since: only the middleware teardown is left
-                    exit_without_teardown()
-                if time.monotonic() - t_signal >= HUNG_STOP_S:
-                    say(
-                        f"the node did not close within {HUNG_STOP_S:g} s of the stop signal "
-                        f"({times('still in its loop')}): the stop hung; every thread's stack "
-                        "follows; exit 1",
-                        stacks=True,
-                    )
-                    os._exit(1)
-            return  # closed: the runner ends the process
+            if closed.wait(max(0.0, HUNG_STOP_S - (time.monotonic() - t_signal))):
+                return
+            say(
+                f"the node did not close within {HUNG_STOP_S:g} s of the stop signal: the stop hung, exit 1"
+            )
+            os._exit(1)
         if building.is_set():  # the handler's own exit did not run (no Python ran since)
             os.write(2, BUILDING_STOP_LINE)
             os._exit(0)
         say(
             f"the node did not close within {STOP_GRACE_S:g} s of the stop signal (its main "
-            "thread is stuck): every thread's stack follows; exit 1",
-            stacks=True,
+            "thread is stuck): exit 1"
         )
         os._exit(1)
 
@@ -238,10 +206,10 @@ def run_node(
     :param args: command-line arguments (``sys.argv`` when None).
     :param use_sim_time: default ``use_sim_time`` to true (overridable with ``-p``).
     :param executor: ``events`` or ``single`` (default: $SOFT_GRIPPER_EXECUTOR or events).
-    :param fast_exit: end the process here (``os._exit``) once the node is closed and the
-        context shut down, with the exit code: a console script's interpreter teardown took
-        0.3-0.8 s per node (numba/llvmlite finalizers in the plant), so a SIGTERM of the whole
-        graph on 2 cores took over 2 s. Only for a node process's ``main``.
+    :param fast_exit: end the process here (``os._exit``) once the node is closed, with the
+        exit code, without the middleware teardown (see the end of this function) nor the
+        interpreter's (0.3-0.8 s per node: numba/llvmlite finalizers in the plant; a SIGTERM of
+        the whole graph on 2 cores took over 2 s). Only for a node process's ``main``.
     :returns: the process exit code.
     """
     from rclpy.utilities import get_default_context
@@ -258,7 +226,6 @@ def run_node(
     import threading
 
     closed = threading.Event()
-    node_closed = threading.Event()
     building = threading.Event()
     building.set()
     phases: dict[str, float] = {}
@@ -267,7 +234,7 @@ def run_node(
     # in-process (a test) gets the normal path (the factory's return or error)
     stop = _install_stop_handlers(building if fast_exit else None)
     if fast_exit:
-        _start_stop_watchdog(closed, building, stop, node_closed, phases)
+        _start_stop_watchdog(closed, building, stop, phases)
     node: Node | None = None
     code = 0
     try:
@@ -325,12 +292,20 @@ def run_node(
             if callable(close):
                 close()
             phases["node closed"] = time.monotonic()
-            node_closed.set()
-            node.destroy_node()
-            phases["node destroyed"] = time.monotonic()
-        if rclpy.ok():
-            rclpy.shutdown()
-        closed.set()
+        if fast_exit:
+            # the node is closed (devices safe, the recorder's bag complete): the process ends
+            # here, without the middleware teardown (destroy_node, rclpy.shutdown: Fast DDS
+            # deleting its entities). That teardown holds the GIL, so nothing in the process can
+            # bound it, and with a dead peer it took ~2 s (every node of a graph with a killed
+            # plant ended 2.1-2.7 s after a SIGTERM); its peers learn of the end by the DDS
+            # lease, as after a kill
+            closed.set()
+        else:
+            if node is not None:
+                node.destroy_node()
+            if rclpy.ok():
+                rclpy.shutdown()
+            closed.set()
     if fast_exit:
         sys.stdout.flush()
         sys.stderr.flush()
