@@ -207,3 +207,15 @@ def test_description_never_calls_the_ros_default_domain_private() -> None:
     ros = ros_env(None, CLEAN, private_domain=False)
     assert "ROS_DOMAIN_ID=0 (ROS default)" in ros.description and "private" not in ros.description
     assert "localhost only" in ros.description
+
+
+def test_consecutive_allocations_do_not_reuse_the_domain_just_released() -> None:
+    """The next run of one process (the next test of a pytest worker) gets another domain: the
+    node processes of the last run end without their DDS teardown, and their participants
+    linger on their domain for the DDS lease."""
+    first = dom.allocate_domain_id()
+    dom.release_domain_id(first)
+    second = dom.allocate_domain_id()
+    dom.release_domain_id(second)
+    assert second != first
+    assert dom.DOMAIN_MIN <= second <= dom.DOMAIN_MAX

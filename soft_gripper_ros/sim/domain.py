@@ -9,7 +9,9 @@ prints to say which it used.
 
 Private domains: runs in parallel (pytest-xdist workers, a demo beside the tests) must not hear
 each other. :func:`allocate_domain_id` takes a lock file ``<lock_dir>/<id>.lock`` with
-``O_EXCL`` holding the owner's PID; a lock whose PID is gone is stale and reclaimed. IDs 1..100
+``O_EXCL`` holding the owner's PID; a lock whose PID is gone is stale and reclaimed; successive
+allocations rotate through the ids (``<lock_dir>/last``), so a run does not land on the domain
+where the participants of the run before still linger for their DDS lease. IDs 1..100
 (Fast DDS maps a domain to UDP ports 7400 + 250 * id, which stays below the ephemeral range up
 to ~101; 0 is the ROS default that other software on the machine may use).
 """
@@ -54,9 +56,18 @@ def allocate_domain_id(owner_pid: int | None = None) -> int:
     """
     pid = os.getpid() if owner_pid is None else owner_pid
     lock_dir = _lock_dir()
-    start = DOMAIN_MIN + (pid % (DOMAIN_MAX - DOMAIN_MIN + 1))
-    for k in range(DOMAIN_MAX - DOMAIN_MIN + 1):
-        domain = DOMAIN_MIN + (start - DOMAIN_MIN + k) % (DOMAIN_MAX - DOMAIN_MIN + 1)
+    # the search starts after the id handed out last (any process, a best-effort counter), not
+    # at a fixed id per process: a run's node processes end without their DDS teardown (or
+    # are killed), so their participants linger on the domain for the DDS lease; the next run
+    # of the same process (the next test of a pytest worker) must not land on that domain
+    span = DOMAIN_MAX - DOMAIN_MIN + 1
+    counter = lock_dir / "last"
+    try:
+        start = DOMAIN_MIN + (int(counter.read_text().strip()) - DOMAIN_MIN + 1) % span
+    except (OSError, ValueError):
+        start = DOMAIN_MIN + (pid % span)
+    for k in range(span):
+        domain = DOMAIN_MIN + (start - DOMAIN_MIN + k) % span
         path = lock_dir / f"{domain}.lock"
         for _attempt in range(2):
             try:
@@ -75,6 +86,10 @@ def allocate_domain_id(owner_pid: int | None = None) -> int:
                 continue
             with os.fdopen(fd, "w") as f:
                 f.write(str(pid))
+            try:
+                counter.write_text(str(domain))
+            except OSError:
+                pass
             return domain
     raise RuntimeError(
         f"all ROS domain ids {DOMAIN_MIN}..{DOMAIN_MAX} are held by live processes "
