@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from same_numbers import assert_same_numbers
 
 from soft_gripper_ros import cavity_report as rep
 from soft_gripper_ros.bag.reader import BagReader
@@ -84,19 +85,23 @@ def test_replay_reproduces_the_cavity_bag(replay) -> None:
     assert len(joints) == len(recorded[JOINT_STATES_TOPIC]) == info["ticks"]  # ticks 0..end
     stamps = [k * 10_000_000 for k, _ in recorded[JOINT_STATES_TOPIC]]
     assert [m.log_time_ns for m in joints] == stamps
+    # bit for bit on the recording machine, within same_numbers.RTOL on another CPU
     for field in ("position", "velocity", "effort"):
-        np.testing.assert_array_equal(
+        assert_same_numbers(
             np.array([getattr(m.message, field) for m in joints]),
             np.array([getattr(v, field) for _, v in recorded[JOINT_STATES_TOPIC]]),
         )
     pressures = [m.message.fluid_pressure for m in _messages(PRESSURE)]
-    assert pressures == [v.pressure_pa for _, v in recorded[PRESSURE]]
-    assert [m.message.range for m in _messages(LASER)] == [v.range_m for _, v in recorded[LASER]]
+    assert_same_numbers(pressures, [v.pressure_pa for _, v in recorded[PRESSURE]])
+    assert_same_numbers(
+        [m.message.range for m in _messages(LASER)], [v.range_m for _, v in recorded[LASER]]
+    )
     lines = [
         [(q.position.x, q.position.y, q.position.z) for q in m.message.poses]
         for m in _messages(CENTERLINE)
     ]
-    assert len(lines) > 100 and lines == [list(v.xyz_m) for _, v in recorded[CENTERLINE]]
+    assert len(lines) > 100
+    assert_same_numbers(lines, [list(v.xyz_m) for _, v in recorded[CENTERLINE]])
     # the recorded 3-D view draws the recorded centerlines of 0.04 s before, per actuator
     by_stamp = {
         m.log_time_ns: np.array(line) for m, line in zip(_messages(CENTERLINE), lines, strict=True)
@@ -109,9 +114,11 @@ def test_replay_reproduces_the_cavity_bag(replay) -> None:
         for i, k in enumerate(strips):
             np.testing.assert_allclose(np.array([(q.x, q.y, q.z) for q in k.points]), want[i])
     # the report of the bag is the report of the run, and what the recording wrote beside it
-    assert rep.points_from_bag(CHANNEL_OF, BAG) == points
+    assert_same_numbers(rep.points_from_bag(CHANNEL_OF, BAG), points)
     rows = rep.summary_rows(points, rep.designs_of(CFG))
-    assert json.loads((BAG / "summary.json").read_text()) == json.loads(json.dumps(rows))
+    assert_same_numbers(
+        json.loads((BAG / "summary.json").read_text()), json.loads(json.dumps(rows))
+    )
     assert len(points) == 21
 
 
@@ -186,6 +193,6 @@ def test_ros_nodes_reproduce_the_bag_exactly(rclpy_context, cavity_registered) -
     # the bag's joint state of tick N_TICKS is the nodes' last state
     joints = [m for m in _messages(JOINT_STATES_TOPIC) if m.log_time_ns == N_TICKS * 10_000_000]
     _, _, theta, omega = plant.stand.split(state)
-    np.testing.assert_array_equal(np.array(joints[0].message.position), theta)
-    np.testing.assert_array_equal(np.array(joints[0].message.velocity), omega)
+    assert_same_numbers(np.array(joints[0].message.position), theta)  # (see same_numbers)
+    assert_same_numbers(np.array(joints[0].message.velocity), omega)
     assert theta.min() > 0.2  # and it did something: 4 kPa reached, the actuators bent

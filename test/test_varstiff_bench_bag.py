@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from same_numbers import assert_same_numbers
 
 from soft_gripper_ros.bag.reader import BagReader
 from soft_gripper_ros.models.varstiff import VarStiffStatics
@@ -86,14 +87,18 @@ def test_rosbags_reads_every_message_of_the_varstiff_bag() -> None:
 
 
 def test_replay_reproduces_the_varstiff_bag(replay) -> None:
+    """The replay gives the bag's numbers (bit for bit on the recording machine, within
+    same_numbers.RTOL on another CPU: numpy's SIMD kernels differ)."""
     bench, result = replay
     rows = [json.loads(m.message.data) for m in _messages("/grasp/result")]
-    assert rows == json.loads(json.dumps(result_dicts(result.results)))
+    assert_same_numbers(rows, json.loads(json.dumps(result_dicts(result.results))))
     joints = [np.array(m.message.position) for m in _messages("/varstiff/joint_states")]
     again = [np.array(v.position) for _, v in bench.recorded["/varstiff/joint_states"]]
-    np.testing.assert_array_equal(np.array(joints), np.array(again[: len(joints)]))
+    assert_same_numbers(np.array(joints), np.array(again[: len(joints)]))
     vac = [m.message.fluid_pressure for m in _messages("/sensors/pressure/vac")]
-    assert vac == [v.pressure_pa for _, v in bench.recorded["/sensors/pressure/vac"]][: len(vac)]
+    assert_same_numbers(
+        vac, [v.pressure_pa for _, v in bench.recorded["/sensors/pressure/vac"]][: len(vac)]
+    )
     setpoints = [m.message.data for m in _messages("/valves/vac/set_pressure")]
     assert setpoints == [v for _, v in bench.recorded["/valves/vac/set_pressure"]] == [-30e3, 0.0]
     lines = [
@@ -101,7 +106,8 @@ def test_replay_reproduces_the_varstiff_bag(replay) -> None:
         for m in _messages("/varstiff/centerline")
     ]
     again_lines = [list(v.xyz_m) for _, v in bench.recorded["/varstiff/centerline"]]
-    assert len(lines) > 100 and lines == again_lines[: len(lines)]
+    assert len(lines) > 100
+    assert_same_numbers(lines, again_lines[: len(lines)])
 
 
 def test_the_bag_holds_the_3d_view_of_the_run() -> None:
