@@ -61,11 +61,11 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 from soft_gripper_ros.models.constants import MPA_TO_PA, P_ATM_PA, ModelError
 from soft_gripper_ros.models.integrators import rk4_step, substeps
 from soft_gripper_ros.models.pneumatics import chamber_pressure_rate_pa_s, orifice_mass_flow_kg_s
+from soft_gripper_ros.models.solvers import brentq
 from soft_gripper_ros.models.varstiff import check_keys, check_number
 from soft_gripper_ros.models.yeoh import YeohMaterial, nominal_stress_from_coefficients
 

@@ -24,9 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq
 
 from soft_gripper_ros.models.constants import ModelError
+from soft_gripper_ros.models.solvers import brentq
 from soft_gripper_ros.models.yeoh import (
     MIN_STRETCH,
     YeohMaterial,

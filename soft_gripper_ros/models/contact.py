@@ -92,7 +92,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq
 
 from soft_gripper_ros.models.constants import GRAVITY_M_S2
 from soft_gripper_ros.models.kinematics import (
@@ -104,6 +103,7 @@ from soft_gripper_ros.models.kinematics import (
     GripperKinematics,
     MechanicsError,
 )
+from soft_gripper_ros.models.solvers import brentq
 
 __all__ = [
     "GraspMechanics",

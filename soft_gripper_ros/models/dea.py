@@ -117,7 +117,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq, root
 
 from soft_gripper_ros.models.constants import ModelError
 from soft_gripper_ros.models.ogden import (
@@ -125,6 +124,7 @@ from soft_gripper_ros.models.ogden import (
     OgdenMaterial,
     nominal_stress_pa,
 )
+from soft_gripper_ros.models.solvers import brentq, root
 
 VACUUM_PERMITTIVITY_F_M: float = 8.8541878128e-12
 """eps_0 [F/m] (CODATA 2018)."""

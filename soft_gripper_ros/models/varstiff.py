@@ -81,11 +81,11 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 from soft_gripper_ros.models.constants import GRAVITY_M_S2, P_ATM_PA, ModelError
 from soft_gripper_ros.models.integrators import rk4_step, substeps
 from soft_gripper_ros.models.pneumatics import _orifice_kernel, chamber_pressure_rate_pa_s
+from soft_gripper_ros.models.solvers import brentq
 
 PAPER_002: str = "002_355e6b7c7f7f9547.txt"
 STATICS_FORMS: tuple[str, ...] = ("series", "exact")

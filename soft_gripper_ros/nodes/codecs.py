@@ -263,13 +263,88 @@ def _dec_shapes(m: MarkerArray) -> Shapes:
     return Shapes(stamp, frame, tuple(shapes))
 
 
+def _shapes_encoder() -> Callable[[Shapes], MarkerArray]:
+    """:func:`_enc_shapes` reusing its Marker, Point and array objects from call to call.
+
+    A ``Marker()`` builds eleven nested messages (~30 us here) and a ``Point`` ~1.3 us: the
+    3-D view's array (9 markers, 96 points) took ~1 ms to build afresh, 4x its serialisation.
+    Every field :func:`_enc_shapes` sets is set again on every call and no other field is ever
+    touched, so the reused objects serialise to the same bytes (``test_codecs.py``).
+    """
+    clear = Marker(action=Marker.DELETEALL)
+    markers: list[Marker] = []
+    points: list[list[Point]] = []
+    array = MarkerArray()
+
+    def encode(v: Shapes) -> MarkerArray:
+        stamp = stamp_msg(v.stamp_ns)
+        clear.header.stamp = stamp
+        clear.header.frame_id = v.frame_id
+        out = [clear]
+        for i, s in enumerate(v.shapes):
+            if i == len(markers):
+                markers.append(Marker(action=Marker.ADD))
+                points.append([])
+            m = markers[i]
+            m.ns, m.id, m.type = s.ns, int(s.id), SHAPE_TYPES[s.type]
+            m.header.stamp = stamp
+            m.header.frame_id = v.frame_id
+            m.pose.position.x, m.pose.position.y, m.pose.position.z = s.position_m
+            q = m.pose.orientation
+            q.x, q.y, q.z, q.w = s.orientation
+            m.scale.x, m.scale.y, m.scale.z = s.scale_m
+            m.color.r, m.color.g, m.color.b, m.color.a = s.rgba
+            pts = points[i]
+            n = len(s.points_m)
+            while len(pts) < n:
+                pts.append(Point())
+            for pt, p in zip(pts, s.points_m, strict=False):
+                pt.x, pt.y, pt.z = float(p[0]), float(p[1]), float(p[2])
+            m.points = pts[:n]
+            out.append(m)
+        array.markers = out
+        return array
+
+    return encode
+
+
+def _points_encoder() -> Callable[[Points], PoseArray]:
+    """:func:`_enc_points` reusing its Pose objects (a ``Pose()`` is ~4 us): same bytes."""
+    poses: list[Pose] = []
+    msg = PoseArray()
+
+    def encode(v: Points) -> PoseArray:
+        while len(poses) < len(v.xyz_m):
+            p = Pose()
+            p.orientation.w = 1.0
+            poses.append(p)
+        for pose, xyz in zip(poses, v.xyz_m, strict=False):
+            q = pose.position
+            q.x, q.y, q.z = float(xyz[0]), float(xyz[1]), float(xyz[2])
+        msg.poses = poses[: len(v.xyz_m)]
+        return _header(msg, v.stamp_ns, v.frame_id)
+
+    return encode
+
+
 @dataclass(frozen=True)
 class Codec:
-    """A port kind's message class with its encoder and decoder."""
+    """A port kind's message class with its encoder and decoder.
+
+    ``encode`` returns a new message on every call. :meth:`publishing_encoder` gives a
+    publisher its own encoder that may reuse one message's objects from call to call (the
+    result is valid until that encoder's next call): for a caller that publishes or serialises
+    each message at once, as the hosts do.
+    """
 
     msg_type: Any
     encode: Callable[[Any], Any]
     decode: Callable[[Any], Any]
+    reusing: Callable[[], Callable[[Any], Any]] | None = None
+
+    def publishing_encoder(self) -> Callable[[Any], Any]:
+        """An encoder of one publisher's messages (see the class)."""
+        return self.reusing() if self.reusing is not None else self.encode
 
 
 CODECS: dict[PortKind, Codec] = {
@@ -281,11 +356,11 @@ CODECS: dict[PortKind, Codec] = {
     PortKind.PRESSURE: Codec(FluidPressure, _enc_pressure, _dec_pressure),
     PortKind.RANGE: Codec(Range, _enc_range, _dec_range),
     PortKind.FORCE: Codec(WrenchStamped, _enc_force, _dec_force),
-    PortKind.POINTS: Codec(PoseArray, _enc_points, _dec_points),
+    PortKind.POINTS: Codec(PoseArray, _enc_points, _dec_points, _points_encoder),
     PortKind.POINT: Codec(PoseStamped, _enc_point, _dec_point),
     PortKind.DIAGNOSTICS: Codec(DiagnosticArray, _enc_diag, _dec_diag),
     PortKind.STATUS: Codec(DiagnosticStatus, _enc_status, _dec_status),
     PortKind.IMAGE: Codec(Image, _enc_image, _dec_image),
-    PortKind.SHAPES: Codec(MarkerArray, _enc_shapes, _dec_shapes),
+    PortKind.SHAPES: Codec(MarkerArray, _enc_shapes, _dec_shapes, _shapes_encoder),
 }
 """Codec of every port kind."""

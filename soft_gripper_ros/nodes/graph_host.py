@@ -37,6 +37,18 @@ from soft_gripper_ros.sim.lockstep.graph import Graph
 from soft_gripper_ros.sim.participants.base import Participant
 from soft_gripper_ros.sim.participants.ports import PortSpec, Published
 
+FAST_SPIN_TICKS = 50
+"""As fast as possible (``real_time_factor`` 0), one executor pass (services, parameters) every
+this many ticks: a ``SingleThreadedExecutor.spin_once(0)`` over these nodes builds a wait set of
+~100 entities in Python, ~1 ms here, as much as a tick. Paced runs spin while they wait."""
+
+FAST_PASS_TICKS = 10
+"""As fast as possible, the users' command subscriptions are drained (~45 us: one take per
+topic) and the subscriber counts that decide what is published (~2.5 us a topic) are refreshed
+every this many ticks; paced runs do both every tick. A user's command then takes effect at
+the first pass after it arrives: as fast as possible, when that is in simulated time depends
+on wall time anyway."""
+
 
 def _recorder_qos() -> list[dict]:
     from soft_gripper_ros.bag.qos import make_qos_profile
@@ -73,6 +85,10 @@ class GraphHost:
         self.nodes: list[Node] = [clock_node, *nodes]
         self._pubs: dict[str, Any] = {}
         self._codec: dict[str, Any] = {}
+        # one encoder per topic, which may reuse its message's objects (each message is
+        # published and serialised at once: Codec.publishing_encoder)
+        self._encode: dict[str, Any] = {}
+        self._sub_counts: dict[str, int] = {}  # matched subscriptions per topic, per pass
         self._recorder = recorder
         self._record = set(record_topics or ())
         self.clock_node = clock_node
@@ -208,23 +224,34 @@ class GraphHost:
         for topic, values in self.graph.last_external.items():  # republished first
             if record and topic in self._record:
                 for v in values:
-                    data = serialize_message(self._codec[topic].encode(v))
+                    data = serialize_message(self._encode_of(topic)(v))
                     per_topic.setdefault(topic, []).append(data)
         for name in self.graph.names:
             for pub in produced.get(name, ()):
                 if pub.topic.startswith("/_"):
                     continue
                 msg = None
-                ros_pub = self._pubs[pub.topic]
-                if ros_pub.get_subscription_count() > 0:
-                    msg = self._codec[pub.topic].encode(pub.value)
-                    ros_pub.publish(msg)
+                if self._matched(pub.topic):
+                    msg = self._encode_of(pub.topic)(pub.value)
+                    self._pubs[pub.topic].publish(msg)
                 if record and pub.topic in self._record:
-                    msg = msg if msg is not None else self._codec[pub.topic].encode(pub.value)
+                    msg = msg if msg is not None else self._encode_of(pub.topic)(pub.value)
                     per_topic.setdefault(pub.topic, []).append(serialize_message(msg))
         if record:
             self._write(per_topic, stamp)
         return produced
+
+    def _matched(self, topic: str) -> bool:
+        """Whether ``topic`` has subscribers (a DDS query, ~2-3 us: cached between passes)."""
+        n = self._sub_counts.get(topic)
+        if n is None:
+            n = self._sub_counts[topic] = self._pubs[topic].get_subscription_count()
+        return n > 0
+
+    def _encode_of(self, topic: str) -> Any:
+        if topic not in self._encode:
+            self._encode[topic] = self._codec[topic].publishing_encoder()
+        return self._encode[topic]
 
     def _write(self, per_topic: dict[str, list[bytes]], stamp_ns: int) -> None:
         # the recorder node's order: topics sorted, each in publication order, several
@@ -254,14 +281,12 @@ class GraphHost:
         """
         period_s = self.graph.tick_period_ns * 1e-9
         start = time.monotonic()
-        # as fast as possible: one pass over the ROS callbacks every 10 ticks (a pass costs
-        # about a millisecond with six nodes; users' messages are not deterministic anyway)
-        every = 1 if real_time_factor > 0 else 10
+        paced = real_time_factor > 0
         while not should_stop():
             k = self.graph.tick_index + 1
             if max_sim_time_s and k * period_s > max_sim_time_s + 1e-12:
                 break
-            if real_time_factor > 0:
+            if paced:
                 # wall-clock pace: wait for the tick's due time inside the executor (services,
                 # parameters; a wait returns as soon as a callback is ready); a late tick gets
                 # one pass
@@ -272,9 +297,11 @@ class GraphHost:
                     waited = True
                 if not waited:
                     spin_once(0.0)
-            elif k % every == 0:
+            elif k % FAST_SPIN_TICKS == 0:
                 spin_once(0.0)
-            self.drain_users()
+            if paced or k % FAST_PASS_TICKS == 0:
+                self.drain_users()
+                self._sub_counts.clear()
             self.step()
             if self.graph.wants_stop:
                 break

@@ -116,7 +116,7 @@ class ParticipantNode(Node):
                 continue
             codec = CODECS[spec.kind]
             self._port_pubs[spec.topic] = self.lock.publisher(codec.msg_type, spec.topic)
-            self._encode[spec.topic] = codec.encode
+            self._encode[spec.topic] = codec.publishing_encoder()  # published at once
         for svc in participant.services():
             self._make_service(svc.name, svc.kind)
         # the 3-D view: /tf of every Shapes value too, where tf2_msgs imports (a ROS 2 install)

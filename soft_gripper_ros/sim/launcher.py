@@ -3,8 +3,8 @@
 There is no ``ros2 launch`` in the PyPI wheels; this small launcher does what the demo and the
 multi-process tests need: each node in its own process on a private ``ROS_DOMAIN_ID`` with
 localhost-only discovery, stdout/stderr to a log file per node, and a stop that sends SIGINT,
-then SIGTERM, then SIGKILL, only to the processes it started. Use it as a context manager so the
-processes are stopped even when the caller fails.
+then SIGTERM, then SIGKILL, only to the processes it started (all of them at once). Use it as a
+context manager so the processes are stopped even when the caller fails.
 """
 
 from __future__ import annotations
@@ -110,35 +110,46 @@ class Launcher:
 
     def stop(self, name: str, timeout_s: float = 10.0) -> int | None:
         """Stop one process: SIGINT, then SIGTERM, then SIGKILL. Returns its exit code."""
-        proc = self.procs.get(name)
-        if proc is None:
-            return None
+        return self.stop_together([name], timeout_s).get(name)
+
+    def stop_together(self, names: list[str], timeout_s: float = 10.0) -> dict[str, int | None]:
+        """Stop these processes at once: SIGINT to each, then SIGTERM and SIGKILL to those still
+        running after ``timeout_s`` and 5 s. Returns their exit codes.
+
+        Each node process ends within ~0.1-0.2 s of its signal; one after another, the eight of a
+        bench took ~1.5 s of the demo's wall time, together they take the slowest one's.
+        """
+        procs = {n: self.procs[n] for n in names if n in self.procs}
         for sig, wait_s in (
             (signal.SIGINT, timeout_s),
             (signal.SIGTERM, 5.0),
             (signal.SIGKILL, 5.0),
         ):
-            if proc.poll() is not None:
+            alive = [p for p in procs.values() if p.poll() is None]
+            if not alive:
                 break
-            try:
-                proc.send_signal(sig)
-            except ProcessLookupError:
-                break
-            try:
-                proc.wait(timeout=wait_s)
-            except subprocess.TimeoutExpired:
-                continue
-        log = self._logs.pop(name, None)
-        if log is not None:
-            log.close()  # type: ignore[attr-defined]
-        return proc.returncode
+            for proc in alive:
+                try:
+                    proc.send_signal(sig)
+                except ProcessLookupError:
+                    pass
+            deadline = time.monotonic() + wait_s
+            for proc in alive:
+                try:
+                    proc.wait(timeout=max(0.0, deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    pass
+        for name in procs:
+            log = self._logs.pop(name, None)
+            if log is not None:
+                log.close()  # type: ignore[attr-defined]
+        return {n: p.returncode for n, p in procs.items()}
 
     def stop_all(self, order: list[str] | None = None) -> dict[str, int | None]:
-        """Stop every process (``order`` first, then the rest, newest first)."""
-        names = list(order or []) + [
-            n for n in reversed(list(self.procs)) if n not in (order or [])
-        ]
-        return {n: self.stop(n) for n in names if n in self.procs}
+        """Stop every process: ``order`` first, one after another, then the rest together."""
+        codes = {n: self.stop(n) for n in order or [] if n in self.procs}
+        codes.update(self.stop_together([n for n in reversed(list(self.procs)) if n not in codes]))
+        return codes
 
     def __enter__(self) -> Launcher:
         return self
