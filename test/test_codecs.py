@@ -101,3 +101,51 @@ def test_shapes_message_clears_then_adds_in_the_frame() -> None:
         Shape("x", 0, "arrow")
     with pytest.raises(ValueError, match="rgba"):
         Shape("x", 0, "cube", rgba=(1.5, 0.0, 0.0, 1.0))
+
+
+def _shapes_of(n_shapes: int, n_points: int, k: int) -> Shapes:
+    kinds = ("line_strip", "sphere_list", "cylinder", "sphere")
+    return Shapes(
+        1000 * k,
+        f"frame{k % 2}",
+        tuple(
+            Shape(
+                f"ns{i}",
+                i + k,
+                kinds[(i + k) % 4],
+                position_m=(0.1 * i, -0.2 * k, 0.3),
+                orientation=(0.0, 0.1 * i, 0.0, 1.0),
+                scale_m=(0.01 * (i + 1), 0.02, 0.03),
+                rgba=(0.1, 0.2, 1.0 / (k + 3), 1.0),
+                points_m=tuple((0.01 * j, 0.02 * k, 1.0 / (j + 1)) for j in range(n_points - i)),
+            )
+            for i in range(n_shapes)
+        ),
+    )
+
+
+@pytest.mark.parametrize("kind", list(PortKind))
+def test_a_publishers_encoder_gives_the_fresh_messages_through_growing_and_shrinking_values(
+    kind: PortKind,
+) -> None:
+    """``publishing_encoder()`` may reuse its objects from call to call (Markers, Points,
+    Poses): each message it returns, serialised at once, is the message ``encode`` builds afresh
+    (the shapes and points grow, shrink and change kind between calls)."""
+    codec = CODECS[kind]
+    enc = codec.publishing_encoder()
+    if kind is PortKind.SHAPES:
+        values = [
+            _shapes_of(n, p, k) for k, (n, p) in enumerate([(3, 5), (5, 9), (1, 2), (0, 0), (4, 7)])
+        ]
+    elif kind is PortKind.POINTS:
+        values = [
+            Points.of(k, "palm", [[0.1 * j, 0.2 * k, 1.0 / (j + 1)] for j in range(n)])
+            for k, n in enumerate([2, 6, 1, 0, 4])
+        ]
+    else:
+        values = [SAMPLES[kind]] * 2
+    for v in values:
+        reused = deserialize_message(serialize_message(enc(v)), codec.msg_type)
+        fresh = deserialize_message(serialize_message(codec.encode(v)), codec.msg_type)
+        assert reused == fresh
+        assert codec.decode(reused) == wire(v)
