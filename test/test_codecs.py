@@ -142,6 +142,19 @@ def test_a_publishers_encoder_gives_the_fresh_messages_through_growing_and_shrin
             Points.of(k, "palm", [[0.1 * j, 0.2 * k, 1.0 / (j + 1)] for j in range(n)])
             for k, n in enumerate([2, 6, 1, 0, 4])
         ]
+    elif kind is PortKind.ARRAY:
+        values = [
+            LabelledArray(("a", "b"), (1.0, 2.0)),
+            LabelledArray(("a", "b"), (3.0, 1.0 / 3.0)),
+            LabelledArray(("c",), (5.0,)),
+            LabelledArray((), ()),
+            LabelledArray(("a", "b"), (6.0, 7.0)),
+        ]
+    elif kind is PortKind.JOINTS:
+        values = [
+            Joints(k, f"f{k}", tuple(f"j{i}" for i in range(n)), (0.1,) * n, (0.2,) * n, ())
+            for k, n in enumerate([2, 4, 1, 0])
+        ]
     else:
         values = [SAMPLES[kind]] * 2
     for v in values:

@@ -76,7 +76,7 @@ def _enc_array(v: Any) -> Float64MultiArray:
 
 def _dec_array(m: Float64MultiArray) -> LabelledArray:
     names = tuple(m.layout.dim[0].label.split(",")) if m.layout.dim and len(m.data) else ()
-    return LabelledArray(names, tuple(float(x) for x in m.data))
+    return LabelledArray(names, tuple(map(float, m.data)))
 
 
 def _enc_joints(v: Joints) -> JointState:
@@ -94,9 +94,9 @@ def _dec_joints(m: JointState) -> Joints:
         stamp_ns(m.header.stamp),
         m.header.frame_id,
         tuple(m.name),
-        tuple(float(x) for x in m.position),
-        tuple(float(x) for x in m.velocity),
-        tuple(float(x) for x in m.effort),
+        tuple(map(float, m.position)),
+        tuple(map(float, m.velocity)),
+        tuple(map(float, m.effort)),
     )
 
 
@@ -263,6 +263,103 @@ def _dec_shapes(m: MarkerArray) -> Shapes:
     return Shapes(stamp, frame, tuple(shapes))
 
 
+def _stamp_into(header: Any, stamp: int, frame: str) -> None:
+    """Set a reused header in place (what :func:`_header` sets on a fresh one)."""
+    t = header.stamp
+    t.sec, t.nanosec = int(stamp) // 1_000_000_000, int(stamp) % 1_000_000_000
+    header.frame_id = frame
+
+
+def _pressure_encoder() -> Callable[[PressureSample], FluidPressure]:
+    """:func:`_enc_pressure` into one reused message (same fields set on every call)."""
+    m = FluidPressure()
+
+    def encode(v: PressureSample) -> FluidPressure:
+        m.fluid_pressure = float(v.pressure_pa)
+        m.variance = float(v.variance_pa2)
+        _stamp_into(m.header, v.stamp_ns, v.frame_id)
+        return m
+
+    return encode
+
+
+def _range_encoder() -> Callable[[RangeSample], Range]:
+    """:func:`_enc_range` into one reused message."""
+    m = Range()
+
+    def encode(v: RangeSample) -> Range:
+        m.radiation_type = int(v.radiation_type)
+        m.field_of_view = float(v.field_of_view_rad)
+        m.min_range = float(v.min_range_m)
+        m.max_range = float(v.max_range_m)
+        m.range = float(v.range_m)
+        _stamp_into(m.header, v.stamp_ns, v.frame_id)
+        return m
+
+    return encode
+
+
+def _force_encoder() -> Callable[[ForceSample], WrenchStamped]:
+    """:func:`_enc_force` into one reused message."""
+    m = WrenchStamped()
+
+    def encode(v: ForceSample) -> WrenchStamped:
+        m.wrench.force.z = float(v.force_z_n)
+        _stamp_into(m.header, v.stamp_ns, v.frame_id)
+        return m
+
+    return encode
+
+
+def _joints_encoder() -> Callable[[Joints], JointState]:
+    """:func:`_enc_joints` into one reused message."""
+    m = JointState()
+
+    def encode(v: Joints) -> JointState:
+        m.name = list(v.names)
+        m.position = v.position
+        m.velocity = v.velocity
+        m.effort = v.effort
+        _stamp_into(m.header, v.stamp_ns, v.frame_id)
+        return m
+
+    return encode
+
+
+def _point_encoder() -> Callable[[Points], PoseStamped]:
+    """:func:`_enc_point` into one reused message."""
+    m = PoseStamped()
+    m.pose.orientation.w = 1.0
+
+    def encode(v: Points) -> PoseStamped:
+        q = m.pose.position
+        xyz = v.xyz_m[0]
+        q.x, q.y, q.z = float(xyz[0]), float(xyz[1]), float(xyz[2])
+        _stamp_into(m.header, v.stamp_ns, v.frame_id)
+        return m
+
+    return encode
+
+
+def _array_encoder() -> Callable[[Any], Float64MultiArray]:
+    """:func:`_enc_array` into one reused message; the layout is rebuilt only when the names
+    change (a port's names are fixed: the valve drive's 170 once)."""
+    m = Float64MultiArray()
+    names: list[tuple[str, ...] | None] = [None]
+
+    def encode(v: Any) -> Float64MultiArray:
+        if not isinstance(v, LabelledArray):
+            v = v.to_array()
+        if v.names != names[0]:
+            n = len(v.names)
+            m.layout.dim = [MultiArrayDimension(label=",".join(v.names), size=n, stride=n)]
+            names[0] = v.names
+        m.data = v.values
+        return m
+
+    return encode
+
+
 def _shapes_encoder() -> Callable[[Shapes], MarkerArray]:
     """:func:`_enc_shapes` reusing its Marker, Point and array objects from call to call.
 
@@ -351,13 +448,13 @@ CODECS: dict[PortKind, Codec] = {
     PortKind.SCALAR: Codec(Float64, lambda v: Float64(data=float(v)), lambda m: float(m.data)),
     PortKind.FLAG: Codec(Bool, lambda v: Bool(data=bool(v)), lambda m: bool(m.data)),
     PortKind.TEXT: Codec(String, lambda v: String(data=str(v)), lambda m: str(m.data)),
-    PortKind.ARRAY: Codec(Float64MultiArray, _enc_array, _dec_array),
-    PortKind.JOINTS: Codec(JointState, _enc_joints, _dec_joints),
-    PortKind.PRESSURE: Codec(FluidPressure, _enc_pressure, _dec_pressure),
-    PortKind.RANGE: Codec(Range, _enc_range, _dec_range),
-    PortKind.FORCE: Codec(WrenchStamped, _enc_force, _dec_force),
+    PortKind.ARRAY: Codec(Float64MultiArray, _enc_array, _dec_array, _array_encoder),
+    PortKind.JOINTS: Codec(JointState, _enc_joints, _dec_joints, _joints_encoder),
+    PortKind.PRESSURE: Codec(FluidPressure, _enc_pressure, _dec_pressure, _pressure_encoder),
+    PortKind.RANGE: Codec(Range, _enc_range, _dec_range, _range_encoder),
+    PortKind.FORCE: Codec(WrenchStamped, _enc_force, _dec_force, _force_encoder),
     PortKind.POINTS: Codec(PoseArray, _enc_points, _dec_points, _points_encoder),
-    PortKind.POINT: Codec(PoseStamped, _enc_point, _dec_point),
+    PortKind.POINT: Codec(PoseStamped, _enc_point, _dec_point, _point_encoder),
     PortKind.DIAGNOSTICS: Codec(DiagnosticArray, _enc_diag, _dec_diag),
     PortKind.STATUS: Codec(DiagnosticStatus, _enc_status, _dec_status),
     PortKind.IMAGE: Codec(Image, _enc_image, _dec_image),
