@@ -118,8 +118,26 @@ def verdict(key: str, value: Any) -> str:
     return "meets" if ok else "misses"
 
 
-def measure(tiny: bool, only: set[str] | None) -> dict[str, Any]:
-    """Every figure (or those in ``only``); a failing measurement is reported, not raised."""
+def median_run(repeat: int, key: str, fn, *args, **kwargs) -> dict[str, Any]:
+    """``fn`` run ``repeat`` times; its result with ``key`` the median of the runs' ``key``
+    (the run whose value that is) and ``<key>_runs`` every run's value.
+
+    For the figures of a run of a few seconds (the in-process benches, the one-process loop):
+    on this shared 2-core machine one such run varied by +-30 % minutes apart.
+    """
+    runs = [fn(*args, **kwargs) for _ in range(max(1, repeat))]
+    runs.sort(key=lambda r: r[key])
+    res = dict(runs[(len(runs) - 1) // 2])
+    res[f"{key}_runs"] = [r[key] for r in runs]
+    return res
+
+
+def measure(tiny: bool, only: set[str] | None, repeat: int = 3) -> dict[str, Any]:
+    """Every figure (or those in ``only``); a failing measurement is reported, not raised.
+
+    :param repeat: runs of each short figure (``bench_rtf``, ``loop_rtf_one_process``, the
+        other benches' ``*_bench_rtf``): the median is the figure (:func:`median_run`).
+    """
     from soft_gripper_ros.perf import loop
 
     out: dict[str, Any] = {}
@@ -151,14 +169,33 @@ def measure(tiny: bool, only: set[str] | None) -> dict[str, Any]:
                 out.update(res)
     sim = 2.0 if tiny else 30.0
     if want("bench_rtf"):
-        res = run("bench_rtf", loop.bench_rtf, max_sim_time_s=2.0 if tiny else 600.0)
+        res = run(
+            "bench_rtf",
+            median_run,
+            repeat,
+            "bench_rtf",
+            loop.bench_rtf,
+            max_sim_time_s=2.0 if tiny else 600.0,
+        )
         if res:
             out.update(res)
     if want("loop_rtf_one_process"):
-        res = run("loop_rtf_one_process", loop.loop_run, True, loop.DEMO_SEQUENCES, sim, 0.0)
+        res = run(
+            "loop_rtf_one_process",
+            median_run,
+            repeat,
+            "rtf",
+            loop.loop_run,
+            True,
+            loop.DEMO_SEQUENCES,
+            sim,
+            0.0,
+        )
         if res:
             out["loop_rtf_one_process"] = res["rtf"]
-            out["loop_one_process_detail"] = {k: res[k] for k in ("sim_time_s", "wall_s", "lost")}
+            out["loop_one_process_detail"] = {
+                k: res[k] for k in ("sim_time_s", "wall_s", "lost", "rtf_runs")
+            }
     if want("loop_rtf_multiprocess", "recorder_lost_messages"):
         res = run("loop_rtf_multiprocess", loop.loop_run, False, loop.DEMO_SEQUENCES, sim, 0.0)
         if res:
@@ -186,7 +223,14 @@ def measure(tiny: bool, only: set[str] | None) -> dict[str, Any]:
         if res:
             out.update(res)
     if want("dea_bench_rtf"):
-        res = run("dea_bench_rtf", loop.dea_bench_rtf, max_sim_time_s=1.0 if tiny else 600.0)
+        res = run(
+            "dea_bench_rtf",
+            median_run,
+            repeat,
+            "dea_bench_rtf",
+            loop.dea_bench_rtf,
+            max_sim_time_s=1.0 if tiny else 600.0,
+        )
         if res:
             out.update(res)
     if want("dea_loop_rtf_multiprocess"):
@@ -205,7 +249,13 @@ def measure(tiny: bool, only: set[str] | None) -> dict[str, Any]:
     for name, sequence in (("varstiff", "stiffen_and_hold"), ("cavity", "pressure_sweep")):
         if want(f"{name}_bench_rtf"):
             res = run(
-                f"{name}_bench_rtf", gripper_bench_rtf, name, max_sim_time_s=1.0 if tiny else 600.0
+                f"{name}_bench_rtf",
+                median_run,
+                repeat,
+                f"{name}_bench_rtf",
+                gripper_bench_rtf,
+                name,
+                max_sim_time_s=1.0 if tiny else 600.0,
             )
             if res:
                 out.update(res)
@@ -257,7 +307,16 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="measure only this key (repeatable)",
     )
+    ap.add_argument(
+        "--repeat",
+        type=int,
+        default=3,
+        help="runs of each short figure (in-process benches, one-process loop); the median is "
+        "reported, every run in <key>_runs (default 3; 1 with --tiny)",
+    )
     a = ap.parse_args(argv)
+    if a.repeat < 1:
+        ap.error(f"--repeat {a.repeat}: must be >= 1")
     info = machine()
     print(
         f"machine: {info['cpu']}, {info['cores']} cores, load {info['load_average_1_5_15']}, "
@@ -265,7 +324,9 @@ def main(argv: list[str] | None = None) -> int:
         flush=True,
     )
     t0 = time.monotonic()
-    figures = measure(a.tiny, set(a.only) if a.only else None)
+    repeat = 1 if a.tiny else a.repeat
+    figures = measure(a.tiny, set(a.only) if a.only else None, repeat)
+    figures["repeat"] = repeat
     figures["machine"] = info
     figures["machine"]["load_average_after"] = list(os.getloadavg())
     figures["benchmark_wall_s"] = time.monotonic() - t0

@@ -60,3 +60,17 @@ def test_tiny_in_process_figures_and_json(tmp_path) -> None:
     assert data["machine"]["cores"] >= 1 and "numpy" in data["machine"]["versions"]
     table = benchmark.format_table(data)
     assert "bench_rtf" in table and ("meets" in table or "misses" in table)
+
+
+def test_a_short_figure_is_the_median_of_its_runs() -> None:
+    from soft_gripper_ros.benchmark import median_run
+
+    values = iter([5.0, 9.0, 7.0])
+
+    def fn(tag: str) -> dict:
+        v = next(values)
+        return {"rtf": v, "tag": f"{tag}{v:g}"}
+
+    res = median_run(3, "rtf", fn, "run")
+    assert res == {"rtf": 7.0, "tag": "run7", "rtf_runs": [5.0, 7.0, 9.0]}
+    assert median_run(1, "rtf", lambda: {"rtf": 2.0}) == {"rtf": 2.0, "rtf_runs": [2.0]}

@@ -479,7 +479,7 @@ class ShapeView(Participant):
 
 
 def _rows(a: np.ndarray) -> tuple[tuple[float, float, float], ...]:
-    return tuple((float(r[0]), float(r[1]), float(r[2])) for r in a)
+    return tuple(map(tuple, np.asarray(a, dtype=np.float64).tolist()))
 
 
 def shape_topic(gripper_name: str) -> str:
