@@ -30,7 +30,7 @@ import pytest
 
 from soft_gripper_ros.demo import bench_processes, bench_topics
 from soft_gripper_ros.sim.domain import DISCOVERY_VARIABLES, allocate_domain_id, release_domain_id
-from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec, resolve_executable
+from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec, resolve_executable, wait_for
 
 IP = shutil.which("ip") or "/usr/sbin/ip"
 
@@ -292,11 +292,18 @@ def test_bench_spans_two_namespaces(
         with Launcher(tmp_path / "logs") as launcher:
             assert launcher.env["ROS_DOMAIN_ID"] == str(domain)
             assert launcher.env["ROS_STATIC_PEERS"] == os.environ["ROS_STATIC_PEERS"]
+            # the monitor first, its node up before the bench starts: the short sequence ends
+            # ~2 s after the bench's start, and a monitor started after it missed the final
+            # status (volatile) while its discovery over UDP was still under way
+            monitor = netns.prefix("b") + [sys.executable, "-c", MONITOR, str(domain), "240"]
+            launcher.start(ProcessSpec("monitor", monitor[0], monitor[1:]))
+            log = tmp_path / "logs" / "monitor.log"
+            wait_for(
+                lambda: log.exists() and b"ROS:" in log.read_bytes(), 60.0, what="monitor node"
+            )
             for spec in specs:
                 exe = netns.prefix(side[spec.name]) + resolve_executable(spec.executable)
                 launcher.start(ProcessSpec(spec.name, exe[0], exe[1:] + list(spec.args)))
-            monitor = netns.prefix("b") + [sys.executable, "-c", MONITOR, str(domain), "240"]
-            launcher.start(ProcessSpec("monitor", monitor[0], monitor[1:]))
             deadline = time.monotonic() + 300.0
             while "monitor" not in launcher.poll_failures():
                 # the clock may end the run by itself (exit 0) once the sequence is done

@@ -291,3 +291,40 @@ def test_valve_drive_is_validated() -> None:
         ValveDrive(**{**good.__dict__, "hose_volume_m3": 0.0})
     with pytest.raises(ModelError, match="set_pressure_pa=nan"):
         ValveDrive(**{**good.__dict__, "set_pressure_pa": float("nan")})
+
+
+def compare_outputs(plant: EGripperPlant) -> None:
+    """The compiled outputs (egripper_kernel.contact_outputs) == the numpy ones
+    (GraspMechanics.output_quantities), to 1e-12 of each quantity's scale."""
+    x = plant.state()
+    theta = x[10:55].reshape(3, 15)
+    omega = x[55:100].reshape(3, 15)
+    pull = plant.pull_force_command_n(float(x[9]))
+    got = plant._compiled_outputs(x, pull)  # noqa: SLF001
+    ref = plant._mechanics.output_quantities(theta, omega, x[100:196], pull)  # noqa: SLF001
+    names = ("torque", "deriv", "normal", "in_contact", "object", "slip", "line", "capacity")
+    names += ("markers", "tips")
+    for name, a, b in zip(names, got, ref, strict=True):
+        if name == "deriv":
+            assert a is None  # not formed: the kernel integrates
+            continue
+        a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+        assert a.shape == b.shape, name
+        scale = max(np.abs(b).max(initial=0.0), 1e-300)
+        assert np.abs(a - b).max(initial=0.0) <= 1e-12 * scale, (name, a, b)
+
+
+def test_compiled_outputs_equal_numpy_free_and_in_contact(params) -> None:  # noqa: ANN001
+    plant = EGripperPlant(params)
+    plant.set_object_mounted(False)
+    plant.set_drives(drives(120.0))
+    run(plant, 0.1)
+    compare_outputs(plant)
+    plant = EGripperPlant(params)
+    plant.set_drives(drives(150.0))
+    contact_seen = 0
+    for _ in range(8):  # approach, first touch, squeezing
+        run(plant, 0.1)
+        compare_outputs(plant)
+        contact_seen += int(plant.outputs().in_contact.sum())
+    assert contact_seen >= 3 and plant.outputs().grip_capacity_n > 0.0

@@ -584,8 +584,33 @@ class GraspMechanics:
             grip_capacity_n, marker_position_m (3, 15, 3) view, fingertip_position_m (3, 3))``,
             fresh arrays (the markers a view of a fresh array).
         """
-        p = self.params
         torque, deriv, normal, normal_dir, chain, line_force, _ = self._core(theta, omega, x, pull)
+        return self.assemble_outputs(torque, deriv, normal, normal_dir, chain, line_force, x)
+
+    def line_force_n(self, x: NDArray[np.float64], pull: float) -> float:
+        """The force on the tension line [N] at mechanics state ``x`` (as :meth:`_core`)."""
+        slip = float(x[IDX_SLIP])
+        phase = self._phase(slip, float(x[IDX_SEPARATED]), pull)
+        if phase is RigPhase.FREE:
+            return max(pull, 0.0) - self.params.rig_damping_n_s_m * float(x[IDX_SLIP_VELOCITY])
+        if phase is RigPhase.SEPARATED:
+            return 0.0
+        return max(pull, 0.0)
+
+    def assemble_outputs(
+        self,
+        torque: NDArray[np.float64],
+        deriv: NDArray[np.float64] | None,
+        normal: NDArray[np.float64] | None,
+        normal_dir: NDArray[np.complex128] | None,
+        chain: NDArray[np.complex128],
+        line_force: float,
+        x: NDArray[np.float64],
+    ) -> tuple[Any, ...]:
+        """:meth:`output_quantities`' tuple from the contact quantities (``normal`` (3, P) and
+        ``normal_dir`` (3, P) None without contact, ``chain`` (3, 16)): from :meth:`_core`, or
+        from the compiled kernel's ``contact_outputs`` (``EGripperPlant.outputs``)."""
+        p = self.params
         slip = float(x[IDX_SLIP])
         if normal is None:
             normal_seg = np.zeros((N_FINGERS, N_SEGMENTS))

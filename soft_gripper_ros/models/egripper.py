@@ -627,6 +627,7 @@ class EGripperPlant:
     ) -> None:
         self.params = params
         self._kernel = None
+        self._rec: tuple[NDArray[np.float64], ...] | None = None  # compiled outputs' arrays
         self._kernel_dirty = True
         self._drive_matrix = np.zeros((N_CHANNELS, DRIVE_FIELDS))
         self._compiled = bool(compiled) and mechanics is None
@@ -1128,7 +1129,13 @@ class EGripperPlant:
             omega = x[_I_OMEGA].reshape(N_FINGERS, JOINTS_PER_FINGER)
             pull = float(self.pull_force_command_n(float(x[LOAD_CYLINDER_INDEX])))
             fast = self._fast_outputs
-            if fast is not None:
+            if self._compiled:
+                # the contact part from the compiled kernel's own loop (contact_outputs)
+                (torque, deriv, normal, in_contact, obj, slip, line, capacity, markers, tips) = (
+                    self._compiled_outputs(x, pull)
+                )
+                torque = torque.reshape(N_FINGERS, JOINTS_PER_FINGER)
+            elif fast is not None:
                 # contact.GraspMechanics.output_quantities: evaluate()'s numbers, fresh arrays
                 (torque, deriv, normal, in_contact, obj, slip, line, capacity, markers, tips) = (
                     fast(theta, omega, x[self._i_mech], pull)
@@ -1145,7 +1152,7 @@ class EGripperPlant:
                 obj = np.array(r.object_position_m, dtype=np.float64)
                 slip, line, capacity = r.object_slip_m, r.pull_force_n, r.grip_capacity_n
                 markers, tips = r.marker_position_m, r.fingertip_position_m
-            self._mech_cache = (x, torque.reshape(-1), deriv)
+            self._mech_cache = None if deriv is None else (x, torque.reshape(-1), deriv)
             self._outputs = PlantOutputs(
                 time_s=self._time_s,
                 chamber_pressure_pa=x[_I_P].copy(),
@@ -1164,6 +1171,52 @@ class EGripperPlant:
                 grip_capacity_n=float(capacity),
             )
         return self._outputs
+
+    def _compiled_outputs(self, x: NDArray[np.float64], pull: float) -> tuple[Any, ...]:
+        """:meth:`GraspMechanics.output_quantities`' tuple with its contact part compiled
+        (:func:`egripper_kernel.contact_outputs`, the right-hand side's own loop, and
+        :func:`egripper_kernel.assemble_contact`): ~10 us instead of ~180 us of numpy in
+        contact. The state derivative is not formed (None: the kernel integrates, no numpy
+        right-hand side reuses it). Equal to the numpy path to round-off
+        (``test_plant_kernel.py``)."""
+        from soft_gripper_ros.models.contact import IDX_SLIP
+        from soft_gripper_ros.models.egripper_kernel import (
+            assemble_contact,
+            contact_outputs,
+            rec_size,
+        )
+
+        km = self.kernel_model()
+        mech = self._mechanics
+        if self._rec is None:
+            frame = mech._frame[:, 0, :]  # noqa: SLF001 (3, 3) complex: axis - i inner
+            self._rec = (
+                np.empty(rec_size(mech.n_points)),
+                np.ascontiguousarray(np.stack((frame.real, frame.imag), axis=1)),
+                np.ascontiguousarray(mech._base[:, 0, :]),  # noqa: SLF001
+            )
+        rec, frame2, base = self._rec
+        torque = np.empty((N_FINGERS, JOINTS_PER_FINGER))
+        contact_outputs(
+            x, km.fp, km.link_len, km.pt_link, km.pt_local, km.work, torque.reshape(-1), rec
+        )
+        normal = np.empty((N_FINGERS, 3))
+        markers = np.empty((N_FINGERS, JOINTS_PER_FINGER + 1, 3))
+        capacity = assemble_contact(rec, km.pt_link, km.fp, frame2, base, normal, markers)
+        x_mech = x[self._i_mech]
+        slip = float(x_mech[IDX_SLIP])
+        return (
+            torque,
+            None,
+            normal,
+            normal > 0.0,
+            np.array([0.0, 0.0, mech.seat_height_m + slip]),
+            slip,
+            mech.line_force_n(x_mech, pull),
+            capacity,
+            markers[:, :JOINTS_PER_FINGER, :],
+            markers[:, JOINTS_PER_FINGER, :].copy(),
+        )
 
     # ---- statics -----------------------------------------------------------------------
 

@@ -301,7 +301,7 @@ def rhs(
             m += stress * quad_wy[i, q]
         torque[i] = (x[joint_chamber[i]] - _PATM) * joint[i, 2] - m
     pull = max(x[9] - _PATM, 0.0) * fp[F_PISTON]
-    _mechanics(x, out, fp, link_len, pt_link, pt_local, pull, torque, work, n_pt)
+    _mechanics(x, out, fp, link_len, pt_link, pt_local, pull, torque, work, n_pt, work[:0])
     for i in range(N_J):
         om = x[I_OMEGA + i]
         out[I_THETA + i] = om
@@ -320,9 +320,15 @@ def _mechanics(
     torque: NDArray[np.float64],
     work: NDArray[np.float64],
     n_pt: int,
+    rec: NDArray[np.float64],
 ) -> None:
     """contact.GraspMechanics._core: adds the contact torques to ``torque`` (45,) and writes the
-    mechanics state derivative into ``out[100:100 + n_mech]``."""
+    mechanics state derivative into ``out[100:100 + n_mech]``.
+
+    :param rec: empty, or (:func:`rec_size`) the outputs' contact quantities, per finger f at
+        ``f * (3 P + 32)``: each point's normal force [N] (0 where it does not touch), its unit
+        normal (real, imaginary: sphere centre -> point) and the chain positions X, Y (16 each).
+    """
     m0 = I_MECH
     slip = x[m0]
     slip_v = x[m0 + 1]
@@ -368,6 +374,14 @@ def _mechanics(
             ch_re[j + 1] = ch_re[j] + link_len[j] * u_re[j]
             ch_im[j + 1] = ch_im[j] + link_len[j] * u_im[j]
         any_touch = False
+        recording = rec.shape[0] > 0
+        r0 = f * (3 * n_pt + 32)
+        if recording:
+            for j in range(J_F + 1):
+                rec[r0 + 3 * n_pt + j] = ch_re[j]
+                rec[r0 + 3 * n_pt + 16 + j] = ch_im[j]
+            for i in range(3 * n_pt):
+                rec[r0 + i] = 0.0
         for i in range(n_pt):
             lk = pt_link[i]
             a = pt_local[i]
@@ -422,6 +436,10 @@ def _mechanics(
             spring = fp[F_K] * pen
             damping = min(fp[F_CHC] * spring, fp[F_CAP])
             normal = max(spring + damping * pen_rate, 0.0)
+            if recording:
+                rec[r0 + i] = normal
+                rec[r0 + n_pt + i] = n_re
+                rec[r0 + 2 * n_pt + i] = n_im
             # bristle (Dupont et al. 2002), contact.GraspMechanics._bristle_rate; below the
             # breakaway deflection z_ba (< mu_k d_stick <= z_ss) alpha = 0 and nothing exceeds
             # z_ss, so the rate is v_rel exactly (the same number without exp and sin)
@@ -489,6 +507,76 @@ def _mechanics(
     out[m0] = slip_v
     out[m0 + 1] = accel
     out[m0 + 2] = latch_dot
+
+
+def rec_size(n_pt: int) -> int:
+    """Length of :func:`contact_outputs`' ``rec`` for ``n_pt`` contact points per finger."""
+    return N_F * (3 * n_pt + 32)
+
+
+@njit(cache=True, error_model="numpy")
+def contact_outputs(
+    x: NDArray[np.float64],
+    fp: NDArray[np.float64],
+    link_len: NDArray[np.float64],
+    pt_link: NDArray[np.int64],
+    pt_local: NDArray[np.float64],
+    work: NDArray[np.float64],
+    torque: NDArray[np.float64],
+    rec: NDArray[np.float64],
+) -> None:
+    """The contact part of the plant's outputs at ``x`` (contact.GraspMechanics.output_quantities
+    without numpy): the contact torques J^T F (001 Eq. (23)-(25)) into ``torque`` (45,), and the
+    points' normal forces, normals and the chain positions into ``rec`` (see :func:`_mechanics`).
+    The same loop as the right-hand side's, so the same numbers as the integration sees."""
+    n_pt = pt_link.shape[0]
+    for i in range(N_J):
+        torque[i] = 0.0
+    pull = max(x[9] - _PATM, 0.0) * fp[F_PISTON]
+    scratch = work[2000 : 2000 + x.shape[0]]
+    _mechanics(x, scratch, fp, link_len, pt_link, pt_local, pull, torque, work, n_pt, rec)
+
+
+@njit(cache=True, error_model="numpy")
+def assemble_contact(
+    rec: NDArray[np.float64],
+    pt_link: NDArray[np.int64],
+    fp: NDArray[np.float64],
+    frame: NDArray[np.float64],
+    base: NDArray[np.float64],
+    normal_seg: NDArray[np.float64],
+    markers: NDArray[np.float64],
+) -> float:
+    """contact.GraspMechanics.assemble_outputs on :func:`contact_outputs`' record: the normal
+    force per segment into ``normal_seg`` (3, 3), the chain points in the palm frame into
+    ``markers`` (3, 16, 3) (``base + Re((X + iY) (axis - i inner))``, ``frame`` (3, 2, 3) its
+    real and imaginary parts, ``base`` (3, 3)). Returns the grip capacity [N] (>= 0)."""
+    n_pt = pt_link.shape[0]
+    ez_re = fp[F_EZ_RE]
+    ez_im = fp[F_EZ_IM]
+    mu_s = fp[F_MU_S]
+    capacity = 0.0
+    for f in range(N_F):
+        r0 = f * (3 * n_pt + 32)
+        for k in range(3):
+            normal_seg[f, k] = 0.0
+        for i in range(n_pt):
+            normal = rec[r0 + i]
+            if normal == 0.0:
+                continue
+            normal_seg[f, 2 - pt_link[i] // 5] += normal
+            n_re = rec[r0 + n_pt + i]
+            n_im = rec[r0 + 2 * n_pt + i]
+            # n conj(ez): axial = real, tangential = -imag
+            ax = n_re * ez_re + n_im * ez_im
+            tg = n_im * ez_re - n_re * ez_im
+            capacity += normal * (mu_s * abs(tg) + ax)
+        for j in range(J_F + 1):
+            cx = rec[r0 + 3 * n_pt + j]
+            cy = rec[r0 + 3 * n_pt + 16 + j]
+            for d in range(3):
+                markers[f, j, d] = base[f, d] + (cx * frame[f, 0, d] - cy * frame[f, 1, d])
+    return max(capacity, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
