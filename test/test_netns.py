@@ -30,7 +30,7 @@ import pytest
 
 from soft_gripper_ros.demo import bench_processes, bench_topics
 from soft_gripper_ros.sim.domain import DISCOVERY_VARIABLES, allocate_domain_id, release_domain_id
-from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec, resolve_executable, wait_for
+from soft_gripper_ros.sim.launcher import Launcher, ProcessSpec, resolve_executable
 
 IP = shutil.which("ip") or "/usr/sbin/ip"
 
@@ -244,10 +244,22 @@ def test_benchmark_sends_no_packet_off_the_machine(netns: NetnsPair, tmp_path: P
 
 MONITOR = (
     "import sys, time\n"
+    "from std_srvs.srv import SetBool\n"
     "from soft_gripper_ros.demo import Monitor\n"
     "m = Monitor(int(sys.argv[1]))\n"
     "print(m.ros.description, flush=True)\n"
     "end = time.monotonic() + float(sys.argv[2])\n"
+    "# the clock starts paused: un-pause once the controller's status is matched here, so the\n"
+    "# run (0.4 s simulated, ~0.2 s wall) cannot end before this node hears it\n"
+    "while m.node.count_publishers('/grasp/status') < 1 and time.monotonic() < end:\n"
+    "    m.spin(0.1)\n"
+    "client = m.node.create_client(SetBool, '/sim/pause')\n"
+    "while not client.wait_for_service(timeout_sec=0.1) and time.monotonic() < end:\n"
+    "    m.spin(0.05)\n"
+    "future = client.call_async(SetBool.Request(data=False))\n"
+    "while not future.done() and time.monotonic() < end:\n"
+    "    m.spin(0.05)\n"
+    "print('un-paused', future.result(), flush=True)\n"
     "while not m.done and time.monotonic() < end:\n"
     "    m.spin(0.2)\n"
     "print('status', m.status, flush=True)\n"
@@ -284,7 +296,10 @@ def test_bench_spans_two_namespaces(
         monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", discovery_range)
     # UDP only: the two namespaces share /dev/shm, two machines would not
     monkeypatch.setenv("FASTDDS_BUILTIN_TRANSPORTS", "UDPv4")
-    specs = bench_processes(tmp_path, [SHORT_SEQUENCE], 0.0, 1)
+    # paused until the monitor (a plain node in B) has matched the controller's status
+    specs = bench_processes(
+        tmp_path, [SHORT_SEQUENCE], 0.0, 1, overrides={"sim_clock": {"start_paused": True}}
+    )
     names = [s.name for s in specs]
     assert sorted(names) == sorted(HARDWARE_EXECUTABLES + CONTROL_EXECUTABLES), names
     side = {n: "a" for n in HARDWARE_EXECUTABLES} | {n: "b" for n in CONTROL_EXECUTABLES}
@@ -292,18 +307,15 @@ def test_bench_spans_two_namespaces(
         with Launcher(tmp_path / "logs") as launcher:
             assert launcher.env["ROS_DOMAIN_ID"] == str(domain)
             assert launcher.env["ROS_STATIC_PEERS"] == os.environ["ROS_STATIC_PEERS"]
-            # the monitor first, its node up before the bench starts: the short sequence ends
-            # ~2 s after the bench's start, and a monitor started after it missed the final
-            # status (volatile) while its discovery over UDP was still under way
-            monitor = netns.prefix("b") + [sys.executable, "-c", MONITOR, str(domain), "240"]
-            launcher.start(ProcessSpec("monitor", monitor[0], monitor[1:]))
-            log = tmp_path / "logs" / "monitor.log"
-            wait_for(
-                lambda: log.exists() and b"ROS:" in log.read_bytes(), 60.0, what="monitor node"
-            )
             for spec in specs:
                 exe = netns.prefix(side[spec.name]) + resolve_executable(spec.executable)
                 launcher.start(ProcessSpec(spec.name, exe[0], exe[1:] + list(spec.args)))
+            # the clock starts paused; the monitor un-pauses it once it has matched the
+            # controller's status publisher: the short sequence ends ~0.2 s of wall time after
+            # tick 0, and a monitor still discovering over UDP missed the final (volatile)
+            # status and waited out its timeout
+            monitor = netns.prefix("b") + [sys.executable, "-c", MONITOR, str(domain), "90"]
+            launcher.start(ProcessSpec("monitor", monitor[0], monitor[1:]))
             deadline = time.monotonic() + 300.0
             while "monitor" not in launcher.poll_failures():
                 # the clock may end the run by itself (exit 0) once the sequence is done

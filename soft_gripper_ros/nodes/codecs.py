@@ -79,16 +79,6 @@ def _dec_array(m: Float64MultiArray) -> LabelledArray:
     return LabelledArray(names, tuple(map(float, m.data)))
 
 
-def _enc_joints(v: Joints) -> JointState:
-    m = JointState(
-        name=list(v.names),
-        position=list(v.position),
-        velocity=list(v.velocity),
-        effort=list(v.effort),
-    )
-    return _header(m, v.stamp_ns, v.frame_id)
-
-
 def _dec_joints(m: JointState) -> Joints:
     return Joints(
         stamp_ns(m.header.stamp),
@@ -100,26 +90,10 @@ def _dec_joints(m: JointState) -> Joints:
     )
 
 
-def _enc_pressure(v: PressureSample) -> FluidPressure:
-    m = FluidPressure(fluid_pressure=float(v.pressure_pa), variance=float(v.variance_pa2))
-    return _header(m, v.stamp_ns, v.frame_id)
-
-
 def _dec_pressure(m: FluidPressure) -> PressureSample:
     return PressureSample(
         stamp_ns(m.header.stamp), m.header.frame_id, float(m.fluid_pressure), float(m.variance)
     )
-
-
-def _enc_range(v: RangeSample) -> Range:
-    m = Range(
-        radiation_type=int(v.radiation_type),
-        field_of_view=float(v.field_of_view_rad),
-        min_range=float(v.min_range_m),
-        max_range=float(v.max_range_m),
-        range=float(v.range_m),
-    )
-    return _header(m, v.stamp_ns, v.frame_id)
 
 
 def _dec_range(m: Range) -> RangeSample:
@@ -134,12 +108,6 @@ def _dec_range(m: Range) -> RangeSample:
     )
 
 
-def _enc_force(v: ForceSample) -> WrenchStamped:
-    m = WrenchStamped()
-    m.wrench.force.z = float(v.force_z_n)
-    return _header(m, v.stamp_ns, v.frame_id)
-
-
 def _dec_force(m: WrenchStamped) -> ForceSample:
     return ForceSample(stamp_ns(m.header.stamp), m.header.frame_id, float(m.wrench.force.z))
 
@@ -150,10 +118,6 @@ def _enc_points(v: Points) -> PoseArray:
 
 def _dec_points(m: PoseArray) -> Points:
     return Points(stamp_ns(m.header.stamp), m.header.frame_id, tuple(_xyz(p) for p in m.poses))
-
-
-def _enc_point(v: Points) -> PoseStamped:
-    return _header(PoseStamped(pose=_pose(v.xyz_m[0])), v.stamp_ns, v.frame_id)
 
 
 def _dec_point(m: PoseStamped) -> Points:
@@ -264,81 +228,63 @@ def _dec_shapes(m: MarkerArray) -> Shapes:
 
 
 def _stamp_into(header: Any, stamp: int, frame: str) -> None:
-    """Set a reused header in place (what :func:`_header` sets on a fresh one)."""
+    """Set a header's stamp and frame in place (a new message's or a reused one's)."""
     t = header.stamp
     t.sec, t.nanosec = int(stamp) // 1_000_000_000, int(stamp) % 1_000_000_000
     header.frame_id = frame
 
 
-def _pressure_encoder() -> Callable[[PressureSample], FluidPressure]:
-    """:func:`_enc_pressure` into one reused message (same fields set on every call)."""
-    m = FluidPressure()
-
-    def encode(v: PressureSample) -> FluidPressure:
-        m.fluid_pressure = float(v.pressure_pa)
-        m.variance = float(v.variance_pa2)
-        _stamp_into(m.header, v.stamp_ns, v.frame_id)
-        return m
-
-    return encode
+def _fill_pressure(m: FluidPressure, v: PressureSample) -> FluidPressure:
+    m.fluid_pressure = float(v.pressure_pa)
+    m.variance = float(v.variance_pa2)
+    _stamp_into(m.header, v.stamp_ns, v.frame_id)
+    return m
 
 
-def _range_encoder() -> Callable[[RangeSample], Range]:
-    """:func:`_enc_range` into one reused message."""
-    m = Range()
-
-    def encode(v: RangeSample) -> Range:
-        m.radiation_type = int(v.radiation_type)
-        m.field_of_view = float(v.field_of_view_rad)
-        m.min_range = float(v.min_range_m)
-        m.max_range = float(v.max_range_m)
-        m.range = float(v.range_m)
-        _stamp_into(m.header, v.stamp_ns, v.frame_id)
-        return m
-
-    return encode
+def _fill_range(m: Range, v: RangeSample) -> Range:
+    m.radiation_type = int(v.radiation_type)
+    m.field_of_view = float(v.field_of_view_rad)
+    m.min_range = float(v.min_range_m)
+    m.max_range = float(v.max_range_m)
+    m.range = float(v.range_m)
+    _stamp_into(m.header, v.stamp_ns, v.frame_id)
+    return m
 
 
-def _force_encoder() -> Callable[[ForceSample], WrenchStamped]:
-    """:func:`_enc_force` into one reused message."""
-    m = WrenchStamped()
-
-    def encode(v: ForceSample) -> WrenchStamped:
-        m.wrench.force.z = float(v.force_z_n)
-        _stamp_into(m.header, v.stamp_ns, v.frame_id)
-        return m
-
-    return encode
+def _fill_force(m: WrenchStamped, v: ForceSample) -> WrenchStamped:
+    m.wrench.force.z = float(v.force_z_n)
+    _stamp_into(m.header, v.stamp_ns, v.frame_id)
+    return m
 
 
-def _joints_encoder() -> Callable[[Joints], JointState]:
-    """:func:`_enc_joints` into one reused message."""
-    m = JointState()
-
-    def encode(v: Joints) -> JointState:
-        m.name = list(v.names)
-        m.position = v.position
-        m.velocity = v.velocity
-        m.effort = v.effort
-        _stamp_into(m.header, v.stamp_ns, v.frame_id)
-        return m
-
-    return encode
+def _fill_joints(m: JointState, v: Joints) -> JointState:
+    m.name = list(v.names)
+    m.position = v.position
+    m.velocity = v.velocity
+    m.effort = v.effort
+    _stamp_into(m.header, v.stamp_ns, v.frame_id)
+    return m
 
 
-def _point_encoder() -> Callable[[Points], PoseStamped]:
-    """:func:`_enc_point` into one reused message."""
-    m = PoseStamped()
+def _fill_point(m: PoseStamped, v: Points) -> PoseStamped:
+    q = m.pose.position
+    xyz = v.xyz_m[0]
+    q.x, q.y, q.z = float(xyz[0]), float(xyz[1]), float(xyz[2])
     m.pose.orientation.w = 1.0
+    _stamp_into(m.header, v.stamp_ns, v.frame_id)
+    return m
 
-    def encode(v: Points) -> PoseStamped:
-        q = m.pose.position
-        xyz = v.xyz_m[0]
-        q.x, q.y, q.z = float(xyz[0]), float(xyz[1]), float(xyz[2])
-        _stamp_into(m.header, v.stamp_ns, v.frame_id)
-        return m
 
-    return encode
+def _filled(msg_type: Any, fill: Callable[[Any, Any], Any], decode: Callable[[Any], Any]) -> Codec:
+    """The codec of a kind whose encoder sets fixed fields (``fill(message, value)``):
+    ``encode`` fills a new message, the publishing encoder one reused message (the same fields
+    set on every call, the others left at their defaults)."""
+
+    def reusing() -> Callable[[Any], Any]:
+        m = msg_type()
+        return lambda v: fill(m, v)
+
+    return Codec(msg_type, lambda v: fill(msg_type(), v), decode, reusing)
 
 
 def _array_encoder() -> Callable[[Any], Float64MultiArray]:
@@ -449,12 +395,12 @@ CODECS: dict[PortKind, Codec] = {
     PortKind.FLAG: Codec(Bool, lambda v: Bool(data=bool(v)), lambda m: bool(m.data)),
     PortKind.TEXT: Codec(String, lambda v: String(data=str(v)), lambda m: str(m.data)),
     PortKind.ARRAY: Codec(Float64MultiArray, _enc_array, _dec_array, _array_encoder),
-    PortKind.JOINTS: Codec(JointState, _enc_joints, _dec_joints, _joints_encoder),
-    PortKind.PRESSURE: Codec(FluidPressure, _enc_pressure, _dec_pressure, _pressure_encoder),
-    PortKind.RANGE: Codec(Range, _enc_range, _dec_range, _range_encoder),
-    PortKind.FORCE: Codec(WrenchStamped, _enc_force, _dec_force, _force_encoder),
+    PortKind.JOINTS: _filled(JointState, _fill_joints, _dec_joints),
+    PortKind.PRESSURE: _filled(FluidPressure, _fill_pressure, _dec_pressure),
+    PortKind.RANGE: _filled(Range, _fill_range, _dec_range),
+    PortKind.FORCE: _filled(WrenchStamped, _fill_force, _dec_force),
     PortKind.POINTS: Codec(PoseArray, _enc_points, _dec_points, _points_encoder),
-    PortKind.POINT: Codec(PoseStamped, _enc_point, _dec_point, _point_encoder),
+    PortKind.POINT: _filled(PoseStamped, _fill_point, _dec_point),
     PortKind.DIAGNOSTICS: Codec(DiagnosticArray, _enc_diag, _dec_diag),
     PortKind.STATUS: Codec(DiagnosticStatus, _enc_status, _dec_status),
     PortKind.IMAGE: Codec(Image, _enc_image, _dec_image),
