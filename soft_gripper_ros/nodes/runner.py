@@ -17,6 +17,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 from soft_gripper_ros.nodes.lockstep_ros import drain_users
+from soft_gripper_ros.sim.shm import remove_own_segments
 
 
 def make_executor(kind: str | None = None) -> Any:
@@ -32,6 +33,13 @@ def make_executor(kind: str | None = None) -> Any:
     from rclpy.experimental import EventsExecutor
 
     return EventsExecutor()
+
+
+def _exit_now(code: int) -> None:
+    """End the process at once (``os._exit``), its Fast DDS shared-memory segments unlinked
+    first (``sim/shm.py``: the middleware teardown that would remove them is skipped)."""
+    remove_own_segments()
+    os._exit(code)
 
 
 BUILDING_STOP_LINE = b"[stop watchdog] stopped while the node was being built: exit 0\n"
@@ -58,7 +66,7 @@ def _install_stop_handlers(building: Any = None) -> list[int]:
         requested.append(signum)
         if building is not None and building.is_set():
             os.write(2, BUILDING_STOP_LINE)  # not print: this may interrupt a print
-            os._exit(0)
+            _exit_now(0)
 
     handler.records_stop = True  # type: ignore[attr-defined]
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -155,15 +163,15 @@ def _start_stop_watchdog(
             say(
                 f"the node did not close within {HUNG_STOP_S:g} s of the stop signal: the stop hung, exit 1"
             )
-            os._exit(1)
+            _exit_now(1)
         if building.is_set():  # the handler's own exit did not run (no Python ran since)
             os.write(2, BUILDING_STOP_LINE)
-            os._exit(0)
+            _exit_now(0)
         say(
             f"the node did not close within {STOP_GRACE_S:g} s of the stop signal (its main "
             "thread is stuck): exit 1"
         )
-        os._exit(1)
+        _exit_now(1)
 
     threading.Thread(target=watch, name="stop-watchdog", daemon=True).start()
 
@@ -309,5 +317,5 @@ def run_node(
     if fast_exit:
         sys.stdout.flush()
         sys.stderr.flush()
-        os._exit(code)
+        _exit_now(code)
     return code

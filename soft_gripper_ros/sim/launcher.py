@@ -71,6 +71,10 @@ class Launcher:
     """
 
     def __init__(self, log_dir: Path, domain_id: int | None = None) -> None:
+        from soft_gripper_ros.sim.shm import remove_zombie_segments
+
+        # the shared-memory segments of dead processes (a SIGKILL leaves its own): sim/shm.py
+        remove_zombie_segments()
         self.log_dir = Path(log_dir)
         self.log_dir.mkdir(parents=True, exist_ok=True)
         self._own_domain = False
