@@ -589,12 +589,16 @@ class GraspMechanics:
 
     def line_force_n(self, x: NDArray[np.float64], pull: float) -> float:
         """The force on the tension line [N] at mechanics state ``x`` (as :meth:`_core`)."""
-        slip = float(x[IDX_SLIP])
-        phase = self._phase(slip, float(x[IDX_SEPARATED]), pull)
-        if phase is RigPhase.FREE:
-            return max(pull, 0.0) - self.params.rig_damping_n_s_m * float(x[IDX_SLIP_VELOCITY])
+        phase = self._phase(float(x[IDX_SLIP]), float(x[IDX_SEPARATED]), pull)
+        return self._line_force(phase, pull, float(x[IDX_SLIP_VELOCITY]))
+
+    def _line_force(self, phase: RigPhase, pull: float, slip_v: float) -> float:
         if phase is RigPhase.SEPARATED:
             return 0.0
+        if phase is RigPhase.FREE:
+            # the throttled rod moves with the sphere: the sensor carries the cylinder force less
+            # the throttle's damping (negative = the rod holds a sphere nothing else holds)
+            return max(pull, 0.0) - self.params.rig_damping_n_s_m * slip_v
         return max(pull, 0.0)
 
     def assemble_outputs(
@@ -728,19 +732,15 @@ class GraspMechanics:
 
         # sphere + rig
         phase = self._phase(slip, latch, pull)
-        line_force = max(pull, 0.0)
+        line_force = self._line_force(phase, pull, slip_v)
         if phase is RigPhase.FREE:
             palm = 0.0
             if slip < 0.0:
                 palm = max(-p.palm_stiffness_n_m * slip - p.palm_damping_n_s_m * slip_v, 0.0)
-            # the throttled rod moves with the sphere: the sensor carries the cylinder force less
-            # the throttle's damping (negative = the rod holds a sphere nothing else holds)
-            line_force -= p.rig_damping_n_s_m * slip_v
             accel = (self._weight_n + line_force + finger_axial + palm) / self.sphere_mass_kg
         else:
             if phase is RigPhase.SEPARATED:
                 v_cmd = 0.0
-                line_force = 0.0
             else:
                 v_cmd = -p.reseat_speed_m_s * min(max(slip / p.seat_tolerance_m, -1.0), 1.0)
             accel = (v_cmd - slip_v) / p.rig_time_constant_s

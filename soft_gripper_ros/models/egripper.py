@@ -627,7 +627,8 @@ class EGripperPlant:
     ) -> None:
         self.params = params
         self._kernel = None
-        self._rec: tuple[NDArray[np.float64], ...] | None = None  # compiled outputs' arrays
+        # compiled outputs: the contact record, the palm frame (re, im) and the finger bases
+        self._contact_buffers: tuple[NDArray[np.float64], ...] | None = None
         self._kernel_dirty = True
         self._drive_matrix = np.zeros((N_CHANNELS, DRIVE_FIELDS))
         self._compiled = bool(compiled) and mechanics is None
@@ -1188,14 +1189,14 @@ class EGripperPlant:
 
         km = self.kernel_model()
         mech = self._mechanics
-        if self._rec is None:
+        if self._contact_buffers is None:
             frame = mech._frame[:, 0, :]  # noqa: SLF001 (3, 3) complex: axis - i inner
-            self._rec = (
+            self._contact_buffers = (
                 np.empty(rec_size(mech.n_points)),
                 np.ascontiguousarray(np.stack((frame.real, frame.imag), axis=1)),
                 np.ascontiguousarray(mech._base[:, 0, :]),  # noqa: SLF001
             )
-        rec, frame2, base = self._rec
+        rec, frame2, base = self._contact_buffers
         torque = np.empty((N_FINGERS, JOINTS_PER_FINGER))
         contact_outputs(
             x, km.fp, km.link_len, km.pt_link, km.pt_local, km.work, torque.reshape(-1), rec

@@ -47,31 +47,15 @@ def stamp_ns(t: Time) -> int:
 
 
 def _header(msg: Any, stamp: int, frame: str) -> Any:
-    msg.header.stamp = stamp_msg(stamp)
+    """Set a message's header stamp and frame in place (a new message's or a reused one's)."""
+    t = msg.header.stamp
+    t.sec, t.nanosec = int(stamp) // 1_000_000_000, int(stamp) % 1_000_000_000
     msg.header.frame_id = frame
     return msg
 
 
-def _pose(xyz: tuple[float, float, float]) -> Pose:
-    p = Pose()
-    p.position.x, p.position.y, p.position.z = (float(v) for v in xyz)
-    p.orientation.w = 1.0
-    return p
-
-
 def _xyz(p: Pose) -> tuple[float, float, float]:
     return (p.position.x, p.position.y, p.position.z)
-
-
-def _enc_array(v: Any) -> Float64MultiArray:
-    if not isinstance(v, LabelledArray):
-        v = v.to_array()  # a structured value (PortSpec.value_type)
-    m = Float64MultiArray()
-    m.layout.dim = [
-        MultiArrayDimension(label=",".join(v.names), size=len(v.names), stride=len(v.names))
-    ]
-    m.data = [float(x) for x in v.values]
-    return m
 
 
 def _dec_array(m: Float64MultiArray) -> LabelledArray:
@@ -110,10 +94,6 @@ def _dec_range(m: Range) -> RangeSample:
 
 def _dec_force(m: WrenchStamped) -> ForceSample:
     return ForceSample(stamp_ns(m.header.stamp), m.header.frame_id, float(m.wrench.force.z))
-
-
-def _enc_points(v: Points) -> PoseArray:
-    return _header(PoseArray(poses=[_pose(p) for p in v.xyz_m]), v.stamp_ns, v.frame_id)
 
 
 def _dec_points(m: PoseArray) -> Points:
@@ -185,26 +165,6 @@ def _dec_image(m: Image) -> ImageFrame:
 _SHAPE_NAMES = {number: name for name, number in SHAPE_TYPES.items()}
 
 
-def _enc_shapes(v: Shapes) -> MarkerArray:
-    stamp = stamp_msg(v.stamp_ns)
-    clear = Marker(action=Marker.DELETEALL)
-    clear.header.stamp = stamp
-    clear.header.frame_id = v.frame_id
-    markers = [clear]
-    for s in v.shapes:
-        m = Marker(ns=s.ns, id=int(s.id), type=SHAPE_TYPES[s.type], action=Marker.ADD)
-        m.header.stamp = stamp
-        m.header.frame_id = v.frame_id
-        m.pose.position.x, m.pose.position.y, m.pose.position.z = s.position_m
-        q = m.pose.orientation
-        q.x, q.y, q.z, q.w = s.orientation
-        m.scale.x, m.scale.y, m.scale.z = s.scale_m
-        m.color.r, m.color.g, m.color.b, m.color.a = s.rgba
-        m.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in s.points_m]
-        markers.append(m)
-    return MarkerArray(markers=markers)
-
-
 def _dec_shapes(m: MarkerArray) -> Shapes:
     stamp, frame, shapes = 0, "", []
     for k in m.markers:
@@ -227,18 +187,10 @@ def _dec_shapes(m: MarkerArray) -> Shapes:
     return Shapes(stamp, frame, tuple(shapes))
 
 
-def _stamp_into(header: Any, stamp: int, frame: str) -> None:
-    """Set a header's stamp and frame in place (a new message's or a reused one's)."""
-    t = header.stamp
-    t.sec, t.nanosec = int(stamp) // 1_000_000_000, int(stamp) % 1_000_000_000
-    header.frame_id = frame
-
-
 def _fill_pressure(m: FluidPressure, v: PressureSample) -> FluidPressure:
     m.fluid_pressure = float(v.pressure_pa)
     m.variance = float(v.variance_pa2)
-    _stamp_into(m.header, v.stamp_ns, v.frame_id)
-    return m
+    return _header(m, v.stamp_ns, v.frame_id)
 
 
 def _fill_range(m: Range, v: RangeSample) -> Range:
@@ -247,14 +199,12 @@ def _fill_range(m: Range, v: RangeSample) -> Range:
     m.min_range = float(v.min_range_m)
     m.max_range = float(v.max_range_m)
     m.range = float(v.range_m)
-    _stamp_into(m.header, v.stamp_ns, v.frame_id)
-    return m
+    return _header(m, v.stamp_ns, v.frame_id)
 
 
 def _fill_force(m: WrenchStamped, v: ForceSample) -> WrenchStamped:
     m.wrench.force.z = float(v.force_z_n)
-    _stamp_into(m.header, v.stamp_ns, v.frame_id)
-    return m
+    return _header(m, v.stamp_ns, v.frame_id)
 
 
 def _fill_joints(m: JointState, v: Joints) -> JointState:
@@ -262,8 +212,7 @@ def _fill_joints(m: JointState, v: Joints) -> JointState:
     m.position = v.position
     m.velocity = v.velocity
     m.effort = v.effort
-    _stamp_into(m.header, v.stamp_ns, v.frame_id)
-    return m
+    return _header(m, v.stamp_ns, v.frame_id)
 
 
 def _fill_point(m: PoseStamped, v: Points) -> PoseStamped:
@@ -271,31 +220,30 @@ def _fill_point(m: PoseStamped, v: Points) -> PoseStamped:
     xyz = v.xyz_m[0]
     q.x, q.y, q.z = float(xyz[0]), float(xyz[1]), float(xyz[2])
     m.pose.orientation.w = 1.0
-    _stamp_into(m.header, v.stamp_ns, v.frame_id)
-    return m
+    return _header(m, v.stamp_ns, v.frame_id)
 
 
-def _filled(msg_type: Any, fill: Callable[[Any, Any], Any], decode: Callable[[Any], Any]) -> Codec:
-    """The codec of a kind whose encoder sets fixed fields (``fill(message, value)``):
-    ``encode`` fills a new message, the publishing encoder one reused message (the same fields
-    set on every call, the others left at their defaults)."""
+def _filling(msg_type: Any, fill: Callable[[Any, Any], Any]) -> Callable[[], Callable[[Any], Any]]:
+    """The encoder factory of a kind whose encoder sets fixed fields (``fill(message, value)``)
+    on one message, the others left at their defaults."""
 
     def reusing() -> Callable[[Any], Any]:
         m = msg_type()
         return lambda v: fill(m, v)
 
-    return Codec(msg_type, lambda v: fill(msg_type(), v), decode, reusing)
+    return reusing
 
 
 def _array_encoder() -> Callable[[Any], Float64MultiArray]:
-    """:func:`_enc_array` into one reused message; the layout is rebuilt only when the names
-    change (a port's names are fixed: the valve drive's 170 once)."""
+    """A labelled array (or a structured value's ``to_array()``) into one reused message; the
+    layout is rebuilt only when the names change (a port's names are fixed: the valve drive's
+    170 once)."""
     m = Float64MultiArray()
     names: list[tuple[str, ...] | None] = [None]
 
     def encode(v: Any) -> Float64MultiArray:
         if not isinstance(v, LabelledArray):
-            v = v.to_array()
+            v = v.to_array()  # a structured value (PortSpec.value_type)
         if v.names != names[0]:
             n = len(v.names)
             m.layout.dim = [MultiArrayDimension(label=",".join(v.names), size=n, stride=n)]
@@ -307,12 +255,13 @@ def _array_encoder() -> Callable[[Any], Float64MultiArray]:
 
 
 def _shapes_encoder() -> Callable[[Shapes], MarkerArray]:
-    """:func:`_enc_shapes` reusing its Marker, Point and array objects from call to call.
+    """Shapes into a MarkerArray (DELETEALL first, then one ADD marker per shape), reusing its
+    Marker, Point and array objects from call to call.
 
     A ``Marker()`` builds eleven nested messages (~30 us here) and a ``Point`` ~1.3 us: the
     3-D view's array (9 markers, 96 points) took ~1 ms to build afresh, 4x its serialisation.
-    Every field :func:`_enc_shapes` sets is set again on every call and no other field is ever
-    touched, so the reused objects serialise to the same bytes (``test_codecs.py``).
+    The same fields are set on every call and no other field is ever touched, so a reused
+    marker is the fresh one's equal (``test_codecs.py``).
     """
     clear = Marker(action=Marker.DELETEALL)
     markers: list[Marker] = []
@@ -352,7 +301,8 @@ def _shapes_encoder() -> Callable[[Shapes], MarkerArray]:
 
 
 def _points_encoder() -> Callable[[Points], PoseArray]:
-    """:func:`_enc_points` reusing its Pose objects (a ``Pose()`` is ~4 us): same bytes."""
+    """Points into a PoseArray (unit orientations), reusing its Pose objects (a ``Pose()`` is
+    ~4 us)."""
     poses: list[Pose] = []
     msg = PoseArray()
 
@@ -390,20 +340,30 @@ class Codec:
         return self.reusing() if self.reusing is not None else self.encode
 
 
+def _codec(
+    msg_type: Any, decode: Callable[[Any], Any], reusing: Callable[[], Callable[[Any], Any]]
+) -> Codec:
+    """One encoder per kind: ``encode`` runs a fresh one (new message objects every call), a
+    publisher keeps one (``reusing()``) and its objects."""
+    return Codec(msg_type, lambda v: reusing()(v), decode, reusing)
+
+
 CODECS: dict[PortKind, Codec] = {
     PortKind.SCALAR: Codec(Float64, lambda v: Float64(data=float(v)), lambda m: float(m.data)),
     PortKind.FLAG: Codec(Bool, lambda v: Bool(data=bool(v)), lambda m: bool(m.data)),
     PortKind.TEXT: Codec(String, lambda v: String(data=str(v)), lambda m: str(m.data)),
-    PortKind.ARRAY: Codec(Float64MultiArray, _enc_array, _dec_array, _array_encoder),
-    PortKind.JOINTS: _filled(JointState, _fill_joints, _dec_joints),
-    PortKind.PRESSURE: _filled(FluidPressure, _fill_pressure, _dec_pressure),
-    PortKind.RANGE: _filled(Range, _fill_range, _dec_range),
-    PortKind.FORCE: _filled(WrenchStamped, _fill_force, _dec_force),
-    PortKind.POINTS: Codec(PoseArray, _enc_points, _dec_points, _points_encoder),
-    PortKind.POINT: _filled(PoseStamped, _fill_point, _dec_point),
+    PortKind.ARRAY: _codec(Float64MultiArray, _dec_array, _array_encoder),
+    PortKind.JOINTS: _codec(JointState, _dec_joints, _filling(JointState, _fill_joints)),
+    PortKind.PRESSURE: _codec(
+        FluidPressure, _dec_pressure, _filling(FluidPressure, _fill_pressure)
+    ),
+    PortKind.RANGE: _codec(Range, _dec_range, _filling(Range, _fill_range)),
+    PortKind.FORCE: _codec(WrenchStamped, _dec_force, _filling(WrenchStamped, _fill_force)),
+    PortKind.POINTS: _codec(PoseArray, _dec_points, _points_encoder),
+    PortKind.POINT: _codec(PoseStamped, _dec_point, _filling(PoseStamped, _fill_point)),
     PortKind.DIAGNOSTICS: Codec(DiagnosticArray, _enc_diag, _dec_diag),
     PortKind.STATUS: Codec(DiagnosticStatus, _enc_status, _dec_status),
     PortKind.IMAGE: Codec(Image, _enc_image, _dec_image),
-    PortKind.SHAPES: Codec(MarkerArray, _enc_shapes, _dec_shapes, _shapes_encoder),
+    PortKind.SHAPES: _codec(MarkerArray, _dec_shapes, _shapes_encoder),
 }
 """Codec of every port kind."""
