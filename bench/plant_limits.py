@@ -25,12 +25,14 @@ the four facts the argument in docs/PERFORMANCE.md ("The limit of plant_rtf_9ch"
 A measurement, not a test (the machine's load changes the times; the counts and errors do not).
 Run on an otherwise idle machine::
 
-    .venv/bin/python bench/plant_limits.py [--eig] [--rk4] [--stiff] [--floor] [--rosw]
+    .venv/bin/python bench/plant_limits.py [--eig] [--rk4] [--stiff] [--floor] [--rosenbrock]
         [--span 2.0 4.0]
 
-(no option: all five). 5. **A linearly implicit W-method** (``--rosw``): ROS2 with the central-difference
-Jacobian per drive segment, at 1 to 20 steps per segment, and with J = 0 (Heun's explicit
-method) for comparison: the joint-angle error against the same reference. Figures of 2026-12-15 are in docs/PERFORMANCE.md.
+(no option: all five). 5. **Rosenbrock methods** (``--rosenbrock``): ROS2, ROS3P, RODAS3 and
+RODAS4, adaptive, with the Jacobian of each step's own state: the joint-angle error, the steps
+and Jacobians per simulated second, the cost of a step at its floor (the compiled evaluation and
+the cheapest structured factorisation and solves of this Jacobian, measured) and so what a
+Jacobian could cost for x200. Figures and the analysis are in docs/PERFORMANCE.md.
 """
 
 from __future__ import annotations
@@ -221,44 +223,237 @@ def stiff(rep: Replay, k0: int, k1: int, ref: np.ndarray, t_rhs_s: float) -> Non
             )
 
 
-def rosw(rep: Replay, k0: int, k1: int, ref: np.ndarray) -> None:
-    """ROS2 (Verwer, Spee, Blom and Hundsdorfer 1999: a linearly implicit Rosenbrock-W method of
-    order 2 for any matrix W = I - gamma h J, gamma = 1 + 1/sqrt(2)): two evaluations and two
-    solves per step, no Newton iterations. J is the central-difference Jacobian at the start of
-    each drive segment (or 0: then the method is Heun's, explicit)."""
+# Rosenbrock methods in the transformed form (Hairer and Wanner 1996, IV.7): per step
+# (I / (h gamma) - J) U_i = f(y + sum_j a_ij U_j) + sum_j c_ij U_j / h, i = 1..s,
+# y_new = y + sum_i m_i U_i, error estimate sum_i e_i U_i; q = the order the step controller uses.
+def _ros2() -> tuple:
+    """ROS2 (Verwer, Spee, Blom and Hundsdorfer 1999), order 2 for any J; embedded Euler."""
+    g = 1.0 + 1.0 / math.sqrt(2.0)
+    return ("ROS2", g, {(1, 0): 1 / g}, {(1, 0): -2 / g}, (1.5 / g, 0.5 / g), (0.5 / g, 0.5 / g), 2)
+
+
+def _ros3p() -> tuple:
+    """ROS3P (Lang and Verwer 2001), order 3, embedded order 2."""
+    g = 0.5 + math.sqrt(3.0) / 6.0
+    ig = 1.0 / g
+    t1 = -ig * (2.0 - 0.5 * ig)
+    t2 = ig * (2.0 / 3.0 - ig / 6.0)
+    m = (ig * (1.0 + t2), t2, ig / 3.0)
+    e = (m[0] - 2.113248654051871, m[1] - 1.0, m[2] - 0.4226497308103742)
+    a = {(1, 0): ig, (2, 0): ig, (2, 1): 0.0}
+    c = {(1, 0): -ig * ig, (2, 0): -ig * (1.0 - t1), (2, 1): t1}
+    return ("ROS3P", g, a, c, m, e, 3)
+
+
+def _rodas3() -> tuple:
+    """RODAS3 (Sandu et al. 1997), order 3, stiffly accurate, embedded order 2."""
+    a = {(1, 0): 0.0, (2, 0): 2.0, (2, 1): 0.0, (3, 0): 2.0, (3, 1): 0.0, (3, 2): 1.0}
+    c = {(1, 0): 4.0, (2, 0): 1.0, (2, 1): -1.0, (3, 0): 1.0, (3, 1): -1.0, (3, 2): -8.0 / 3.0}
+    return ("Rodas3", 0.5, a, c, (2.0, 0.0, 1.0, 1.0), (0.0, 0.0, 0.0, 1.0), 3)
+
+
+def _rodas4() -> tuple:
+    """RODAS4 (Hairer and Wanner 1996), order 4, stiffly accurate, embedded order 3."""
+    a5 = (1.221224509226641, 6.019134481288629, 12.53708332932087, -0.6878860361058950)
+    a = {(1, 0): 1.544, (2, 0): 0.9466785280815826, (2, 1): 0.2557011698983284,
+         (3, 0): 3.314825187068521, (3, 1): 2.896124015972201, (3, 2): 0.9986419139977817}  # fmt: skip
+    a.update({(4, j): a5[j] for j in range(4)})
+    a.update({(5, j): a5[j] for j in range(4)})
+    a[(5, 4)] = 1.0
+    c = {(1, 0): -5.6688, (2, 0): -2.430093356833875, (2, 1): -0.2063599157091915,
+         (3, 0): -0.1073529058151375, (3, 1): -9.594562251023355, (3, 2): -20.47028614809616,
+         (4, 0): 7.496443313967647, (4, 1): -10.24680431464352, (4, 2): -33.99990352819905,
+         (4, 3): 11.70890893206160, (5, 0): 8.083246795921522, (5, 1): -7.981132988064893,
+         (5, 2): -31.52159432874371, (5, 3): 16.31930543123136, (5, 4): -6.058818238834054}  # fmt: skip
+    return ("Rodas4", 0.25, a, c, (*a5, 1.0, 1.0), (0.0, 0.0, 0.0, 0.0, 0.0, 1.0), 4)
+
+
+def _block_floor(bristles: int) -> tuple[float, float]:
+    """The cheapest linear algebra a Rosenbrock step of this model can have (compiled, best of
+    5) [s]: (factorisation, one solve). The Jacobian's structure (checked on the model: the
+    angle rows are [0 I 0], the bristle block is diagonal, the fingers couple only through the
+    pressures and the rig) lets each finger's W = I - h gamma J be reduced to its 15 joint
+    rates: angles from rates, the ``bristles`` in contact from angles and rates (the rest are a
+    constant diagonal). Per finger: the 15x15 Schur complement (one 15 x b x 15 product), its
+    LU; per solve the reduction of the right-hand side, the triangular solves and the back-
+    substitution. The pressure and rig couplings are left out, so this is a lower bound."""
+    from numba import njit
+
+    @njit(cache=False)
+    def factor(a, b, cm, d, e, f, hg, s, g, hh, reps):  # noqa: ANN001, ANN202
+        n, m = 15, cm.shape[2]
+        for _ in range(reps):
+            for fi in range(3):
+                for br in range(m):
+                    gl = hg * hg / (1.0 - hg * f[fi, br])
+                    for i in range(n):
+                        g[i, br] = cm[fi, i, br] * gl
+                    for j in range(n):
+                        hh[br, j] = hg * d[fi, br, j] + e[fi, br, j]
+                p = np.dot(g, hh)
+                for i in range(n):
+                    for j in range(n):
+                        s[fi, i, j] = (1.0 if i == j else 0.0) - hg * b[fi, i, j]
+                        s[fi, i, j] -= hg * hg * a[fi, i, j] + p[i, j]
+                for k in range(n):
+                    piv = 1.0 / s[fi, k, k]
+                    for i in range(k + 1, n):
+                        s[fi, i, k] *= piv
+                        lik = s[fi, i, k]
+                        for j in range(k + 1, n):
+                            s[fi, i, j] -= lik * s[fi, k, j]
+        return s[0, 0, 0]
+
+    @njit(cache=False)
+    def solve(s, cm, d, e, f, hg, r, out, w, reps):  # noqa: ANN001, ANN202
+        n, m = 15, cm.shape[2]
+        for _ in range(reps):
+            for fi in range(3):
+                o = fi * (2 * n + m)
+                for i in range(n):
+                    w[i] = r[o + n + i]
+                for br in range(m):
+                    gl = hg / (1.0 - hg * f[fi, br])
+                    t = r[o + 2 * n + br]
+                    for j in range(n):
+                        t += hg * d[fi, br, j] * r[o + j]
+                    t *= gl
+                    for i in range(n):
+                        w[i] += cm[fi, i, br] * t
+                for i in range(n):
+                    for j in range(i):
+                        w[i] -= s[fi, i, j] * w[j]
+                for i in range(n - 1, -1, -1):
+                    for j in range(i + 1, n):
+                        w[i] -= s[fi, i, j] * w[j]
+                    w[i] /= s[fi, i, i]
+                for i in range(n):
+                    out[o + n + i] = w[i]
+                    out[o + i] = r[o + i] + hg * w[i]
+                for br in range(m):
+                    t = r[o + 2 * n + br]
+                    for j in range(n):
+                        t += hg * (d[fi, br, j] * out[o + j] + e[fi, br, j] * w[j])
+                    out[o + 2 * n + br] = t / (1.0 - hg * f[fi, br])
+        return out[0]
+
+    rng = np.random.default_rng(0)
+    m = max(int(bristles), 1)
+    a, b = rng.random((3, 15, 15)), rng.random((3, 15, 15))
+    cm, d, e = rng.random((3, 15, m)), rng.random((3, m, 15)), rng.random((3, m, 15))
+    f = -rng.random((3, m))
+    s, g, hh = np.empty((3, 15, 15)), np.empty((15, m)), np.empty((m, 15))
+    r, out, w = rng.random(3 * (30 + m)), np.empty(3 * (30 + m)), np.empty(15)
+    best = [float("inf"), float("inf")]
+    calls = (
+        lambda reps: factor(a, b, cm, d, e, f, 1e-4, s, g, hh, reps),
+        lambda reps: solve(s, cm, d, e, f, 1e-4, r, out, w, reps),
+    )
+    for i, call in enumerate(calls):
+        call(1)
+        for _ in range(5):
+            start = time.perf_counter()
+            call(2000)
+            best[i] = min(best[i], (time.perf_counter() - start) / 2000)
+    return best[0], best[1]
+
+
+def rosenbrock(rep: Replay, k0: int, k1: int, ref: np.ndarray, t_rhs_s: float) -> None:
+    """Adaptive Rosenbrock methods with the Jacobian of the step's own state (central
+    differences, once per accepted step, kept on a rejection): the joint-angle error, the
+    attempted steps and Jacobians per simulated second, and what one step costs at its floor
+    (the evaluations at the compiled price, the structured factorisation and solves of
+    ``_block_floor``), so how much a Jacobian could cost for x200."""
     import warnings
 
     from scipy.linalg import lu_factor, lu_solve
 
-    gamma = 1.0 + 1.0 / math.sqrt(2.0)
+    n = rep.x0.size
+    eye = np.eye(n)
     span = rep.t[k1] - rep.t[k0]
+    scale = np.ones(n)
+    scale[PRESSURES] = 1e5
+    scale[55:100] = 10.0
+    scale[100] = 1e-3
+    scale[103:196] = 1e-4
     x = rep.x0.copy()
     rep.advance(x, 0, k0)
-    print(f"\n== 5. a linearly implicit W-method (ROS2) over {rep.t[k0]:.2f}-{rep.t[k1]:.2f} s")
-    for sub, use_jac in ((1, True), (4, True), (20, True), (20, False), (40, False)):
-        y = x.copy()
-        theta = np.empty((k1 - k0, 45))
-        try:
+    # the bristles in contact per finger (the rows of the reduced system), over the span
+    y, counts, k_prev = x.copy(), [], k0
+    for k in range(k0, k1, max((k1 - k0) // 20, 1)):
+        rep.advance(y, k_prev, k)
+        k_prev = k
+        rep.prepare(k)
+        jac = rep.jacobian(y, k)
+        counts.append(int((np.abs(jac[103:196, 10:100]).sum(axis=1) > 0).sum()))
+    per_finger = int(math.ceil(max(counts) / 3))
+    t_factor, t_solve = _block_floor(per_finger)
+    print(
+        f"\n== 5. Rosenbrock methods with the exact Jacobian over {rep.t[k0]:.2f}-{rep.t[k1]:.2f} s"
+        f"\n  linear-algebra floor (<= {per_finger} bristles in contact per finger, at most "
+        f"{max(counts)} of 93 over the span): factorisation {t_factor * 1e6:.2f} us, one solve "
+        f"{t_solve * 1e6:.2f} us; one evaluation {t_rhs_s * 1e6:.2f} us"
+    )
+    runs = ((_ros2(), (1e-2, 1e-3, 3e-4)), (_ros3p(), (1e-3, 1e-4)),
+            (_rodas3(), (1e-2, 3e-3, 1e-3)), (_rodas4(), (3e-2, 1e-2, 3e-3)))  # fmt: skip
+    for (name, gam, a, c, m, e, q), rtols in runs:
+        stages = len(m)
+        for rtol in rtols:
+            y = x.copy()
+            theta = np.empty((k1 - k0, 45))
+            steps = rejected = jacs = 0
+            h = 1e-3
+            atol = rtol * scale
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 for k in range(k0, k1):
                     rep.prepare(k)
-                    jac = rep.jacobian(y, k) if use_jac else np.zeros((y.size, y.size))
-                    h = rep.dts[k] / sub
-                    lu = lu_factor(np.eye(y.size) - gamma * h * jac)
-                    for _ in range(sub):
-                        k1v = lu_solve(lu, rep.rhs(y, k))
-                        k2v = lu_solve(lu, rep.rhs(y + h * k1v, k) - 2.0 * k1v)
-                        y = y + 1.5 * h * k1v + 0.5 * h * k2v
+                    t, jac = 0.0, None
+                    while t < rep.dts[k] - 1e-12:
+                        hs = min(h, rep.dts[k] - t)
+                        if jac is None:
+                            jac = rep.jacobian(y, k)
+                            jacs += 1
+                        err = 1e9
+                        try:
+                            lu = lu_factor(eye / (hs * gam) - jac)
+                            u: list[np.ndarray] = []
+                            for i in range(stages):
+                                yi = y + sum(a[(i, j)] * u[j] for j in range(i)) if i else y
+                                r = rep.rhs(yi, k)
+                                if i:
+                                    r = r + sum(c[(i, j)] * u[j] for j in range(i)) / hs
+                                u.append(lu_solve(lu, r))
+                            y_new = y + sum(m[i] * u[i] for i in range(stages))
+                            est = sum(e[i] * u[i] for i in range(stages))
+                            if np.isfinite(y_new).all():
+                                tol = atol + rtol * np.maximum(np.abs(y), np.abs(y_new))
+                                err = math.sqrt(float(np.mean((est / tol) ** 2)))
+                        except ValueError:  # lu_solve refuses a non-finite right-hand side
+                            pass
+                        if err <= 1.0:
+                            y, t, jac = y_new, t + hs, None
+                            steps += 1
+                            h = hs * min(4.0, max(0.2, 0.9 * max(err, 1e-10) ** (-1.0 / q)))
+                        else:
+                            rejected += 1
+                            h = hs * max(0.1, 0.9 * err ** (-1.0 / q))
                     theta[k - k0] = y[10:55]
-            err = f"{np.abs(theta - ref).max():.2e} rad"
-        except ValueError:  # lu_solve refuses a non-finite right-hand side
-            err = "diverged"
-        steps = sub * (k1 - k0) / span
-        print(
-            f"  {sub:2d} steps per segment ({steps:5.0f}/s, {2 * steps:5.0f} evaluations/s), "
-            f"J = {'central differences' if use_jac else '0 (Heun)':19s}: error {err}"
-        )
+            error = np.abs(theta - ref).max()
+            tries = (steps + rejected) / span
+            floor_s = tries * (stages * (t_rhs_s + t_solve) + t_factor)
+            budget = (5e-3 - floor_s) / (jacs / span)
+            verdict = (
+                f"a Jacobian may cost {budget * 1e6:.1f} us ({budget / t_rhs_s:.1f} evaluations)"
+                if budget > 0
+                else "over 5 ms before any Jacobian"
+            )
+            print(
+                f"  {name:6s} rtol {rtol:.0e}: error {error:.2e} rad, {tries:4.0f} steps/s "
+                f"({rejected / span:3.0f} rejected), {jacs / span:4.0f} Jacobians/s; without the "
+                f"Jacobians {floor_s * 1e3:4.2f} ms per simulated s (x{1.0 / floor_s:.0f}); "
+                f"for x200 {verdict}" + ("" if error <= 1e-3 else "  [misses 1e-3 rad]")
+            )
 
 
 def rhs_cost(rep: Replay, k0: int, k1: int) -> float:
@@ -343,24 +538,26 @@ def main() -> None:
     ap.add_argument("--rk4", action="store_true")
     ap.add_argument("--stiff", action="store_true")
     ap.add_argument("--floor", action="store_true")
-    ap.add_argument("--rosw", action="store_true", help="the W-method prototype (slow: ~3 min)")
+    ap.add_argument(
+        "--rosenbrock", action="store_true", help="Rosenbrock methods, exact J (slow: ~4 min)"
+    )
     ap.add_argument("--span", nargs=2, type=float, default=(2.0, 4.0), metavar=("T0", "T1"))
     ap.add_argument("--points", type=int, default=12, help="states of the eigenvalue scan")
     a = ap.parse_args()
-    every = not (a.eig or a.rk4 or a.stiff or a.floor or a.rosw)
+    every = not (a.eig or a.rk4 or a.stiff or a.floor or a.rosenbrock)
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()}")
     rep = Replay(until_s=max(a.span[1] + 0.1, 16.0 if (every or a.eig) else 0.0))
     k0, k1 = rep.segment(a.span[0]), rep.segment(a.span[1])
     t_rhs = rhs_cost(rep, k0, k1)
     if every or a.eig:
         eig(rep, a.points)
-    ref = rk4(rep, k0, k1) if (every or a.rk4 or a.stiff or a.rosw) else None
+    ref = rk4(rep, k0, k1) if (every or a.rk4 or a.stiff or a.rosenbrock) else None
     if every or a.stiff:
         stiff(rep, k0, k1, ref, t_rhs)
     if every or a.floor:
         floor(t_rhs)
-    if every or a.rosw:
-        rosw(rep, k0, k1, ref)
+    if every or a.rosenbrock:
+        rosenbrock(rep, k0, k1, ref, t_rhs)
     print(f"\nload average at the end {os.getloadavg()}")
 
 
