@@ -32,7 +32,10 @@ Run on an otherwise idle machine::
 RODAS4, adaptive, with the Jacobian of each step's own state: the joint-angle error, the steps
 and Jacobians per simulated second, the cost of a step at its floor (the compiled evaluation and
 the cheapest structured factorisation and solves of this Jacobian, measured) and so what a
-Jacobian could cost for x200. Figures and the analysis are in docs/PERFORMANCE.md.
+Jacobian could cost for x200. 6. **The compiled RODAS3** (``--rodas3``): that design built
+(models/egripper_rosenbrock.py on the analytic Jacobian of models/egripper_jacobian.py) over the
+whole replay, against the kernel's RK4 in the same run. Figures and the analysis are in
+docs/PERFORMANCE.md.
 """
 
 from __future__ import annotations
@@ -456,6 +459,99 @@ def rosenbrock(rep: Replay, k0: int, k1: int, ref: np.ndarray, t_rhs_s: float) -
             )
 
 
+def rodas3(t_rhs_s: float) -> None:
+    """The compiled RODAS3 (models/egripper_rosenbrock.py: the analytic Jacobian of
+    models/egripper_jacobian.py, the block-structured solve) over the benchmark's whole replay,
+    against the kernel's RK4 in the same run; both against RK4 at 0.1 ms."""
+    from soft_gripper_ros.models import egripper_jacobian as JM
+    from soft_gripper_ros.models import egripper_rosenbrock as R
+    from soft_gripper_ros.perf.plant import _cut
+
+    rep = Replay(until_s=600.0)
+    k0, k1 = 0, rep.dts.size
+    span = rep.t[k1] - rep.t[k0]
+    x = rep.x0.copy()
+    ref = rep.advance(x.copy(), k0, k1, refine=10.0)
+    rk4_theta, rk4_wall, _, _ = rep.replay(x, k0, k1)
+    rk4_wall = min(rk4_wall, rep.replay(x, k0, k1)[1])
+    n, n_pt = x.size, rep.km.pt_link.shape[0]
+    # the parts' costs at a contact state of the load test
+    k = rep.segment(11.0)
+    y = x.copy()
+    rep.advance(y, 0, k)
+    rep.prepare(k)
+    st = R.Rodas3State(n, n_pt, 1e-3, 1e-3 * R.error_scale(n, n_pt))
+    sch = _cut((rep.dts, rep.drives, rep.mounted), slice(0, 2))
+    R.integrate_schedule_rodas3(y.copy(), *sch[:1], rep.km.fp, sch[1], sch[2], *rep.args,
+                                *st.args(), np.empty((2, 45)))  # compile  # fmt: skip
+    st.reset()
+    rep.prepare(k)
+
+    def best_of(call: object, reps: int = 2000) -> float:
+        b = float("inf")
+        for _ in range(3):
+            start = time.perf_counter()
+            for _ in range(reps):
+                call()  # type: ignore[operator]
+            b = min(b, (time.perf_counter() - start) / reps)
+        return b
+
+    def jac_call() -> None:
+        JM.jacobian(y, st.jac, st.off, rep.km.fp, rep.drives[k], *rep.args)
+
+    t_jac = best_of(jac_call)
+    rw = st.rw
+    nb = R.N_B
+    gd, s_ = rw[: 3 * n_pt], np.empty((3, 15, 15))
+    spiv, xf, qf = np.empty((3, 15), np.int64), np.empty((3, 15, nb)), np.empty((3, 3, 15))
+    bm, bpiv, pc = np.empty((nb, nb)), np.empty(nb, np.int64), np.empty(9)
+    act, rr, tmp = np.empty((3, n_pt), np.int64), np.empty((3, 3), np.int64), np.empty(400)
+    b, u = np.ones(n), np.empty(n)
+    fac_args = (st.jac, st.off, 2.5e-3, n, n_pt, rep.km.joint_chamber, gd, s_, spiv, xf, qf, bm,
+                bpiv, pc, act, rr, tmp)  # fmt: skip
+    R.factor(*fac_args)
+    t_factor = best_of(lambda: R.factor(*fac_args))
+    sol_args = (st.jac, st.off, 2.5e-3, n, n_pt, gd, s_, spiv, xf, qf, bm, bpiv, pc, act, rr, b, u,
+                tmp)  # fmt: skip
+    t_solve = best_of(lambda: R.solve(*sol_args))
+    print(
+        f"\n== 6. the compiled RODAS3 over the whole replay (0-{span:.1f} s)\n  costs at a load-test"
+        f" contact state: Jacobian {t_jac * 1e6:.2f} us, factorisation {t_factor * 1e6:.2f} us,"
+        f" one solve {t_solve * 1e6:.2f} us, one evaluation {t_rhs_s * 1e6:.2f} us\n  RK4 at 1 ms "
+        f"(the kernel): x{span / rk4_wall:.0f}, error {np.abs(rk4_theta - ref).max():.2e} rad"
+    )
+    grasp_end = rep.segment(5.0)
+    for bristle_m, rtol in ((1e-4, 3e-3), (1e-2, 3e-3), (1e-2, 5e-4), (1.0, 1e-3), (1.0, 5e-4)):
+        st = R.Rodas3State(n, n_pt, rtol, rtol * R.error_scale(n, n_pt, bristle_m))
+        wall = float("inf")
+        for _ in range(2):
+            st.reset()
+            yy = x.copy()
+            theta = np.empty((k1 - k0, 45))
+            sch = _cut((rep.dts, rep.drives, rep.mounted), slice(k0, k1))
+            start = time.perf_counter()
+            R.integrate_schedule_rodas3(yy, sch[0], rep.km.fp, sch[1], sch[2], *rep.args,
+                                        *st.args(), theta)  # fmt: skip
+            wall = min(wall, time.perf_counter() - start)
+        total = st.counts.copy()
+        st.reset()
+        yy = x.copy()
+        sch = _cut((rep.dts, rep.drives, rep.mounted), slice(0, grasp_end))
+        R.integrate_schedule_rodas3(yy, sch[0], rep.km.fp, sch[1], sch[2], *rep.args,
+                                    *st.args(), np.empty((grasp_end, 45)))  # fmt: skip
+        early = st.counts.copy()
+        late = total - early
+        t_grasp = rep.t[grasp_end]
+        error = np.abs(theta - ref).max()
+        print(
+            f"  bristle scale {bristle_m:g} m, rtol {rtol:.0e}: error {error:.2e} rad, "
+            f"x{span / wall:.0f}; steps/s accepted + rejected: grasp (0-{t_grasp:.0f} s) "
+            f"{early[0] / t_grasp:.0f} + {early[1] / t_grasp:.0f}, load test "
+            f"{late[0] / (span - t_grasp):.0f} + {late[1] / (span - t_grasp):.0f}"
+            + ("" if error <= 1e-3 else "  [misses 1e-3 rad]")
+        )
+
+
 def rhs_cost(rep: Replay, k0: int, k1: int) -> float:
     """Wall time of one right-hand-side evaluation inside the kernel's RK4 loop [s] (the replay
     of segments [k0, k1) divided by its 4 evaluations per step; best of 3)."""
@@ -541,10 +637,11 @@ def main() -> None:
     ap.add_argument(
         "--rosenbrock", action="store_true", help="Rosenbrock methods, exact J (slow: ~4 min)"
     )
+    ap.add_argument("--rodas3", action="store_true", help="the compiled RODAS3 plant (~1 min)")
     ap.add_argument("--span", nargs=2, type=float, default=(2.0, 4.0), metavar=("T0", "T1"))
     ap.add_argument("--points", type=int, default=12, help="states of the eigenvalue scan")
     a = ap.parse_args()
-    every = not (a.eig or a.rk4 or a.stiff or a.floor or a.rosenbrock)
+    every = not (a.eig or a.rk4 or a.stiff or a.floor or a.rosenbrock or a.rodas3)
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()}")
     rep = Replay(until_s=max(a.span[1] + 0.1, 16.0 if (every or a.eig) else 0.0))
     k0, k1 = rep.segment(a.span[0]), rep.segment(a.span[1])
@@ -558,6 +655,8 @@ def main() -> None:
         floor(t_rhs)
     if every or a.rosenbrock:
         rosenbrock(rep, k0, k1, ref, t_rhs)
+    if every or a.rodas3:
+        rodas3(t_rhs)
     print(f"\nload average at the end {os.getloadavg()}")
 
 
