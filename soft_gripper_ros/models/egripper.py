@@ -1099,18 +1099,20 @@ class EGripperPlant:
         if self._compiled:
             if not (math.isfinite(dt_s) and dt_s >= 0.0):
                 raise ModelError(f"dt_s={dt_s} must be in [0, inf)")
-            from soft_gripper_ros.models.egripper_kernel import integrate
+            from soft_gripper_ros.models.egripper_kernel import all_finite, integrate
 
             km = self.kernel_model()
             x = self._x.copy()
             integrate(x, float(dt_s), km.fp, self._drive_matrix, *km.args())
             t += dt_s
+            finite = all_finite(x)
         else:
             x = self._x
             for h in substeps(dt_s, self.substep_now_s()):
                 x = rk4_step(self.derivatives, t, x, h)
                 t += h
-        if not np.all(np.isfinite(x)):
+            finite = bool(np.all(np.isfinite(x)))
+        if not finite:
             raise ModelError(
                 f"state became non-finite at t={t:.6f} s (substep_s={self.params.substep_s} "
                 "too large for the contact stiffness?)"

@@ -711,6 +711,16 @@ def integrate(
 
 
 @njit(cache=True, error_model="numpy")
+def all_finite(x: NDArray[np.float64]) -> bool:
+    """Whether every entry of ``x`` is finite (``np.all(np.isfinite(x))`` without its two
+    temporary arrays: ~0.4 us instead of ~5 us per plant step)."""
+    for i in range(x.shape[0]):
+        if not math.isfinite(x[i]):
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
 def integrate_schedule(
     x: NDArray[np.float64],
     dts: NDArray[np.float64],
