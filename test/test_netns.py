@@ -260,6 +260,11 @@ MONITOR = (
     "while not future.done() and time.monotonic() < end:\n"
     "    m.spin(0.05)\n"
     "print('un-paused', future.result(), flush=True)\n"
+    "if future.result() is None:  # what this node saw of the graph (a failure's evidence)\n"
+    "    print('nodes seen', sorted(m.node.get_node_names()), flush=True)\n"
+    "    print('/grasp/status publishers', m.node.count_publishers('/grasp/status'),\n"
+    "          'services', sorted(n for n, _ in m.node.get_service_names_and_types()\n"
+    "                             if n.startswith('/sim')), flush=True)\n"
     "while not m.done and time.monotonic() < end:\n"
     "    m.spin(0.2)\n"
     "print('status', m.status, flush=True)\n"
@@ -337,7 +342,10 @@ def test_bench_spans_two_namespaces(
                 assert time.monotonic() < deadline, "monitor did not finish"
                 time.sleep(0.2)
             code = launcher.poll_failures()["monitor"]
-            assert code == 0, launcher.log_tail("monitor") + launcher.log_tail("sim_clock")
+            assert code == 0, "".join(
+                launcher.log_tail(n)
+                for n in ("monitor", "sim_clock", "grasp_controller", "recorder")
+            )
             assert launcher.stop("recorder") == 0, launcher.log_tail("recorder")
             launcher.stop_all()
     finally:
