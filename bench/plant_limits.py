@@ -550,6 +550,34 @@ def rodas3(t_rhs_s: float) -> None:
             f"{late[0] / (span - t_grasp):.0f} + {late[1] / (span - t_grasp):.0f}"
             + ("" if error <= 1e-3 else "  [misses 1e-3 rad]")
         )
+    # the free fingers: the response-time test (no sphere), against RK4 in the same run
+    sch = capture_schedule(sequence="response_time_test")
+    schedule = (sch["dts"], sch["drives"], sch["mounted"])
+    span = float(sch["dts"].sum())
+    ref = _replay(sch["params"], sch["x0"], schedule, 10)[0]
+    theta, wall, _, _ = _replay(sch["params"], sch["x0"], schedule)
+    wall = min(wall, _replay(sch["params"], sch["x0"], schedule)[1])
+    print(
+        f"  the response-time test ({span:.1f} s, fingers free): RK4 x{span / wall:.0f}, "
+        f"error {np.abs(theta - ref).max():.2e} rad"
+    )
+    km = EGripperPlant(sch["params"]).kernel_model()
+    for rtol in (1e-3, 3e-4):
+        st = R.Rodas3State(n, n_pt, rtol, rtol * R.error_scale(n, n_pt))
+        wall = float("inf")
+        for _ in range(2):
+            st.reset()
+            yy = sch["x0"].copy()
+            theta = np.empty((sch["dts"].size, 45))
+            start = time.perf_counter()
+            R.integrate_schedule_rodas3(yy, sch["dts"], km.fp, sch["drives"], sch["mounted"],
+                                        *km.args(), *st.args(), theta)  # fmt: skip
+            wall = min(wall, time.perf_counter() - start)
+        print(
+            f"  RODAS3 rtol {rtol:.0e} (bristle scale 1e-2 m): x{span / wall:.0f}, error "
+            f"{np.abs(theta - ref).max():.2e} rad, {st.counts[0] / span:.0f} + "
+            f"{st.counts[1] / span:.0f} steps/s"
+        )
 
 
 def rhs_cost(rep: Replay, k0: int, k1: int) -> float:

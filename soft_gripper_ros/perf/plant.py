@@ -37,7 +37,7 @@ SEQUENCE: str = "sphere_grasp_load_test"
 """The sequence whose valve-drive schedule is replayed (001 Sec. 4.3.1, contact resolved)."""
 
 
-def capture_schedule(max_sim_time_s: float = 600.0) -> dict[str, Any]:
+def capture_schedule(max_sim_time_s: float = 600.0, sequence: str = SEQUENCE) -> dict[str, Any]:
     """Run the in-process bench once and record what the plant was driven with.
 
     Every ``EGripperPlant.step`` call of the bench (one per drive segment: a tick, or the parts
@@ -45,12 +45,13 @@ def capture_schedule(max_sim_time_s: float = 600.0) -> dict[str, Any]:
     object_mounted flag.
 
     :param max_sim_time_s: stop the sequence early [s] (tiny runs).
+    :param sequence: the sequence run (default: the benchmark's).
     :returns: ``{"dts": (n,), "drives": (n, 4, 11), "mounted": (n,), "params", "x0"}``: step k
         of the replay advances ``dts[k]`` with ``drives[k]`` and ``mounted[k]``.
     """
     from soft_gripper_ros.sim.bench import Bench
 
-    bench = Bench(autostart=[SEQUENCE])
+    bench = Bench(autostart=[sequence])
     plant = bench.plant.core.plant
     x0 = plant.state()
     dts: list[float] = []
