@@ -285,10 +285,12 @@ def _last_status(bag: Path) -> dict[str, str]:
 
 SUBNET_FLAKY = pytest.mark.xfail(
     strict=False,
-    reason="on this session's AMD EPYC VM one node in namespace B is never ready (its "
-    "inputs' publishers in A never discovered) in about half the runs, with the session-7 tree "
-    "too (2 of 2 runs); cause not found (Fast DDS with SUBNET, static peers and a /dev/shm "
-    "shared by both namespaces); the localhost+peers variant covers the two-namespace bench",
+    reason="on this AMD EPYC VM a node in namespace B was never ready (its inputs' publishers in A "
+    "never discovered) in about half the runs of session 8's slow stretches, with the session-7 "
+    "tree too; it passed in every run of session 9's quiet stretch, where the localhost+peers "
+    "variant failed once in a full suite (the monitor in B never reached /sim/pause in A within "
+    "45 s; the monitor now prints the graph it saw). Cause not found (Fast DDS over UDP, static "
+    "peers, 6 participants in A)",
 )
 
 
