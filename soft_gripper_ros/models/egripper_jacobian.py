@@ -6,9 +6,10 @@ that an adaptive Rosenbrock method (RODAS3) with the Jacobian of each step's own
 the right-hand side. Central differences cost 400 evaluations (58+ even coloured by finger). This
 module is that Jacobian, derived by hand from the same equations (001_48d883bd2c40a80c.txt Eq.
 (14)-(25), the regulator's ISO 6358 stage, the bristle friction of models/contact.py), so that
-its cost can be measured (``plant_limits.py --jacobian``) and a Rosenbrock plant built on it.
-``test_plant_jacobian.py`` checks it against central differences of :func:`egripper_kernel.rhs`
-on free, contact and rig states.
+its cost can be measured and a Rosenbrock plant built on it (:mod:`egripper_rosenbrock`;
+``plant_limits.py --rodas3`` measures both: ~10 us at a load-test contact state, ~3 us with the
+fingers free). ``test_plant_jacobian.py`` checks it against central differences of
+:func:`egripper_kernel.rhs` on free, contact, slip and load-test states.
 
 The structure is kept (no dense 200 x 200 matrix): with the state layout of
 :mod:`egripper_kernel` (chambers 0-9, angles 10-54, rates 55-99, rig 100-102 = slip, slip rate,
@@ -27,7 +28,8 @@ matrix (tests, solvers that want it).
 
 Where the right-hand side switches (contact on/off, a bristle's branch, an orifice's regime, the
 rig's phase) the Jacobian is the one of the branch the state is in, as differences inside that
-branch would give.
+branch would give; at a regulator's exact set point (a kink: the main stage opens below it, the
+relief only past its offset) it takes the open side, the stiffer one.
 """
 
 from __future__ import annotations

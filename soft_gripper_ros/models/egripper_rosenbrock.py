@@ -5,7 +5,10 @@ Why: docs/PERFORMANCE.md ("The plant"): classical RK4 (the kernel's integrator) 
 contact modes' stability to 1 ms steps, four evaluations each; ``bench/plant_limits.py
 --rosenbrock`` measured that RODAS3 with the Jacobian of each step's state meets the 1e-3 rad
 bound at ~150 accepted steps per simulated second. This module is that method, compiled, so the
-design can be measured on the model (``bench/plant_limits.py --rodas3``).
+design can be measured on the model (``bench/plant_limits.py --rodas3``). The outcome: 2x RK4
+with the fingers free and ~1.7x in the grasp, but no faster at the bound through the load test,
+where the bristles' stick-slip switching needs 250-470 steps per second; RK4 stays the plant's
+integrator and nothing in the plant imports this module.
 
 The method (Sandu, Verwer, Blom, Spee, Carmichael and Potra 1997, "Benchmarking stiff ODE
 solvers for atmospheric chemistry problems II: Rosenbrock solvers", RODAS3: four stages, order
