@@ -202,6 +202,7 @@ class SimClockNode(Node):
         self._wall_start: float | None = None
         self._sim_start_ns = 0
         self._last_progress_wall = time.monotonic()
+        self._ready_paused_logged = False
         self._last_timer_wall = self._last_progress_wall
         self._warned_at = 0.0
         # paced: wake a few times per tick period of wall time (due times are absolute, so the
@@ -476,7 +477,18 @@ class SimClockNode(Node):
         if self._coord.finished:
             self._on_finished()
             return
-        if self._paused or not self._coord.ready_for_next():
+        if self._paused:
+            if (
+                self._coord.current_index < 0
+                and not self._ready_paused_logged
+                and self._coord.ready_for_next()
+            ):
+                self._ready_paused_logged = True
+                self.get_logger().info(
+                    "every participant is ready; paused (call /sim/pause false to start)"
+                )
+            return
+        if not self._coord.ready_for_next():
             return
         now = time.monotonic()
         if self._coord.rejoin_candidates and self._maybe_rejoin(now):
