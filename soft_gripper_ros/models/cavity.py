@@ -399,14 +399,26 @@ class CavityActuator:
 
         :param unit_angles_rad: theta_i [rad], shape (N,).
         """
+        points: list[tuple[float, float]] = [(0.0, 0.0)]
+        self._walk(unit_angles_rad, points)
+        return np.array(points)
+
+    def _walk(
+        self, unit_angles_rad: Sequence[float] | NDArray, points: list | None
+    ) -> tuple[float, float]:
+        """The neutral line's walk (:meth:`centerline_m`): appends each point to ``points``
+        (None: none kept) and returns the tip's (z, x) [m]."""
         g = self.params.geometry
         angles = np.asarray(unit_angles_rad, dtype=np.float64)
         if angles.shape != (g.n_units,):
             raise ModelError(f"unit_angles_rad shape={angles.shape} must be ({g.n_units},)")
-        heading, z, x = 0.0, g.end_block_m, 0.0
-        points = [(0.0, 0.0), (z, x)]
-        for k, th in enumerate(angles):
-            length = g.pitch_m if k < len(angles) - 1 else g.unit_thickness_m
+        end_block, pitch, thickness = g.end_block_m, g.pitch_m, g.unit_thickness_m
+        heading, z, x = 0.0, end_block, 0.0
+        if points is not None:
+            points.append((z, x))
+        last = len(angles) - 1
+        for k, th in enumerate(angles.tolist()):
+            length = pitch if k < last else thickness
             if abs(th) < 1e-12:
                 dz, dx = length, 0.0
             else:
@@ -415,17 +427,19 @@ class CavityActuator:
             z += dz * math.cos(heading) - dx * math.sin(heading)
             x += dz * math.sin(heading) + dx * math.cos(heading)
             heading += th
-            points.append((z, x))
-        points.append(
-            (z + g.end_block_m * math.cos(heading), x + g.end_block_m * math.sin(heading))
-        )
-        return np.array(points)
+            if points is not None:
+                points.append((z, x))
+        tip = (z + end_block * math.cos(heading), x + end_block * math.sin(heading))
+        if points is not None:
+            points.append(tip)
+        return tip
 
     def tip_displacement_m(self, unit_angles_rad: Sequence[float] | NDArray) -> tuple[float, float]:
         """(lateral a, longitudinal b) displacement of the tip reference point A [m] (003 Fig. 3,
-        Fig. 9), from :meth:`centerline_m`. Lateral = towards the bending side, perpendicular to
-        the undeformed axis; longitudinal = shortening along it."""
-        z, x = self.centerline_m(unit_angles_rad)[-1]
+        Fig. 9), the last point of :meth:`centerline_m` (the same walk, no points kept).
+        Lateral = towards the bending side, perpendicular to the undeformed axis; longitudinal
+        = shortening along it."""
+        z, x = self._walk(unit_angles_rad, None)
         return float(x), float(self.params.geometry.length_m - z)
 
     def sweep(self, pressures_pa: Sequence[float]) -> list[dict[str, float]]:

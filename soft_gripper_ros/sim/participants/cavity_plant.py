@@ -63,6 +63,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from soft_gripper_ros.models.cavity import CavityActuator, CavityParams
+from soft_gripper_ros.models.cavity_kernel import integrate
 from soft_gripper_ros.models.constants import (
     KAPPA_AIR,
     P_ATM_PA,
@@ -109,6 +110,8 @@ _KRT = KAPPA_AIR * R_AIR_J_PER_KG_K * T_SOURCE_K
 _RT = R_AIR_J_PER_KG_K * T_SOURCE_K
 _LAM = DEFAULT_LAMINAR_RATIO
 _PHI_LAM = float(flow_function(DEFAULT_LAMINAR_RATIO))
+_KERNEL_CONSTS = np.array([_RT, _KRT, _LAM, _PHI_LAM])
+"""cavity_kernel.rhs's constants: (R T, kappa R T, laminar ratio, phi there)."""
 
 
 @lru_cache(maxsize=32)
@@ -186,10 +189,14 @@ class CavityStand:
         """Per actuator: static unit bends theta_i(p) [rad], shape (TABLE_POINTS, N)."""
         self.theta_table_rad = np.array([t.sum(axis=1) for t in self.unit_table_rad])
         """theta_eq per actuator on the table grid [rad], shape (n, TABLE_POINTS)."""
+        self._k_table = np.ascontiguousarray(self.theta_table_rad, dtype=np.float64)
         self._drives: dict[str, ValveDrive] = {ch: ValveDrive.closed() for ch in self.channels}
         self._set_drive_arrays()
         self.time_s = 0.0
         self.x = self.initial_state()
+        # load (or compile) the compiled step now, not inside the first tick (a zero step)
+        integrate(self.x.copy(), 0.0, float(self.substep_s), self._nc, self._k_act,
+                  self._k_table, float(self._dp), self._k_chan, _KERNEL_CONSTS)  # fmt: skip
 
     # -- state ------------------------------------------------------------------------------
     def initial_state(self) -> NDArray[np.float64]:
@@ -249,6 +256,20 @@ class CavityStand:
             },
             "v_hose": self._v_hose.tolist(),
         }
+        # the same numbers as arrays for the compiled step (models/cavity_kernel.py)
+        f = self._fast
+        self._k_act = np.ascontiguousarray(
+            np.column_stack(
+                [f["channel"], [1.0 if c else 0.0 for c in f["charge"]], f["path"], f["s_c"],
+                 f["v0"], f["wn"], f["zeta"]]
+            ).astype(np.float64)
+        )  # fmt: skip
+        self._k_chan = np.ascontiguousarray(
+            np.column_stack(
+                [f[k] for k in ("set", "band", "offset", "b", "supply", "c_main", "c_relief",
+                                "v_hose")]
+            ).astype(np.float64)
+        )  # fmt: skip
 
     # -- physics ----------------------------------------------------------------------------
     def equilibrium_rad(self, gauge_pa: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -324,7 +345,21 @@ class CavityStand:
         return np.array(out)
 
     def step(self, dt_s: float) -> None:
-        """Advance ``dt_s`` with fixed RK4 substeps, drives held."""
+        """Advance ``dt_s`` with fixed RK4 substeps, drives held: one compiled call
+        (:func:`soft_gripper_ros.models.cavity_kernel.integrate`, the arithmetic of
+        :meth:`fast_derivatives` and ``integrators.rk4_step``; :meth:`step_python` is that
+        reference)."""
+        steps = substeps(dt_s, self.substep_s)  # validates dt_s; the kernel splits it alike
+        x = self.x.copy()
+        integrate(x, float(dt_s), float(self.substep_s), self._nc, self._k_act,
+                  self._k_table, float(self._dp), self._k_chan, _KERNEL_CONSTS)  # fmt: skip
+        self.x = x
+        for h in steps:
+            self.time_s += h
+
+    def step_python(self, dt_s: float) -> None:
+        """:meth:`step` in Python (``rk4_step`` on :meth:`fast_derivatives`): the reference
+        the compiled step is tested against."""
         for h in substeps(dt_s, self.substep_s):
             self.x = rk4_step(self.fast_derivatives, self.time_s, self.x, h)
             self.time_s += h
