@@ -194,6 +194,7 @@ class CavityStand:
         self._set_drive_arrays()
         self.time_s = 0.0
         self.x = self.initial_state()
+        self._units_cache: dict[tuple[int, bytes], NDArray[np.float64]] = {}
         # load (or compile) the compiled step now, not inside the first tick (a zero step)
         integrate(self.x.copy(), 0.0, float(self.substep_s), self._nc, self._k_act,
                   self._k_table, float(self._dp), self._k_chan, _KERNEL_CONSTS)  # fmt: skip
@@ -366,8 +367,19 @@ class CavityStand:
 
     # -- outputs ----------------------------------------------------------------------------
     def unit_angles_rad(self, k: int) -> NDArray[np.float64]:
-        """Actuator ``k``'s unit bends now [rad], (N,): the static distribution at its chamber
-        pressure (table) scaled to its current angle (CavityPlant.outputs)."""
+        """Actuator ``k``'s unit bends now [rad], (N,), read-only: the static distribution at
+        its chamber pressure (table) scaled to its current angle (CavityPlant.outputs). Kept
+        for the state it was computed at (a tick asks for it up to three times per actuator)."""
+        key = (k, self.x.tobytes())
+        cached = self._units_cache.get(key)
+        if cached is None:
+            if len(self._units_cache) > 64:
+                self._units_cache.clear()
+            cached = self._units_cache[key] = self._unit_angles_now(k)
+            cached.flags.writeable = False
+        return cached
+
+    def _unit_angles_now(self, k: int) -> NDArray[np.float64]:
         _, p, theta, _ = self.split(self.x)
         u = min(max((p[k] - P_ATM_PA) / self._dp, 0.0), TABLE_POINTS - 1.0)
         i = min(int(u), TABLE_POINTS - 2)
