@@ -66,6 +66,25 @@ def test_scalar_derivatives_equal_the_numpy_reference() -> None:
             )
 
 
+def test_compiled_step_equals_the_python_step() -> None:
+    """models/cavity_kernel.py against rk4_step on fast_derivatives: the same arithmetic, so the
+    same numbers (to round-off of libm), over charging, venting and a split tick."""
+    compiled = CavityStand(cavity_actuators(CFG))
+    python = CavityStand(cavity_actuators(CFG))
+    drive = _charging_drive(12e3)
+    vent = replace(drive, charge=False)
+    for drives, dt in (({"p1": drive, "p2": drive, "p3": drive}, 0.3),
+                       ({"p1": vent, "p2": drive}, 0.0037), ({"p3": vent}, 0.2)):  # fmt: skip
+        for stand in (compiled, python):
+            stand.set_drives(drives)
+        compiled.step(dt)
+        python.step_python(dt)
+        np.testing.assert_allclose(compiled.x, python.x, rtol=1e-12, atol=1e-12)
+        assert compiled.time_s == python.time_s
+    with pytest.raises(Exception, match="dt_s"):
+        compiled.step(-1.0)
+
+
 def test_a_held_load_settles_on_the_static_model() -> None:
     stand = CavityStand(cavity_actuators(CFG))
     stand.set_drives({ch: _charging_drive(8e3) for ch in ("p1", "p2", "p3")})
