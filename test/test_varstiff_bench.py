@@ -230,6 +230,47 @@ def test_rig_finger_derivatives_equal_the_model(mode: str) -> None:
         )
 
 
+@pytest.mark.parametrize("mode", ["general", "variable_stiffness"])
+def test_compiled_rig_step_equals_the_python_step(mode: str) -> None:
+    """models/varstiff_kernel.py against rk4_step on VarStiffRig.derivatives (with the lock
+    clip and the container's grip and loss): the same arithmetic to round-off (the kernel sums
+    the elastic quadrature in index order and takes lambda^-3 as 1 / lambda^3)."""
+    rigs = [VarStiffRig(PARAMS.with_mode(mode)) for _ in range(2)]
+    channel = VacuumChannel(VacuumChannelConfig(), "vac")
+    channel.write_setpoint(-6e4)  # jams the bed (below -jam_onset): the lock carries load
+    channel.write_connect(True)
+    channel.step(0.1)
+    vacuum = channel.drive()
+    for rig in rigs:
+        rig.set_container(True)
+        rig.mass_kg = 0.3
+        rig.valve = ValveDrive(
+            P_ATM_PA + 6e4, True, P_ATM_PA + 4e5, 1e-9, 1e-9, 0.3, 2e3, 0, 5e-5, 2e-5, 2e-5
+        )
+        rig.vacuum = vacuum
+    compiled, python = rigs
+    for dt in (0.5, 0.0037, 0.3):
+        compiled.step(dt)
+        python.step_python(dt)
+        np.testing.assert_allclose(compiled.y, python.y, rtol=1e-10, atol=1e-9)
+        assert compiled.t_s == pytest.approx(python.t_s, abs=1e-15)
+        assert (compiled.gripped, compiled.dropped) == (python.gripped, python.dropped)
+    assert compiled.gripped  # the container was squeezed: the held mass loads the finger
+    if mode == "variable_stiffness":
+        assert compiled.y[1] - P_ATM_PA < -2e4  # the cavity evacuated: the lock is active
+    # opening the valve to atmosphere: the finger opens past the container and loses it
+    for rig in rigs:
+        rig.valve = ValveDrive(
+            P_ATM_PA, False, P_ATM_PA + 4e5, 1e-9, 1e-9, 0.3, 2e3, 0, 5e-5, 2e-5, 2e-5
+        )
+        rig.vacuum = None
+        rig.probe_nm = 0.5
+    compiled.step(1.0)
+    python.step_python(1.0)
+    np.testing.assert_allclose(compiled.y, python.y, rtol=1e-10, atol=1e-9)
+    assert (compiled.gripped, compiled.dropped) == (python.gripped, python.dropped)
+
+
 # ----------------------------------------------------------------------------- bench runs
 
 

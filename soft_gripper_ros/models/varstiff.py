@@ -557,6 +557,7 @@ class VarStiffStatics:
         """S_a [m^3]: first moment of the actuator's air section about the neutral axis."""
         self.module_offset_m = module_offset_m(g, m, params.neutral_axis)
         """Height of the module's lower face above the neutral axis [m] (VS mode)."""
+        self._scalar_section: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
 
     # --- moments -------------------------------------------------------------------------
     def pressure_moment_nm(self, pa_pa: float, pv_pa: float = 0.0) -> float:
@@ -571,8 +572,23 @@ class VarStiffStatics:
         return pa_pa * self.air_moment_m3
 
     def elastic_moment_nm(self, theta_rad: float | NDArray) -> NDArray[np.float64]:
-        """M_e(theta) of this mode's section [N m] (002 Eq. (7)-(8) or (27)-(28))."""
+        """M_e(theta) of this mode's section [N m] (002 Eq. (7)-(8) or (27)-(28)); a scalar
+        angle takes the compiled quadrature (varstiff_kernel.elastic_moment: the same nodes,
+        summed in index order), an array the numpy one."""
         p = self.params
+        if isinstance(theta_rad, float):
+            from soft_gripper_ros.models.varstiff_kernel import elastic_moment
+
+            if self._scalar_section is None:
+                sec, length = self.section, p.geometry.length_m
+                self._scalar_section = (
+                    np.ascontiguousarray(sec.height_m / length, dtype=np.float64),
+                    np.ascontiguousarray(sec.height_m * sec.weight_m2, dtype=np.float64),
+                )
+            hl, hw = self._scalar_section
+            return np.float64(elastic_moment(
+                theta_rad, hl, hw, p.shear_modulus_pa, p.statics_form == "series", MIN_STRETCH
+            ))  # fmt: skip
         return elastic_moment_nm(
             theta_rad, self.section, p.geometry.length_m, p.shear_modulus_pa, p.statics_form
         )

@@ -60,6 +60,7 @@ from numpy.typing import NDArray
 from soft_gripper_ros.devices.noise import make_generator
 from soft_gripper_ros.devices.sensors import PressureTransducer, PressureTransducerConfig
 from soft_gripper_ros.devices.vacuum import VacuumDrive
+from soft_gripper_ros.models import varstiff_kernel as VK
 from soft_gripper_ros.models.constants import (
     KAPPA_AIR,
     KAPPA_CRITICAL_PRESSURE_RATIO,
@@ -77,7 +78,12 @@ from soft_gripper_ros.models.pneumatics import (
     DEFAULT_LAMINAR_RATIO,
 )
 from soft_gripper_ros.models.regulator import ISO6358_SCALE, ValveDrive
-from soft_gripper_ros.models.varstiff import VarStiffParams, VarStiffPlant, centerline_m
+from soft_gripper_ros.models.varstiff import (
+    MIN_STRETCH,
+    VarStiffParams,
+    VarStiffPlant,
+    centerline_m,
+)
 from soft_gripper_ros.sim.participants.base import Participant, TickInfo
 from soft_gripper_ros.sim.participants.bench_sensors import pressure_topic
 from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, diagnostics
@@ -338,6 +344,9 @@ class VarStiffRig:
         self.dropped = False
         """The container was lost: its mass no longer loads the finger."""
         self.probe_nm = 0.0
+        self._k_modes = {mode: self._kernel_mode(p) for mode, p in self.plants.items()}
+        VK.integrate(self.y.copy(), 0.0, self.substep_s, *self._k_modes["general"],
+                     self._kernel_rig(), np.zeros(4, dtype=np.int64), np.zeros(1))  # fmt: skip
 
     @property
     def plant(self) -> VarStiffPlant:
@@ -429,10 +438,105 @@ class VarStiffRig:
             dhose_v /= v.hose_volume_m3
         return np.array([dp_a, dp_v, omega, alpha, dlock, dhose_a, dhose_v])
 
+    def _kernel_mode(self, plant: VarStiffPlant) -> tuple[NDArray, NDArray, NDArray]:
+        """One mode's finger for :func:`~soft_gripper_ros.models.varstiff_kernel.integrate`:
+        (mp, fibre height / L0, height x area per node)."""
+        st = plant.statics
+        p = st.params
+        mp = np.zeros(VK.N_M)
+        mp[VK.M_SA] = st.air_moment_m3
+        mp[VK.M_L] = p.geometry.length_m
+        mp[VK.M_MU] = p.shear_modulus_pa
+        mp[VK.M_SERIES] = 1.0 if p.statics_form == "series" else 0.0
+        mp[VK.M_FRICTION] = 0.0 if p.mode == "general" else 1.0
+        mp[VK.M_ETA] = 1.0 if p.jamming_form == "paper" else p.module.friction_mobilisation
+        mp[VK.M_B1] = p.module.bottom_wall_m
+        mp[VK.M_B2] = p.module.cavity_height_m
+        mp[VK.M_OFFSET] = st.module_offset_m
+        mp[VK.M_R0] = p.geometry.chamber_radius_m
+        mp[VK.M_FC] = p.module.friction_coefficient
+        mp[VK.M_JAM] = plant.jam_onset_pa
+        mp[VK.M_K_CONT] = plant.container_stiffness_nm_rad
+        mp[VK.M_ANGLE] = plant.contact_angle_rad
+        mp[VK.M_C_CONT] = plant._contact_damping  # noqa: SLF001 - the model's own constant
+        mp[VK.M_DETACH] = p.load.detach_rotation_rad
+        sec = st.section
+        hl = np.ascontiguousarray(sec.height_m / p.geometry.length_m, dtype=np.float64)
+        hw = np.ascontiguousarray(sec.height_m * sec.weight_m2, dtype=np.float64)
+        return mp, hl, hw
+
+    def _kernel_rig(self) -> NDArray[np.float64]:
+        """The lines, drives, dynamics and load of the step about to run (VK.R_* layout)."""
+        plant = self.plant
+        dyn = plant.params.dynamics
+        d, v = self.valve, self.vacuum
+        r = np.zeros(VK.N_R)
+        r[VK.R_INLET_A] = self._inlet_a
+        r[VK.R_INLET_V] = self._inlet_v
+        r[VK.R_V0_A] = self._v0_a
+        r[VK.R_V_CAV] = self._v_cav
+        r[VK.R_DAMP] = dyn.damping_nm_s_rad
+        r[VK.R_INERTIA] = dyn.inertia_kg_m2
+        r[VK.R_LOCK_ROT] = dyn.lock_rotation_rad
+        r[VK.R_DYN_SUBSTEP] = dyn.substep_s
+        r[VK.R_CHARGE] = 1.0 if d.charge else 0.0
+        r[VK.R_SET] = d.set_pressure_pa
+        r[VK.R_BAND] = d.proportional_band_pa
+        r[VK.R_OFFSET] = d.relief_offset_pa
+        r[VK.R_SUPPLY] = d.supply_pressure_pa
+        r[VK.R_C_MAIN] = d.main_conductance_m3_s_pa
+        r[VK.R_C_RELIEF] = d.relief_conductance_m3_s_pa
+        r[VK.R_B] = d.critical_ratio
+        r[VK.R_HOSE] = d.hose_volume_m3
+        if v is not None:
+            r[VK.R_VAC] = 1.0
+            r[VK.R_CONNECTED] = 1.0 if v.connected else 0.0
+            r[VK.R_V_SET] = v.set_pressure_pa
+            r[VK.R_V_BAND] = v.proportional_band_pa
+            r[VK.R_V_BLEED_OFFSET] = v.bleed_offset_pa
+            r[VK.R_V_PUMP] = v.pump_pressure_pa
+            r[VK.R_V_PUMP_C] = v.pump_conductance_m3_s_pa
+            r[VK.R_V_BLEED_C] = v.bleed_conductance_m3_s_pa
+            r[VK.R_V_B] = v.critical_ratio
+            r[VK.R_V_HOSE] = v.hose_volume_m3
+        r[VK.R_MASS_MOMENT] = plant.mass_to_moment_nm(self.mass_kg) if self.mass_kg > 0.0 else 0.0
+        r[VK.R_PROBE] = self.probe_nm
+        r[VK.R_RT] = R_AIR_J_PER_KG_K * T_SOURCE_K
+        r[VK.R_KRT] = _KRT
+        r[VK.R_LAM] = _LAMINAR
+        r[VK.R_PHI_LAM] = _PHI_LAMINAR
+        r[VK.R_EA] = _EXP_A
+        r[VK.R_EB] = _EXP_B
+        r[VK.R_COEFF] = _MASS_FLOW_COEFF
+        r[VK.R_ISO] = ISO6358_SCALE
+        r[VK.R_MIN_STRETCH] = MIN_STRETCH
+        return r
+
     def step(self, dt_s: float) -> None:
         """Advance ``dt_s`` with the drives held (fixed RK4 substeps; lock clipped to its
         capacity after each, as :meth:`VarStiffPlant.step`); a container lost on the way drops
-        its mass."""
+        its mass. One compiled call (:mod:`soft_gripper_ros.models.varstiff_kernel`, the
+        arithmetic of :meth:`derivatives` and :meth:`step_python`, the reference)."""
+        substeps(dt_s, self.substep_s)  # validates dt_s; the kernel splits it alike
+        plant = self.plant
+        mp, hl, hw = self._k_modes[_MODES[self.module_attached]]
+        flags = np.array(
+            [self.container, self.gripped, self.dropped, plant.container_present], dtype=np.int64
+        )
+        times = np.array([self.t_s])
+        y = self.y.copy()
+        VK.integrate(y, float(dt_s), self.substep_s, mp, hl, hw, self._kernel_rig(), flags, times)
+        self.y = y
+        self.t_s = float(times[0])
+        self.gripped = bool(flags[VK.F_GRIPPED])
+        if flags[VK.F_DROPPED] and not self.dropped:
+            self.dropped = True
+            plant.set_container(False)
+        plant.set_state(self.y[:5])
+
+    def step_python(self, dt_s: float) -> None:
+        """:meth:`step` in Python (``rk4_step`` on :meth:`derivatives`): the reference the
+        compiled step is tested against."""
         plant = self.plant
         for h in substeps(dt_s, self.substep_s):
             self.y = rk4_step(self.derivatives, self.t_s, self.y, h)
