@@ -500,19 +500,12 @@ def rodas3(t_rhs_s: float) -> None:
         JM.jacobian(y, st.jac, st.off, rep.km.fp, rep.drives[k], *rep.args)
 
     t_jac = best_of(jac_call)
-    rw = st.rw
-    nb = R.N_B
-    gd, s_ = rw[: 3 * n_pt], np.empty((3, 15, 15))
-    spiv, xf, qf = np.empty((3, 15), np.int64), np.empty((3, 15, nb)), np.empty((3, 3, 15))
-    bm, bpiv, pc = np.empty((nb, nb)), np.empty(nb, np.int64), np.empty(9)
-    act, rr, tmp = np.empty((3, n_pt), np.int64), np.empty((3, 3), np.int64), np.empty(400)
+    *fac, tmp = R.factor_buffers(n_pt)
     b, u = np.ones(n), np.empty(n)
-    fac_args = (st.jac, st.off, 2.5e-3, n, n_pt, rep.km.joint_chamber, gd, s_, spiv, xf, qf, bm,
-                bpiv, pc, act, rr, tmp)  # fmt: skip
+    fac_args = (st.jac, st.off, 2.5e-3, n, n_pt, rep.km.joint_chamber, *fac, tmp)
     R.factor(*fac_args)
     t_factor = best_of(lambda: R.factor(*fac_args))
-    sol_args = (st.jac, st.off, 2.5e-3, n, n_pt, gd, s_, spiv, xf, qf, bm, bpiv, pc, act, rr, b, u,
-                tmp)  # fmt: skip
+    sol_args = (st.jac, st.off, 2.5e-3, n, n_pt, *fac, b, u, tmp)
     t_solve = best_of(lambda: R.solve(*sol_args))
     print(
         f"\n== 6. the compiled RODAS3 over the whole replay (0-{span:.1f} s)\n  costs at a load-test"

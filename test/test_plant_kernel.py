@@ -328,3 +328,19 @@ def test_compiled_outputs_equal_numpy_free_and_in_contact(params) -> None:  # no
         compare_outputs(plant)
         contact_seen += int(plant.outputs().in_contact.sum())
     assert contact_seen >= 3 and plant.outputs().grip_capacity_n > 0.0
+
+
+def test_compiled_substep_plan_equals_integrators_substeps() -> None:
+    """compiled_steps.substep_plan (every kernel's split) cuts dt as integrators.substeps."""
+    from soft_gripper_ros.models.compiled_steps import substep_plan
+    from soft_gripper_ros.models.integrators import substeps
+
+    cases = [(0.0, 1e-3), (0.01, 1e-3), (0.0037, 1e-3), (0.01 + 1e-13, 1e-3), (0.01 - 1e-13, 1e-3),
+             (5e-4, 1e-3), (1.0, 2e-3), (0.3, 7e-4)]  # fmt: skip
+    for dt, h in cases:
+        want = substeps(dt, h)
+        steps, last = substep_plan(dt, h)
+        assert steps == len(want), (dt, h)
+        if want:
+            assert want[:-1] == [h] * (steps - 1)
+            assert last == want[-1], (dt, h, last, want[-1])

@@ -44,12 +44,7 @@ def test_structured_solve_equals_the_dense_solve(replay, g: float) -> None:  # n
     JM.jacobian(x, st.jac, st.off, km.fp, drive, *km.args())
     dense = JM.dense(st.jac, st.off, n, n_pt, km.joint_chamber)
     assert (np.abs(dense[103:196, 10:100]).sum(axis=1) > 0).sum() > 20  # fingers in contact
-    nb = R.N_B
-    fac = (np.empty(3 * n_pt), np.empty((3, 15, 15)), np.empty((3, 15), np.int64),
-           np.empty((3, 15, nb)), np.empty((3, 3, 15)), np.empty((nb, nb)),
-           np.empty(nb, np.int64), np.empty(9), np.empty((3, n_pt), np.int64),
-           np.empty((3, 3), np.int64))  # fmt: skip
-    tmp = np.empty(400)
+    *fac, tmp = R.factor_buffers(n_pt)
     R.factor(st.jac, st.off, g, n, n_pt, km.joint_chamber, *fac, tmp)
     b = np.random.default_rng(0).standard_normal(n)
     u = np.empty(n)

@@ -19,20 +19,17 @@ relief offset, critical ratio b, supply pressure [Pa], main and relief conductan
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from soft_gripper_ros.models.compiled_steps import substep_plan
 from soft_gripper_ros.models.constants import KAPPA_AIR, P_ATM_PA
 from soft_gripper_ros.models.egripper_kernel import _iso6358, _orifice
 
 # per-actuator and per-channel columns
 A_CHANNEL, A_CHARGE, A_PATH, A_SC, A_V0, A_WN, A_ZETA = range(7)
 C_SET, C_BAND, C_OFFSET, C_B, C_SUPPLY, C_MAIN, C_RELIEF, C_VHOSE = range(8)
-
-_SUBSTEP_TOLERANCE = 1.0e-9  # integrators._SUBSTEP_TOLERANCE
 
 
 @njit(cache=True, error_model="numpy")
@@ -104,15 +101,7 @@ def integrate(
     as ``integrators.substeps``); returns the number of substeps."""
     if dt == 0.0:
         return 0
-    n_full = int(math.floor(dt / h + _SUBSTEP_TOLERANCE))
-    rest = dt - n_full * h
-    steps = n_full
-    last = h
-    if rest > _SUBSTEP_TOLERANCE * h:
-        steps = n_full + 1
-        last = rest
-    elif n_full > 0:
-        last = h + rest
+    steps, last = substep_plan(dt, h)
     m = x.shape[0]
     k1 = np.empty(m)
     k2 = np.empty(m)

@@ -46,6 +46,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from soft_gripper_ros.models.compiled_steps import substep_plan
+
 if TYPE_CHECKING:  # pragma: no cover
     from soft_gripper_ros.models.dea_plant import DEAGripperPlant
 
@@ -84,9 +86,6 @@ O_A_M1 = 1  # alpha_i - 1
 O_MA_M1 = 2  # -alpha_i - 1
 O_C = 3  # lambda_2 ** -alpha_i
 N_O = 4
-
-_SUBSTEP_TOLERANCE = 1.0e-9
-"""Same as ``integrators._SUBSTEP_TOLERANCE``."""
 
 STATUS_OK = 0
 STATUS_NON_FINITE = 1
@@ -228,15 +227,7 @@ def advance(
     h = fp[F_SUBSTEP]
     if dt == 0.0:
         return STATUS_OK, t
-    n_full = int(math.floor(dt / h + _SUBSTEP_TOLERANCE))
-    rest = dt - n_full * h
-    steps = n_full
-    last = h
-    if rest > _SUBSTEP_TOLERANCE * h:
-        steps = n_full + 1
-        last = rest
-    elif n_full > 0:
-        last = h + rest
+    steps, last = substep_plan(dt, h)
     k1 = work[0]
     k2 = work[1]
     k3 = work[2]

@@ -37,6 +37,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from soft_gripper_ros.models.compiled_steps import substep_plan
 from soft_gripper_ros.models.constants import KAPPA_AIR, KAPPA_CRITICAL_PRESSURE_RATIO, P_ATM_PA
 from soft_gripper_ros.models.pneumatics import _EXP_A, _EXP_B, _MASS_FLOW_COEFF
 from soft_gripper_ros.models.regulator import ISO6358_SCALE
@@ -637,15 +638,6 @@ def apply_drive(drive: NDArray[np.float64], chamber: NDArray[np.float64]) -> Non
 
 
 @njit(cache=True, error_model="numpy")
-def _n_substeps(dt: float, h: float) -> tuple[int, float]:
-    """integrators.substeps as (number of full steps, last step) without a list."""
-    tol = 1.0e-9
-    n_full = int(math.floor(dt / h + tol))
-    rest = dt - n_full * h
-    return n_full, rest
-
-
-@njit(cache=True, error_model="numpy")
 def integrate(
     x: NDArray[np.float64],
     dt: float,
@@ -673,15 +665,7 @@ def integrate(
     h = fp[F_H_FREE]
     if fp[F_H_CONTACT] < h and near_contact(x, fp, link_len, pt_link, pt_local):
         h = fp[F_H_CONTACT]
-    n_full, rest = _n_substeps(dt, h)
-    tol = 1.0e-9
-    steps = n_full
-    last = h
-    if rest > tol * h:
-        steps = n_full + 1
-        last = rest
-    elif n_full > 0:
-        last = h + rest
+    steps, last = substep_plan(dt, h)
     k1 = np.empty(n)
     k2 = np.empty(n)
     k3 = np.empty(n)

@@ -162,7 +162,6 @@ def factor(
             bm[npr + r, N_CH + c] -= g * jac[oR + r * n + I_MECH + 3 + N_F * n_pt + c]
     for c in range(9):
         pcoef[c] = g2 * jac[oPTH + c] + g * jac[oPW + c]
-    cols = tmp[0:N_B]
     for f in range(N_F):
         # which bristles couple (a nonzero column of C or row of D / E)
         for i in range(n_pt):
@@ -255,8 +254,6 @@ def factor(
                 bm[npr + r, npr] -= g2 * w * jac[oZR + zi * 2]
                 bm[npr + r, npr + 1] -= g2 * w * jac[oZR + zi * 2 + 1]
         # the border rows through u_omega = y0 + X v
-        for c in range(N_B):
-            cols[c] = 0.0
         for seg in range(3):
             ch = 3 * f + seg
             j0 = (2 - seg) * 5  # the five joints of segment seg (rhs: seg = 2 - j // 5)
@@ -418,8 +415,8 @@ def integrate_rodas3(
     ri: NDArray[np.int64],
 ) -> None:
     """Advance ``x`` in place by ``dt`` with the drives held (as :func:`egripper_kernel.
-    integrate`), adaptive RODAS3 (module doc). ``hstate`` (2,) carries the proposed step and
-    the last error across calls (zeros: start at dt / 4). ``counts`` += (accepted, rejected,
+    integrate`), adaptive RODAS3 (module doc). ``hstate`` (1,) carries the proposed step
+    across calls (0: start at dt / 4). ``counts`` += (accepted, rejected,
     Jacobians, evaluations). ``rw``, ``ri``: scratch of :func:`work_sizes`. Error per step: RMS
     of U_4 / (atol + rtol max(|y|, |y_new|)) <= 1."""
     n = x.shape[0]
@@ -522,13 +519,31 @@ def integrate_rodas3(
             # the steps here: the error is far below 1 between the events)
             fac = SAFETY * max(err, 1e-10) ** (-1.0 / 3.0)
             h_new = hs * min(GROW, max(0.2, fac))
-            hstate[1] = err
             if not last or h_new < h:
                 h = h_new
         else:
             counts[1] += 1
             h = hs * max(0.1, SAFETY * err ** (-1.0 / 3.0))
     hstate[0] = h
+
+
+def factor_buffers(n_pt: int) -> tuple[NDArray, ...]:
+    """Fresh arrays for :func:`factor` and :func:`solve` called directly (tests, measurements):
+    (gd, s, spiv, x_f, q_f, bm, bpiv, pcoef, active, rig_rows) in their argument order, and
+    the scratch ``tmp`` last."""
+    return (
+        np.empty(N_F * n_pt),
+        np.empty((N_F, J_F, J_F)),
+        np.empty((N_F, J_F), dtype=np.int64),
+        np.empty((N_F, J_F, N_B)),
+        np.empty((N_F, 3, J_F)),
+        np.empty((N_B, N_B)),
+        np.empty(N_B, dtype=np.int64),
+        np.empty(9),
+        np.empty((N_F, n_pt), dtype=np.int64),
+        np.empty((N_F, 3), dtype=np.int64),
+        np.empty(400),
+    )
 
 
 def work_sizes(n: int, n_pt: int) -> tuple[int, int]:
@@ -548,7 +563,7 @@ class Rodas3State:
         self.jac = np.zeros(int(self.off[-1]))
         self.rtol = float(rtol)
         self.atol = np.ascontiguousarray(atol, dtype=np.float64)
-        self.hstate = np.zeros(2)
+        self.hstate = np.zeros(1)
         self.counts = np.zeros(4, dtype=np.int64)
         nf, ni = work_sizes(n, n_pt)
         self.rw = np.zeros(nf)
@@ -604,43 +619,6 @@ def integrate_schedule_rodas3(
                          off, jac, atol, rtol, hstate, counts, rw, ri)  # fmt: skip
         for i in range(N_J):
             theta_out[k, i] = x[I_THETA + i]
-    return counts[0] - start
-
-
-@njit(cache=True, error_model="numpy")
-def integrate_batch_rodas3(
-    xs: NDArray[np.float64],
-    dt: float,
-    fp: NDArray[np.float64],
-    drives: NDArray[np.float64],
-    ports: NDArray[np.float64],
-    chamber: NDArray[np.float64],
-    joint: NDArray[np.float64],
-    joint_chamber: NDArray[np.int64],
-    quad_yl: NDArray[np.float64],
-    quad_wy: NDArray[np.float64],
-    link_len: NDArray[np.float64],
-    pt_link: NDArray[np.int64],
-    pt_local: NDArray[np.float64],
-    work: NDArray[np.float64],
-    tab: NDArray[np.float64],
-    joint_type: NDArray[np.int64],
-    off: NDArray[np.int64],
-    jac: NDArray[np.float64],
-    atol: NDArray[np.float64],
-    rtol: float,
-    hstates: NDArray[np.float64],
-    counts: NDArray[np.int64],
-    rw: NDArray[np.float64],
-    ri: NDArray[np.int64],
-) -> int:
-    """:func:`integrate_rodas3` for N grippers (``xs`` (N, n), ``drives`` (N, 4, 11), each its
-    own step proposal ``hstates`` (N, 2)); returns the accepted steps."""
-    start = counts[0]
-    for g in range(xs.shape[0]):
-        integrate_rodas3(xs[g], dt, fp, drives[g], ports, chamber, joint, joint_chamber,
-                         quad_yl, quad_wy, link_len, pt_link, pt_local, work, tab, joint_type,
-                         off, jac, atol, rtol, hstates[g], counts, rw, ri)  # fmt: skip
     return counts[0] - start
 
 

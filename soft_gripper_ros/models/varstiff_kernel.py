@@ -27,6 +27,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from soft_gripper_ros.models.compiled_steps import substep_plan
 from soft_gripper_ros.models.constants import KAPPA_AIR, KAPPA_CRITICAL_PRESSURE_RATIO, P_ATM_PA
 
 (M_SA, M_L, M_MU, M_SERIES, M_FRICTION, M_ETA, M_B1, M_B2, M_OFFSET, M_R0, M_FC, M_JAM,
@@ -37,8 +38,6 @@ from soft_gripper_ros.models.constants import KAPPA_AIR, KAPPA_CRITICAL_PRESSURE
  R_V_B, R_V_HOSE, R_MASS_MOMENT, R_PROBE, R_RT, R_KRT, R_LAM, R_PHI_LAM, R_EA, R_EB, R_COEFF,
  R_ISO, R_MIN_STRETCH, N_R) = range(39)  # fmt: skip
 F_CONTAINER, F_GRIPPED, F_DROPPED, F_PRESENT = range(4)
-
-_SUBSTEP_TOLERANCE = 1.0e-9  # integrators._SUBSTEP_TOLERANCE
 
 
 @njit(cache=True, error_model="numpy")
@@ -210,15 +209,7 @@ def integrate(y: NDArray[np.float64], dt: float, h: float, mp: NDArray[np.float6
     Returns the number of substeps."""
     if dt == 0.0:
         return 0
-    n_full = int(math.floor(dt / h + _SUBSTEP_TOLERANCE))
-    rest = dt - n_full * h
-    steps = n_full
-    last = h
-    if rest > _SUBSTEP_TOLERANCE * h:
-        steps = n_full + 1
-        last = rest
-    elif n_full > 0:
-        last = h + rest
+    steps, last = substep_plan(dt, h)
     k1 = np.empty(7)
     k2 = np.empty(7)
     k3 = np.empty(7)

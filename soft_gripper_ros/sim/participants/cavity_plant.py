@@ -195,9 +195,7 @@ class CavityStand:
         self.time_s = 0.0
         self.x = self.initial_state()
         self._units_cache: dict[tuple[int, bytes], NDArray[np.float64]] = {}
-        # load (or compile) the compiled step now, not inside the first tick (a zero step)
-        integrate(self.x.copy(), 0.0, float(self.substep_s), self._nc, self._k_act,
-                  self._k_table, float(self._dp), self._k_chan, _KERNEL_CONSTS)  # fmt: skip
+        self._integrate(self.x.copy(), 0.0)  # load (or compile) the kernel now, not in a tick
 
     # -- state ------------------------------------------------------------------------------
     def initial_state(self) -> NDArray[np.float64]:
@@ -352,11 +350,14 @@ class CavityStand:
         reference)."""
         steps = substeps(dt_s, self.substep_s)  # validates dt_s; the kernel splits it alike
         x = self.x.copy()
-        integrate(x, float(dt_s), float(self.substep_s), self._nc, self._k_act,
-                  self._k_table, float(self._dp), self._k_chan, _KERNEL_CONSTS)  # fmt: skip
+        self._integrate(x, float(dt_s))
         self.x = x
         for h in steps:
             self.time_s += h
+
+    def _integrate(self, x: NDArray[np.float64], dt_s: float) -> None:
+        integrate(x, dt_s, float(self.substep_s), self._nc, self._k_act, self._k_table,
+                  float(self._dp), self._k_chan, _KERNEL_CONSTS)  # fmt: skip
 
     def step_python(self, dt_s: float) -> None:
         """:meth:`step` in Python (``rk4_step`` on :meth:`fast_derivatives`): the reference

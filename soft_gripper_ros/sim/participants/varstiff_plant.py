@@ -345,8 +345,10 @@ class VarStiffRig:
         """The container was lost: its mass no longer loads the finger."""
         self.probe_nm = 0.0
         self._k_modes = {mode: self._kernel_mode(p) for mode, p in self.plants.items()}
+        self._k_rig = self._kernel_constants()
+        # load (or compile) the kernel now, not inside the first tick (a zero step)
         VK.integrate(self.y.copy(), 0.0, self.substep_s, *self._k_modes["general"],
-                     self._kernel_rig(), np.zeros(4, dtype=np.int64), np.zeros(1))  # fmt: skip
+                     self._k_rig, np.zeros(4, dtype=np.int64), np.zeros(1))  # fmt: skip
 
     @property
     def plant(self) -> VarStiffPlant:
@@ -465,16 +467,32 @@ class VarStiffRig:
         hw = np.ascontiguousarray(sec.height_m * sec.weight_m2, dtype=np.float64)
         return mp, hl, hw
 
-    def _kernel_rig(self) -> NDArray[np.float64]:
-        """The lines, drives, dynamics and load of the step about to run (VK.R_* layout)."""
-        plant = self.plant
-        dyn = plant.params.dynamics
-        d, v = self.valve, self.vacuum
+    def _kernel_constants(self) -> NDArray[np.float64]:
+        """The kernel's rig array (VK.R_* layout) with what never changes filled in: the lines'
+        volumes and inlets, the gas and flow-law constants; :meth:`_kernel_rig` fills the rest
+        before each step."""
         r = np.zeros(VK.N_R)
         r[VK.R_INLET_A] = self._inlet_a
         r[VK.R_INLET_V] = self._inlet_v
         r[VK.R_V0_A] = self._v0_a
         r[VK.R_V_CAV] = self._v_cav
+        r[VK.R_RT] = R_AIR_J_PER_KG_K * T_SOURCE_K
+        r[VK.R_KRT] = _KRT
+        r[VK.R_LAM] = _LAMINAR
+        r[VK.R_PHI_LAM] = _PHI_LAMINAR
+        r[VK.R_EA] = _EXP_A
+        r[VK.R_EB] = _EXP_B
+        r[VK.R_COEFF] = _MASS_FLOW_COEFF
+        r[VK.R_ISO] = ISO6358_SCALE
+        r[VK.R_MIN_STRETCH] = MIN_STRETCH
+        return r
+
+    def _kernel_rig(self) -> NDArray[np.float64]:
+        """The rig array with the drives, dynamics and load of the step about to run."""
+        plant = self.plant
+        dyn = plant.params.dynamics
+        d, v = self.valve, self.vacuum
+        r = self._k_rig
         r[VK.R_DAMP] = dyn.damping_nm_s_rad
         r[VK.R_INERTIA] = dyn.inertia_kg_m2
         r[VK.R_LOCK_ROT] = dyn.lock_rotation_rad
@@ -488,8 +506,8 @@ class VarStiffRig:
         r[VK.R_C_RELIEF] = d.relief_conductance_m3_s_pa
         r[VK.R_B] = d.critical_ratio
         r[VK.R_HOSE] = d.hose_volume_m3
+        r[VK.R_VAC] = 0.0 if v is None else 1.0
         if v is not None:
-            r[VK.R_VAC] = 1.0
             r[VK.R_CONNECTED] = 1.0 if v.connected else 0.0
             r[VK.R_V_SET] = v.set_pressure_pa
             r[VK.R_V_BAND] = v.proportional_band_pa
@@ -501,15 +519,6 @@ class VarStiffRig:
             r[VK.R_V_HOSE] = v.hose_volume_m3
         r[VK.R_MASS_MOMENT] = plant.mass_to_moment_nm(self.mass_kg) if self.mass_kg > 0.0 else 0.0
         r[VK.R_PROBE] = self.probe_nm
-        r[VK.R_RT] = R_AIR_J_PER_KG_K * T_SOURCE_K
-        r[VK.R_KRT] = _KRT
-        r[VK.R_LAM] = _LAMINAR
-        r[VK.R_PHI_LAM] = _PHI_LAMINAR
-        r[VK.R_EA] = _EXP_A
-        r[VK.R_EB] = _EXP_B
-        r[VK.R_COEFF] = _MASS_FLOW_COEFF
-        r[VK.R_ISO] = ISO6358_SCALE
-        r[VK.R_MIN_STRETCH] = MIN_STRETCH
         return r
 
     def step(self, dt_s: float) -> None:
