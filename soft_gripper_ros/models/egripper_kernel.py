@@ -118,6 +118,32 @@ _EA = _EXP_A
 _EB = _EXP_B
 _ISO = ISO6358_SCALE
 
+# ---- scratch layout of ``work`` (rhs, _joint_torques, _mechanics; contact_outputs' state
+# derivative goes to work[2000:], so n_pt <= MAX_POINTS keeps the point arrays below it)
+W_SEG_THETA = 0
+W_SEG_OMEGA = 9
+W_FLOW = 18
+W_TO_HOSE = 28
+W_TORQUE = 32
+W_U_RE = 100
+W_U_IM = 115
+W_CH_RE = 130
+W_CH_IM = 146
+W_DU_RE = 162
+W_DU_IM = 177
+W_DC_RE = 192
+W_DC_IM = 208
+W_FL_RE = 224
+W_FL_IM = 239
+W_ML = 254
+W_TAB_B1 = 270
+W_TAB_B2 = 315
+W_TAB_U = 360
+W_TAB_PIECE = 405
+W_Q_RE = 450
+MAX_POINTS = 700
+"""Contact points per finger the scratch layout holds (W_Q_RE + 2 P <= 2000)."""
+
 
 @njit(cache=True, error_model="numpy")
 def _orifice(p_a: float, p_b: float, area: float, lam: float, phi_lam: float) -> float:
@@ -187,30 +213,27 @@ def rhs(
     krt = fp[F_KRT]
     lam = fp[F_LAM_RATIO]
     phi_lam = fp[F_PHI_LAM]
-    # ---- segment angles and rates (001 Eq. (14))
-    theta_seg = work[0:9]
-    omega_seg = work[9:18]
+    # ---- segment angles and rates (001 Eq. (14)) at work[W_SEG_THETA:], work[W_SEG_OMEGA:]
     for c in range(9):
-        theta_seg[c] = 0.0
-        omega_seg[c] = 0.0
+        work[W_SEG_THETA + c] = 0.0
+        work[W_SEG_OMEGA + c] = 0.0
     for f in range(N_F):
         for j in range(J_F):
             seg = 2 - j // 5
-            theta_seg[3 * f + seg] += x[I_THETA + f * J_F + j]
-            omega_seg[3 * f + seg] += x[I_OMEGA + f * J_F + j]
-    # ---- pneumatics: net mass inflow per chamber, hoses
-    flow = work[18:28]
-    to_hose = work[28:32]
+            work[W_SEG_THETA + 3 * f + seg] += x[I_THETA + f * J_F + j]
+            work[W_SEG_OMEGA + 3 * f + seg] += x[I_OMEGA + f * J_F + j]
+    # ---- pneumatics: net mass inflow per chamber (work[W_FLOW:]), to the hoses (W_TO_HOSE)
     for k in range(N_HOSE):
-        to_hose[k] = 0.0
+        work[W_TO_HOSE + k] = 0.0
     if fp[F_MODE_PORTS] > 0.5:
         for c in range(N_CH):
             pc = x[c]
-            flow[c] = _orifice(ports[c, 0], pc, ports[c, 1], lam, phi_lam) + _orifice(
+            q = _orifice(ports[c, 0], pc, ports[c, 1], lam, phi_lam) + _orifice(
                 ports[c, 2], pc, ports[c, 3], lam, phi_lam
             )
             if chamber[c, 7] > 0.0:
-                flow[c] += _orifice(_PATM, pc, chamber[c, 7], lam, phi_lam)
+                q += _orifice(_PATM, pc, chamber[c, 7], lam, phi_lam)
+            work[W_FLOW + c] = q
         for k in range(N_HOSE):
             out[i_hose + k] = 0.0
     else:
@@ -218,12 +241,12 @@ def rhs(
             k = int(chamber[c, 4])
             if chamber[c, 3] > 0.5:
                 q = _orifice(x[i_hose + k], x[c], chamber[c, 2], lam, phi_lam)
-                to_hose[k] += q
+                work[W_TO_HOSE + k] += q
             else:
                 q = _orifice(_PATM, x[c], chamber[c, 2], lam, phi_lam)
             if chamber[c, 7] > 0.0:  # leak to atmosphere (EGripperPlant.set_leak_area_m2)
                 q += _orifice(_PATM, x[c], chamber[c, 7], lam, phi_lam)
-            flow[c] = q
+            work[W_FLOW + c] = q
         for k in range(N_HOSE):
             ph = x[i_hose + k]
             err = drive[k, D_SET] - ph
@@ -232,57 +255,114 @@ def rhs(
             u_r = min(max((-err - drive[k, D_OFFSET]) / band, 0.0), 1.0)
             main = u_s * _iso6358(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)
             relief = u_r * _iso6358(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)
-            out[i_hose + k] = krt * (main - relief - to_hose[k]) / drive[k, D_VOL]
+            out[i_hose + k] = krt * (main - relief - work[W_TO_HOSE + k]) / drive[k, D_VOL]
     # 001 Eq. (19)
     for c in range(N_CH):
         vol = chamber[c, 0]
-        dp = krt * flow[c]
+        dp = krt * work[W_FLOW + c]
         if c < 9:
-            vol += chamber[c, 1] * theta_seg[c]
-            dp -= _KAPPA * x[c] * (chamber[c, 1] * omega_seg[c])
+            vol += chamber[c, 1] * work[W_SEG_THETA + c]
+            dp -= _KAPPA * x[c] * (chamber[c, 1] * work[W_SEG_OMEGA + c])
         out[c] = dp / vol
-    # ---- joint torques: M_p - M_theta (Eq. (9), (10)-(12) at 5 theta_i)
-    torque = work[32:77]
+    # ---- joint torques M_p - M_theta (Eq. (9), (10)-(12) at 5 theta_i) into work[W_TORQUE:]
+    _joint_torques(x, fp, joint, joint_chamber, quad_yl, quad_wy, tab, joint_type, work)
+    pull = max(x[9] - _PATM, 0.0) * fp[F_PISTON]
+    _mechanics(x, out, fp, link_len, pt_link, pt_local, pull, work, W_TORQUE, work, n_pt, work[:0])
+    for i in range(N_J):
+        om = x[I_OMEGA + i]
+        out[I_THETA + i] = om
+        out[I_OMEGA + i] = (work[W_TORQUE + i] - joint[i, 1] * om) / joint[i, 0]
+
+
+@njit(cache=True, error_model="numpy")
+def _joint_torques(
+    x: NDArray[np.float64],
+    fp: NDArray[np.float64],
+    joint: NDArray[np.float64],
+    joint_chamber: NDArray[np.int64],
+    quad_yl: NDArray[np.float64],
+    quad_wy: NDArray[np.float64],
+    tab: NDArray[np.float64],
+    joint_type: NDArray[np.int64],
+    work: NDArray[np.float64],
+) -> None:
+    """The pressure moment minus the resistance moment of each joint into ``work[W_TORQUE:]``.
+
+    M_theta(theta) from the Chebyshev (Clenshaw) pieces of the table, accurate to ~1e-15
+    (:meth:`KernelModel._build_table`); joints outside the table take the wall quadrature. The
+    45 recurrences run as nine groups of five independent chains held in registers (the
+    processor overlaps them; one chain alone waits on each step's multiply and adds), each
+    chain the same operations in the same order as one scalar recurrence."""
+    lo = fp[F_TAB_LO]
+    width = fp[F_TAB_W]
+    n_tab = int(fp[F_TAB_N])
+    deg = tab.shape[2] - 1
+    for i in range(N_J):
+        th = x[I_THETA + i]
+        piece = int(math.floor((th - lo) / width))
+        if 0 <= piece < n_tab:
+            work[W_TAB_PIECE + i] = piece
+            work[W_TAB_U + i] = 2.0 * (th - (lo + piece * width)) / width - 1.0
+        else:
+            work[W_TAB_PIECE + i] = -1.0
+            work[W_TAB_U + i] = 0.0
+    for g in range(N_J // 5):
+        i0 = 5 * g
+        t0 = joint_type[i0]
+        t1 = joint_type[i0 + 1]
+        t2 = joint_type[i0 + 2]
+        t3 = joint_type[i0 + 3]
+        t4 = joint_type[i0 + 4]
+        p0 = max(int(work[W_TAB_PIECE + i0]), 0)  # (a joint outside: piece 0, result unused)
+        p1 = max(int(work[W_TAB_PIECE + i0 + 1]), 0)
+        p2 = max(int(work[W_TAB_PIECE + i0 + 2]), 0)
+        p3 = max(int(work[W_TAB_PIECE + i0 + 3]), 0)
+        p4 = max(int(work[W_TAB_PIECE + i0 + 4]), 0)
+        v0 = 2.0 * work[W_TAB_U + i0]
+        v1 = 2.0 * work[W_TAB_U + i0 + 1]
+        v2 = 2.0 * work[W_TAB_U + i0 + 2]
+        v3 = 2.0 * work[W_TAB_U + i0 + 3]
+        v4 = 2.0 * work[W_TAB_U + i0 + 4]
+        a0 = a1 = a2 = a3 = a4 = 0.0  # b_{k+1}
+        c0 = c1 = c2 = c3 = c4 = 0.0  # b_{k+2}
+        for k in range(deg, 0, -1):
+            n0 = tab[t0, p0, k] + v0 * a0 - c0
+            n1 = tab[t1, p1, k] + v1 * a1 - c1
+            n2 = tab[t2, p2, k] + v2 * a2 - c2
+            n3 = tab[t3, p3, k] + v3 * a3 - c3
+            n4 = tab[t4, p4, k] + v4 * a4 - c4
+            c0 = a0
+            c1 = a1
+            c2 = a2
+            c3 = a3
+            c4 = a4
+            a0 = n0
+            a1 = n1
+            a2 = n2
+            a3 = n3
+            a4 = n4
+        work[W_TAB_B1 + i0] = a0
+        work[W_TAB_B1 + i0 + 1] = a1
+        work[W_TAB_B1 + i0 + 2] = a2
+        work[W_TAB_B1 + i0 + 3] = a3
+        work[W_TAB_B1 + i0 + 4] = a4
+        work[W_TAB_B2 + i0] = c0
+        work[W_TAB_B2 + i0 + 1] = c1
+        work[W_TAB_B2 + i0 + 2] = c2
+        work[W_TAB_B2 + i0 + 3] = c3
+        work[W_TAB_B2 + i0 + 4] = c4
     c10 = fp[F_C10]
     c20 = fp[F_C20]
     c30 = fp[F_C30]
     paper = fp[F_PAPER] > 0.5
     floor = fp[F_LAM_FLOOR]
     n_q = quad_yl.shape[1]
-    lo = fp[F_TAB_LO]
-    width = fp[F_TAB_W]
-    n_tab = int(fp[F_TAB_N])
-    deg = tab.shape[2] - 1
-    # Chebyshev (Clenshaw) pieces of M_theta(theta), accurate to ~1e-15 (module doc); the
-    # recurrences of the 45 joints run interleaved (independent chains), joints outside the
-    # table take the quadrature
-    tb1 = work[400:445]
-    tb2 = work[445:490]
-    tu = work[490:535]
-    tpiece = work[535:580]
     for i in range(N_J):
-        th = x[I_THETA + i]
-        piece = int(math.floor((th - lo) / width))
-        tb1[i] = 0.0
-        tb2[i] = 0.0
-        if 0 <= piece < n_tab:
-            tpiece[i] = piece
-            tu[i] = 2.0 * (th - (lo + piece * width)) / width - 1.0
-        else:
-            tpiece[i] = -1.0
-            tu[i] = 0.0
-    for k in range(deg, 0, -1):
-        for i in range(N_J):
-            pc = int(tpiece[i])
-            if pc >= 0:
-                b0 = tab[joint_type[i], pc, k] + 2.0 * tu[i] * tb1[i] - tb2[i]
-                tb2[i] = tb1[i]
-                tb1[i] = b0
-    for i in range(N_J):
-        pc = int(tpiece[i])
+        pc = int(work[W_TAB_PIECE + i])
         if pc >= 0:
-            m = tab[joint_type[i], pc, 0] + tu[i] * tb1[i] - tb2[i]
-            torque[i] = (x[joint_chamber[i]] - _PATM) * joint[i, 2] - m
+            u = work[W_TAB_U + i]
+            m = tab[joint_type[i], pc, 0] + u * work[W_TAB_B1 + i] - work[W_TAB_B2 + i]
+            work[W_TORQUE + i] = (x[joint_chamber[i]] - _PATM) * joint[i, 2] - m
             continue
         th = x[I_THETA + i]
         m = 0.0
@@ -300,13 +380,7 @@ def rhs(
                 w1 = c10 + xx * (2.0 * c20 + 3.0 * c30 * xx)
                 stress = 2.0 * (s - inv2 / s) * w1
             m += stress * quad_wy[i, q]
-        torque[i] = (x[joint_chamber[i]] - _PATM) * joint[i, 2] - m
-    pull = max(x[9] - _PATM, 0.0) * fp[F_PISTON]
-    _mechanics(x, out, fp, link_len, pt_link, pt_local, pull, torque, work, n_pt, work[:0])
-    for i in range(N_J):
-        om = x[I_OMEGA + i]
-        out[I_THETA + i] = om
-        out[I_OMEGA + i] = (torque[i] - joint[i, 1] * om) / joint[i, 0]
+        work[W_TORQUE + i] = (x[joint_chamber[i]] - _PATM) * joint[i, 2] - m
 
 
 @njit(cache=True, error_model="numpy")
@@ -319,12 +393,16 @@ def _mechanics(
     pt_local: NDArray[np.float64],
     pull: float,
     torque: NDArray[np.float64],
+    t0: int,
     work: NDArray[np.float64],
     n_pt: int,
     rec: NDArray[np.float64],
 ) -> None:
-    """contact.GraspMechanics._core: adds the contact torques to ``torque`` (45,) and writes the
-    mechanics state derivative into ``out[100:100 + n_mech]``.
+    """contact.GraspMechanics._core: adds the contact torques to ``torque[t0:t0 + 45]`` and
+    writes the mechanics state derivative into ``out[100:100 + n_mech]``.
+
+    Scratch in ``work`` at the ``W_*`` offsets (plain indices: a numba array slice costs ~10 ns
+    in reference counting, and there were 27 per evaluation).
 
     :param rec: empty, or (:func:`rec_size`) the outputs' contact quantities, per finger f at
         ``f * (3 P + 32)``: each point's normal force [N] (0 where it does not touch), its unit
@@ -343,54 +421,47 @@ def _mechanics(
     radius = fp[F_R]
     r2 = radius * radius
     mounted = fp[F_MOUNTED] > 0.5
-    # scratch: unit (15), chain (16), per point q (P) as re/im
-    base = 100
-    u_re = work[base : base + 15]
-    u_im = work[base + 15 : base + 30]
-    ch_re = work[base + 30 : base + 46]
-    ch_im = work[base + 46 : base + 62]
-    q_re = work[base + 62 : base + 62 + n_pt]
-    q_im = work[base + 62 + n_pt : base + 62 + 2 * n_pt]
-    du_re = work[base + 62 + 2 * n_pt : base + 77 + 2 * n_pt]
-    du_im = work[base + 77 + 2 * n_pt : base + 92 + 2 * n_pt]
-    dc_re = work[base + 92 + 2 * n_pt : base + 108 + 2 * n_pt]
-    dc_im = work[base + 108 + 2 * n_pt : base + 124 + 2 * n_pt]
-    fl_re = work[base + 124 + 2 * n_pt : base + 139 + 2 * n_pt]  # per-link force sums
-    fl_im = work[base + 139 + 2 * n_pt : base + 154 + 2 * n_pt]
-    ml = work[base + 154 + 2 * n_pt : base + 169 + 2 * n_pt]  # per-link sum Im(conj(q) F)
+    # scratch: unit vectors (15), chain (16), their rates, per-link force sums (15), per point q
+    w_qim = W_Q_RE + n_pt
     finger_axial = 0.0
     inv_relax = 1.0 / fp[F_RELAX]
     inv_stick = 1.0 / fp[F_STICK]
     mu_s = fp[F_MU_S]
     mu_k = fp[F_MU_K]
+    recording = rec.shape[0] > 0
     for f in range(N_F):
         # positions (001 Eq. (15)-(16)) as complex numbers X + iY
         ang = 0.0
-        ch_re[0] = 0.0
-        ch_im[0] = 0.0
+        work[W_CH_RE] = 0.0
+        work[W_CH_IM] = 0.0
         for j in range(J_F):
             ang += x[I_THETA + f * J_F + j]
-            u_re[j] = math.cos(ang)
-            u_im[j] = math.sin(ang)
-            ch_re[j + 1] = ch_re[j] + link_len[j] * u_re[j]
-            ch_im[j + 1] = ch_im[j] + link_len[j] * u_im[j]
+            ur = math.cos(ang)
+            ui = math.sin(ang)
+            work[W_U_RE + j] = ur
+            work[W_U_IM + j] = ui
+            work[W_CH_RE + j + 1] = work[W_CH_RE + j] + link_len[j] * ur
+            work[W_CH_IM + j + 1] = work[W_CH_IM + j] + link_len[j] * ui
         any_touch = False
-        recording = rec.shape[0] > 0
         r0 = f * (3 * n_pt + 32)
         if recording:
             for j in range(J_F + 1):
-                rec[r0 + 3 * n_pt + j] = ch_re[j]
-                rec[r0 + 3 * n_pt + 16 + j] = ch_im[j]
+                rec[r0 + 3 * n_pt + j] = work[W_CH_RE + j]
+                rec[r0 + 3 * n_pt + 16 + j] = work[W_CH_IM + j]
             for i in range(3 * n_pt):
                 rec[r0 + i] = 0.0
         for i in range(n_pt):
             lk = pt_link[i]
             a = pt_local[i]
             bb = pt_local[n_pt + i]
-            q_re[i] = ch_re[lk] + (u_re[lk] * a - u_im[lk] * bb)
-            q_im[i] = ch_im[lk] + (u_re[lk] * bb + u_im[lk] * a)
-            dx = q_re[i] - cen_re
-            dy = q_im[i] - cen_im
+            ur = work[W_U_RE + lk]
+            ui = work[W_U_IM + lk]
+            qr = work[W_CH_RE + lk] + (ur * a - ui * bb)
+            qi = work[W_CH_IM + lk] + (ur * bb + ui * a)
+            work[W_Q_RE + i] = qr
+            work[w_qim + i] = qi
+            dx = qr - cen_re
+            dy = qi - cen_im
             if dx * dx + dy * dy < r2:
                 any_touch = True
         brow = b0 + f * n_pt
@@ -399,33 +470,39 @@ def _mechanics(
                 out[brow + i] = x[brow + i] * -inv_relax
             continue
         rate = 0.0
-        dc_re[0] = 0.0
-        dc_im[0] = 0.0
+        work[W_DC_RE] = 0.0
+        work[W_DC_IM] = 0.0
         for j in range(J_F):
             rate += x[I_OMEGA + f * J_F + j]
-            du_re[j] = -rate * u_im[j]
-            du_im[j] = rate * u_re[j]
-            dc_re[j + 1] = dc_re[j] + link_len[j] * du_re[j]
-            dc_im[j + 1] = dc_im[j] + link_len[j] * du_im[j]
-            fl_re[j] = 0.0
-            fl_im[j] = 0.0
-            ml[j] = 0.0
+            dur = -rate * work[W_U_IM + j]
+            dui = rate * work[W_U_RE + j]
+            work[W_DU_RE + j] = dur
+            work[W_DU_IM + j] = dui
+            work[W_DC_RE + j + 1] = work[W_DC_RE + j] + link_len[j] * dur
+            work[W_DC_IM + j + 1] = work[W_DC_IM + j] + link_len[j] * dui
+            work[W_FL_RE + j] = 0.0
+            work[W_FL_IM + j] = 0.0
+            work[W_ML + j] = 0.0
         fsum_re = 0.0
         fsum_im = 0.0
         for i in range(n_pt):
             lk = pt_link[i]
             a = pt_local[i]
             bb = pt_local[n_pt + i]
-            ox = q_re[i] - cen_re
-            oy = q_im[i] - cen_im
+            qr = work[W_Q_RE + i]
+            qi = work[w_qim + i]
+            ox = qr - cen_re
+            oy = qi - cen_im
             dist = math.sqrt(ox * ox + oy * oy)
             pen = radius - dist
             z = x[brow + i]
             if not pen > 0.0:
                 out[brow + i] = -z * inv_relax
                 continue
-            vq_re = dc_re[lk] + (du_re[lk] * a - du_im[lk] * bb)
-            vq_im = dc_im[lk] + (du_re[lk] * bb + du_im[lk] * a)
+            dur = work[W_DU_RE + lk]
+            dui = work[W_DU_IM + lk]
+            vq_re = work[W_DC_RE + lk] + (dur * a - dui * bb)
+            vq_im = work[W_DC_IM + lk] + (dur * bb + dui * a)
             dd = max(dist, 1e-9)
             n_re = ox / dd
             n_im = oy / dd
@@ -464,9 +541,9 @@ def _mechanics(
             # force = n (normal + i friction)
             f_re = n_re * normal - n_im * friction
             f_im = n_re * friction + n_im * normal
-            fl_re[lk] += f_re
-            fl_im[lk] += f_im
-            ml[lk] += q_re[i] * f_im - q_im[i] * f_re
+            work[W_FL_RE + lk] += f_re
+            work[W_FL_IM + lk] += f_im
+            work[W_ML + lk] += qr * f_im - qi * f_re
             fsum_re += f_re
             fsum_im += f_im
         # tau_j = sum_{link >= j} Im(conj(q) F) - Im(conj(o_j) sum_{link >= j} F)
@@ -474,10 +551,12 @@ def _mechanics(
         acc_re = 0.0
         acc_im = 0.0
         for j in range(J_F - 1, -1, -1):
-            acc_m += ml[j]
-            acc_re += fl_re[j]
-            acc_im += fl_im[j]
-            torque[f * J_F + j] += acc_m - (ch_re[j] * acc_im - ch_im[j] * acc_re)
+            acc_m += work[W_ML + j]
+            acc_re += work[W_FL_RE + j]
+            acc_im += work[W_FL_IM + j]
+            torque[t0 + f * J_F + j] += acc_m - (
+                work[W_CH_RE + j] * acc_im - work[W_CH_IM + j] * acc_re
+            )
         finger_axial -= fsum_re * ez_re + fsum_im * ez_im
     # sphere + rig (contact.GraspMechanics._core, _phase)
     if pull < fp[F_RIG_RELEASE]:
@@ -535,7 +614,7 @@ def contact_outputs(
         torque[i] = 0.0
     pull = max(x[9] - _PATM, 0.0) * fp[F_PISTON]
     scratch = work[2000 : 2000 + x.shape[0]]
-    _mechanics(x, scratch, fp, link_len, pt_link, pt_local, pull, torque, work, n_pt, rec)
+    _mechanics(x, scratch, fp, link_len, pt_link, pt_local, pull, torque, 0, work, n_pt, rec)
 
 
 @njit(cache=True, error_model="numpy")
@@ -850,6 +929,11 @@ class KernelModel:
         chamber[:, 6] = CHANNEL_MEMBERS[CHAMBER_CHANNEL_INDEX]
         joint = np.stack([plant._inertia, plant._damping, plant._joint_first_moment_m3], axis=1)
         local = mech._local_pt
+        if local.shape[0] > MAX_POINTS:
+            raise ValueError(
+                f"{local.shape[0]} contact points per finger: the compiled plant holds at most "
+                f"{MAX_POINTS} (egripper_kernel.MAX_POINTS)"
+            )
         model = cls(
             fp=fp,
             chamber=chamber,
