@@ -108,14 +108,20 @@ load_cylinder:
 integration:
   # Fixed RK4 substeps, chosen per step from the state (EGripperPlant.substep_now_s): substep_s
   # while no contact point is within contact_margin_m of the sphere, contact_substep_s near and in
-  # contact (absent = substep_s). 1e-3 s for both since session 6 (the loading cylinder's
-  # pressure mode caps substep_s at ~1.02e-3 s, EGripperPlant constructor check). Error bound, against the same model at
-  # step / 10 over the demo's sphere grasp and load test (soft-gripper benchmark,
-  # plant_angle_error_rad): 1.7e-4 rad on every joint angle (5e-4 s near contact: 4.5e-5 rad, at
-  # twice the cost); on the stiffest case, a 150 kPa step grasp, grip capacity and segment angles
-  # within 0.03 % / 0.006 % of a 4x finer step (test_egripper_plant.py asserts 0.3 %). The
-  # calibrated quantities are claimed to 10 %.
-  substep_s: 1.0e-3
+  # contact (absent = substep_s). The four hoses (regulator outlet volumes, modes of -1.3e3 to
+  # -3.0e3 1/s: RK4 alone is stable below ~0.93 ms for them) take exponential time differencing
+  # within each substep (ETDRK4, Cox and Matthews 2002: integrators.etdrk4_step), so the
+  # substep is bound by the contact mechanics (RK4 stable to 1.59-1.73 ms there) and the tip
+  # chambers (EGripperPlant constructor check: 1.51 of the 1.6 accepted at this step). 10/7 ms:
+  # seven substeps per 10 ms tick (session 10; 1 ms with RK4 on the hoses before). Error bound,
+  # against the same model at step / 10 over the demo's sphere grasp and load test
+  # (soft-gripper benchmark, plant_angle_error_rad): 3.5e-4 rad on every joint angle (1 ms with
+  # RK4 on the hoses: 1.7e-4 rad; 10/6 ms: 2.5e-2 rad, the load test's contact past its
+  # stability); on the stiffest case, a 150 kPa step grasp, grip capacity and segment angles
+  # against a 4x finer step: test_egripper_plant.py asserts 0.3 %. The calibrated quantities
+  # are claimed to 10 %.
+  substep_s: 1.4285714285714286e-3  # 10 ms / 7
+  hose_exponential: true
   contact_margin_m: 0.005
 
 # Contact/object/rig parameters: keys and provenance owned by models/contact.py

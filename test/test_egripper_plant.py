@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -14,6 +15,7 @@ from soft_gripper_ros.models.egripper import (
     CHAMBER_NAMES,
     JOINT_SEGMENT,
     JOINT_TO_SEGMENT_SUM,
+    MAX_PRESSURE_STIFFNESS_STEP,
     N_PLANT_STATES,
     EGripperParams,
     EGripperPlant,
@@ -252,8 +254,14 @@ def test_substep_too_coarse_for_inlet_is_rejected() -> None:
     with pytest.raises(ModelError, match=r"integration\.substep_s=0\.0005 too large for chamber"):
         EGripperPlant(params, mechanics=FreeFinger())
     default = EGripperPlant(EGripperParams.from_yaml(CONFIG), mechanics=FreeFinger())
-    # the configured substep (1 ms) is accepted with margin
-    assert np.all(default.pressure_stiffness_per_s() * default.params.substep_s < 1.5)
+    # the configured substep (10/7 ms) is accepted
+    stiffness = default.pressure_stiffness_per_s() * default.params.substep_s
+    assert np.all(stiffness <= MAX_PRESSURE_STIFFNESS_STEP)
+    # the hoses on plain RK4 need <= 1 ms
+    rk4_hoses = dataclasses.replace(default.params, hose_exponential=False)
+    with pytest.raises(ModelError, match=r"hose_exponential=false: must be in \(0, 0\.001\]"):
+        EGripperPlant(rk4_hoses, mechanics=FreeFinger())
+    EGripperPlant(dataclasses.replace(rk4_hoses, substep_s=1e-3), mechanics=FreeFinger())
 
 
 def test_set_ports_validation() -> None:

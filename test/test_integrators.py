@@ -8,7 +8,14 @@ import numpy as np
 import pytest
 
 from soft_gripper_ros.models.constants import ModelError
-from soft_gripper_ros.models.integrators import integrate_rk4, rk4_step, substeps
+from soft_gripper_ros.models.integrators import (
+    ETD_SERIES_BELOW,
+    etdrk4_step,
+    etdrk4_weights,
+    integrate_rk4,
+    rk4_step,
+    substeps,
+)
 
 
 def lag(tau: float, u: float):
@@ -79,3 +86,76 @@ def test_substeps_sum_exact_for_many_ticks() -> None:
 def test_substeps_validation(dt: float, h: float, text: str) -> None:
     with pytest.raises(ModelError, match=text):
         substeps(dt, h)
+
+
+# ---- ETDRK4 (integrators.etdrk4_step) -----------------------------------------------------------
+
+
+def test_etd_weights_are_rk4s_at_zero_and_continuous() -> None:
+    assert etdrk4_weights(0.0) == (1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 3.0, 1.0 / 6.0)
+    edge = ETD_SERIES_BELOW
+    below = etdrk4_weights(-edge * (1 - 1e-15))
+    above = etdrk4_weights(-edge)
+    np.testing.assert_allclose(below, above, rtol=1e-13)
+
+
+def test_etd_is_exact_for_a_stiff_mode_under_constant_forcing() -> None:
+    """x' = L (x - x_eq): any step, z = L h far beyond RK4's stability, lands on the solution."""
+    rate, x_eq = -3.0e3, 2.5e5
+
+    def f(t: float, x: np.ndarray) -> np.ndarray:
+        return rate * (x - x_eq)
+
+    x = np.array([1.0e5])
+    h = 1.0e-2 / 7
+    for _ in range(20):
+        x = etdrk4_step(f, 0.0, x, h, [0], [rate])
+    exact = x_eq + (1.0e5 - x_eq) * math.exp(rate * 20 * h)
+    assert x[0] == pytest.approx(exact, rel=1e-13)
+    y = np.array([1.0e5])
+    for _ in range(20):
+        y = rk4_step(f, 0.0, y, h)
+    assert abs(y[0] - x_eq) > 1e6  # plain RK4 at this step diverges
+
+
+def test_etd_with_zero_rate_is_rk4() -> None:
+    def f(t: float, x: np.ndarray) -> np.ndarray:
+        return np.array([-x[1], x[0] - 0.3 * x[1]])
+
+    x = np.array([1.0, 0.2])
+    a = etdrk4_step(f, 0.0, x, 0.05, [1], [0.0])
+    np.testing.assert_allclose(a, rk4_step(f, 0.0, x, 0.05), rtol=1e-14)
+
+
+def test_etd_coupled_stiff_input_converges() -> None:
+    """A slow state driven by a stiff one that tracks a moving set point (a hose feeding a
+    chamber): u' = L (u - sin t), y' = u - y, ETD on u at z = L h = -8 .. -1. u is accurate
+    to ~1e-11; y, whose RK4 stages take u's ETDRK4 stage values, converges at a reduced order
+    in the stiff regime (the partitioned scheme is order 4 only as z -> 0): measured 5.2x,
+    8.2x, 11x per halving from 2 ms against RK4 at 1e-5 s; asserted: better than order 2 and
+    the ratio rising towards 16."""
+    rate = -4.0e3
+
+    def f(t: float, x: np.ndarray) -> np.ndarray:
+        return np.array([rate * (x[0] - math.sin(t)), x[0] - x[1]])
+
+    ref = np.array([0.0, 0.0])
+    fine = 1.0e-5  # plain RK4 far inside its stability (z = -0.04): the reference
+    for i in range(100_000):
+        ref = rk4_step(f, i * fine, ref, fine)
+
+    errors = []
+    for h in (2.0e-3, 1.0e-3, 5.0e-4):
+        x = np.array([0.0, 0.0])
+        n = int(round(1.0 / h))
+        for i in range(n):
+            x = etdrk4_step(f, i * h, x, h, [0], [rate])
+        errors.append(abs(x[1] - ref[1]))
+    for h in (2.5e-4,):
+        x = np.array([0.0, 0.0])
+        for i in range(int(round(1.0 / h))):
+            x = etdrk4_step(f, i * h, x, h, [0], [rate])
+        errors.append(abs(x[1] - ref[1]))
+    ratios = [a / b for a, b in zip(errors, errors[1:], strict=False)]
+    assert errors[0] < 1e-4
+    assert all(r > 4.0 for r in ratios) and ratios[-1] > ratios[0] and ratios[-1] > 9.0

@@ -100,3 +100,35 @@ def test_jacobian_sees_a_wrong_model(replay) -> None:  # noqa: ANN001
     rates, angles = BLOCKS["rates"], BLOCKS["angles"]
     a, b = got[np.ix_(rates, angles)], want[np.ix_(rates, angles)]
     assert np.abs(a - b).max() / np.abs(b).max() > 1e-4
+
+
+@pytest.mark.parametrize("t_s", [0.5, 2.5, 5.2, 11.0])
+def test_hose_stiffness_is_the_jacobians_hose_diagonal(replay, t_s: float) -> None:  # noqa: ANN001
+    """The rates the hoses' ETDRK4 takes (egripper_kernel.hose_stiffness) are the diagonal of
+    the hose block, clipped at 0, and equal central differences of the right-hand side."""
+    sch, t, km = replay
+    k = int(np.searchsorted(t, t_s))
+    _, _, _, x = _replay(sch["params"], sch["x0"].copy(), _cut(
+        (sch["dts"], sch["drives"], sch["mounted"]), slice(0, k)), 1.0)  # fmt: skip
+    drive = sch["drives"][k]
+    km.fp[K.F_MOUNTED] = sch["mounted"][k]
+    K.apply_drive(drive, km.chamber)
+    x = x.copy()
+    x[PRESSURES] += np.random.default_rng(int(t_s * 10)).uniform(50.0, 200.0, PRESSURES.size)
+    rate = np.empty(4)
+    K.hose_stiffness(x, km.fp, drive, km.chamber, rate, 0)
+    off = JM.layout(km.pt_link.shape[0], x.size)
+    flat = np.empty(off[-1])
+    JM.jacobian(x, flat, off, km.fp, drive, *km.args())
+    hoses = np.arange(x.size - 4, x.size)
+    diag = JM.dense(flat, off, x.size, km.pt_link.shape[0], km.joint_chamber)[hoses, hoses]
+    np.testing.assert_allclose(rate, np.minimum(diag, 0.0), rtol=1e-12)
+    for i, h in enumerate(hoses):
+        e = max(abs(x[h]), 1.0) * 1e-7
+        up, down = x.copy(), x.copy()
+        up[h] += e
+        down[h] -= e
+        fd = (_rhs(up, km, drive)[h] - _rhs(down, km, drive)[h]) / (2 * e)
+        assert rate[i] == pytest.approx(min(fd, 0.0), rel=1e-6, abs=1e-6)
+    if t_s > 1.0:  # (at 0.5 s the hoses are closed volumes: rate 0)
+        assert rate.min() < -1e3  # the stiff modes ETDRK4 is there for

@@ -19,6 +19,7 @@ from soft_gripper_ros.models.egripper_kernel import (
     integrate_batch,
     rhs,
 )
+from soft_gripper_ros.models.integrators import substeps
 from soft_gripper_ros.models.regulator import ValveDrive, iso6358_flow_kg_s
 from soft_gripper_ros.sim.config import load_bench_config, model_config, plant_params
 
@@ -180,16 +181,17 @@ def test_kernel_rk4_first_order_lag_closed_form(params) -> None:  # noqa: ANN001
     plant.set_object_mounted(False)
     km = plant.kernel_model()
     tau = params.mechanics.bristle_relax_time_s
-    h = params.substep_s
     x = plant.state()
     x[103:196] = 1e-4
+    hs = substeps(TICK_S, params.substep_s) * 5  # (the tick's substeps, its last shortened)
     steps = 0
     for _ in range(5):
         steps += integrate(x, TICK_S, km.fp, plant.drive_matrix, *km.args())
-    z = -h / tau
-    np.testing.assert_allclose(x[103:196], 1e-4 * rk4_factor(z) ** steps, rtol=1e-12)
-    exact = 1e-4 * math.exp(-steps * h / tau)
-    bound = 1e-4 * abs(rk4_factor(z) ** steps - math.exp(z * steps))
+    assert steps == len(hs)
+    factor = math.prod(rk4_factor(-h / tau) for h in hs)
+    np.testing.assert_allclose(x[103:196], 1e-4 * factor, rtol=1e-12)
+    exact = 1e-4 * math.exp(-5 * TICK_S / tau)
+    bound = 1e-4 * abs(factor - math.exp(-5 * TICK_S / tau))
     assert abs(x[103] - exact) <= bound * (1 + 1e-9)
     assert bound <= 0.01 * 1e-4  # the stated bound: < 1 % of the initial value
 
@@ -214,13 +216,16 @@ def test_kernel_rk4_damped_oscillator_closed_form(params) -> None:  # noqa: ANN0
     x = plant.state()
     s0 = np.array([0.5 * mp.seat_tolerance_m, 0.0])
     x[100:102] = s0
-    h = params.substep_s
+    hs = substeps(TICK_S, params.substep_s) * 10
     steps = 0
     for _ in range(10):
         steps += integrate(x, TICK_S, km.fp, plant.drive_matrix, *km.args())
-    expected = np.linalg.matrix_power(rk4_factor(h * a), steps) @ s0
+    assert steps == len(hs)
+    expected = s0
+    for h in hs:
+        expected = rk4_factor(h * a) @ expected
     np.testing.assert_allclose(x[100:102], expected, rtol=1e-10, atol=1e-18)
-    exact = expm(a * steps * h) @ s0
+    exact = expm(a * 10 * TICK_S) @ s0
     assert abs(x[100] - exact[0]) <= 1e-3 * s0[0]
 
 

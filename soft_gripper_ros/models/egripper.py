@@ -76,7 +76,7 @@ from soft_gripper_ros.models.constants import (
     T_SOURCE_K,
     ModelError,
 )
-from soft_gripper_ros.models.integrators import rk4_step, substeps
+from soft_gripper_ros.models.integrators import etdrk4_step, rk4_step, substeps
 from soft_gripper_ros.models.kinematics import JOINT_SEGMENT_INDEX, SEGMENT_TO_JOINT
 from soft_gripper_ros.models.pneumatics import (
     DEFAULT_DISCHARGE_COEFFICIENT,
@@ -294,6 +294,9 @@ class EGripperParams:
     :param contact_substep_s: substep near or in contact [s], (0, substep_s] (None = substep_s).
     :param contact_margin_m: "near contact" = a contact point closer than this to the object
         [m], [0, 0.1].
+    :param hose_exponential: the four hoses' pressures (regulator outlet volumes, the plant's
+        stiffest modes) take exponential time differencing within each RK4 substep
+        (:func:`integrators.etdrk4_step`), so they do not bound the substep; False = plain RK4.
     :param mechanics: ``contact.MechanicsParams`` (or the raw mapping if that module is absent).
     """
 
@@ -305,6 +308,7 @@ class EGripperParams:
     mechanics: Any = None
     contact_substep_s: float | None = None
     contact_margin_m: float = 0.005
+    hose_exponential: bool = True
 
     def __post_init__(self) -> None:
         if len(self.segments) != N_SEGMENTS:
@@ -319,6 +323,10 @@ class EGripperParams:
                 low_open=True,
             )
         _number("integration.contact_margin_m", self.contact_margin_m, 0.0, 0.1)
+        if not isinstance(self.hose_exponential, bool):
+            raise ModelError(
+                f"integration.hose_exponential={self.hose_exponential!r} must be true or false"
+            )
 
     @property
     def segment_length_m(self) -> tuple[float, float, float]:
@@ -429,7 +437,11 @@ class EGripperParams:
         )
 
         integ = _mapping("integration", data.get("integration", {}))
-        _check_keys("integration", integ, ("substep_s", "contact_substep_s", "contact_margin_m"))
+        _check_keys(
+            "integration",
+            integ,
+            ("substep_s", "contact_substep_s", "contact_margin_m", "hose_exponential"),
+        )
         substep = _number("integration.substep_s", integ.get("substep_s", 1.0e-3), 0.0, 0.01, True)
         contact_substep = integ.get("contact_substep_s")
         if contact_substep is not None:
@@ -450,6 +462,7 @@ class EGripperParams:
             mechanics=mechanics,
             contact_substep_s=contact_substep,
             contact_margin_m=margin,
+            hose_exponential=integ.get("hose_exponential", True),
         )
 
     @classmethod
@@ -586,9 +599,15 @@ _I_OMEGA = slice(N_CHAMBERS + N_FINGER_JOINTS, N_CHAMBERS + 2 * N_FINGER_JOINTS)
 N_PLANT_STATES: int = N_CHAMBERS + 2 * N_FINGER_JOINTS
 """States owned by the plant itself (100); the mechanics states follow."""
 
-MAX_PRESSURE_STIFFNESS_STEP: float = 1.5
-"""Largest substep_s x pressure eigenvalue accepted (RK4's real-axis limit is 2.79; at ~2 the
-pressure mode couples with the tip's mechanics into a numerical limit cycle, so keep margin)."""
+MAX_PRESSURE_STIFFNESS_STEP: float = 1.6
+"""Largest substep_s x chamber pressure eigenvalue accepted (RK4's real-axis limit is 2.79; at
+~2 the pressure mode couples with the tip's mechanics into a numerical limit cycle, so keep
+margin: 1.6 leaves 20 %; the tip chambers at the 10/7 ms substep are at 1.51)."""
+
+MAX_RK4_HOSE_SUBSTEP_S: float = 1.0e-3
+"""Largest substep_s when the hoses take plain RK4 (``hose_exponential: false``): their modes
+reach -3.0e3 1/s (regulator band and hose volume), RK4's real-axis limit 2.79 / 3.0e3 = 0.93 ms,
+and 1 ms is the step the sessions before ETDRK4 validated (a bounded limit cycle at worst)."""
 
 
 def _drive_row(drive: ValveDrive) -> tuple[float, ...]:
@@ -680,6 +699,12 @@ class EGripperPlant:
         self._inlet_area_raw_m2 = self._inlet_area_m2.copy()
         self._mode = "drive"
         self._drives: tuple[ValveDrive, ...] = ()
+        if not params.hose_exponential and params.substep_s > MAX_RK4_HOSE_SUBSTEP_S:
+            raise ModelError(
+                f"integration.substep_s={params.substep_s} too large with "
+                f"integration.hose_exponential=false: must be in (0, {MAX_RK4_HOSE_SUBSTEP_S:g}] "
+                "(the hoses' RK4 stability)"
+            )
         stiffness = self.pressure_stiffness_per_s()
         worst = int(np.argmax(stiffness))
         if params.substep_s * stiffness[worst] > MAX_PRESSURE_STIFFNESS_STEP:
@@ -1109,7 +1134,7 @@ class EGripperPlant:
         else:
             x = self._x
             for h in substeps(dt_s, self.substep_now_s()):
-                x = rk4_step(self.derivatives, t, x, h)
+                x = self._rk4_substep(t, x, h)
                 t += h
             finite = bool(np.all(np.isfinite(x)))
         if not finite:
@@ -1121,6 +1146,18 @@ class EGripperPlant:
         self._time_s = t
         self._outputs = None
         self._mech_cache = None
+
+    def _rk4_substep(self, t: float, x: NDArray[np.float64], h: float) -> NDArray[np.float64]:
+        """One substep of the numpy reference: RK4, the hoses by ETDRK4 when
+        ``hose_exponential`` (as the compiled kernel; their rates from the kernel's
+        :func:`egripper_kernel.hose_stiffness`, a parameter of the method, so both paths take
+        the same)."""
+        if not self.params.hose_exponential or self._mode != "drive":
+            return rk4_step(self.derivatives, t, x, h)
+        from soft_gripper_ros.models.egripper_kernel import hose_rates_of
+
+        hoses = range(self._i_hose.start, self._i_hose.stop)
+        return etdrk4_step(self.derivatives, t, x, h, hoses, hose_rates_of(self, x))
 
     # ---- outputs -----------------------------------------------------------------------
 

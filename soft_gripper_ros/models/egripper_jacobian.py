@@ -41,20 +41,8 @@ from numba import njit
 from numpy.typing import NDArray
 
 from soft_gripper_ros.models.egripper_kernel import (
-    _COEFF,
-    _CRIT,
-    _EA,
-    _EB,
-    _ISO,
     _KAPPA,
     _PATM,
-    D_B,
-    D_BAND,
-    D_CMAIN,
-    D_CREL,
-    D_OFFSET,
-    D_SET,
-    D_SUPPLY,
     D_VOL,
     F_AX0_IM,
     F_AX0_RE,
@@ -104,8 +92,9 @@ from soft_gripper_ros.models.egripper_kernel import (
     N_F,
     N_HOSE,
     N_J,
-    _iso6358,
+    _hose_regulator_d,
     _orifice,
+    _orifice_d,
 )
 
 # block names in the order of layout()
@@ -134,56 +123,6 @@ def layout(n_pt: int, n: int) -> NDArray[np.int64]:
         3 * n,  # R
     )
     return np.cumsum((0, *sizes)).astype(np.int64)
-
-
-@njit(cache=True, error_model="numpy")
-def _orifice_d(p_a: float, p_b: float, area: float, lam: float, phi_lam: float) -> tuple:
-    """d/dp_a, d/dp_b of :func:`egripper_kernel._orifice` (signed a -> b)."""
-    p_up = max(max(p_a, p_b), 1.0e-9)
-    sigma = min(p_a, p_b) / p_up
-    ac = area * _COEFF
-    if sigma > lam:  # laminar: ac k (p_a - p_b)
-        k = phi_lam / (1.0 - lam)
-        return ac * k, -ac * k
-    dphi = 0.0
-    if _CRIT <= sigma <= lam:
-        log_s = math.log(sigma)
-        sa = math.exp(_EA * log_s)
-        sb = math.exp(_EB * log_s)
-        phi = math.sqrt(max(sa - sb, 0.0))
-        if phi > 0.0:
-            dphi = (_EA * sa - _EB * sb) / (sigma * 2.0 * phi)
-    else:
-        log_s = math.log(min(max(sigma, _CRIT), lam))
-        phi = math.sqrt(max(math.exp(_EA * log_s) - math.exp(_EB * log_s), 0.0))
-    d_up = ac * (phi - sigma * dphi)
-    d_lo = ac * dphi
-    if p_a >= p_b:
-        return d_up, d_lo  # q = ac p_up phi(p_lo / p_up), p_up = p_a
-    return -d_lo, -d_up  # q = -ac p_up phi, p_up = p_b, p_lo = p_a
-
-
-@njit(cache=True, error_model="numpy")
-def _iso6358_d(p_a: float, p_b: float, c: float, b: float, lam: float) -> tuple:
-    """d/dp_a, d/dp_b of :func:`egripper_kernel._iso6358` (signed a -> b)."""
-    hi = max(max(p_a, p_b), 1.0e-9)
-    sigma = min(p_a, p_b) / hi
-    cs = c * _ISO
-    if sigma > lam:
-        x_l = min(max((lam - b) / (1.0 - b), 0.0), 1.0)
-        k = math.sqrt(1.0 - x_l * x_l) / (1.0 - lam)
-        return cs * k, -cs * k
-    xr = (sigma - b) / (1.0 - b)
-    x = min(max(xr, 0.0), 1.0)
-    f = math.sqrt(1.0 - x * x)
-    df = 0.0
-    if 0.0 < xr < 1.0 and f > 0.0:
-        df = -x / f / (1.0 - b)
-    d_hi = cs * (f - sigma * df)
-    d_lo = cs * df
-    if p_a >= p_b:
-        return d_hi, d_lo
-    return -d_lo, -d_hi
 
 
 @njit(cache=True, error_model="numpy")
@@ -295,20 +234,7 @@ def jacobian(
             dq_dpc[c] += _orifice_d(_PATM, pc, chamber[c, 7], lam, phi_lam)[1]
     if fp[F_MODE_PORTS] < 0.5:
         for k in range(N_HOSE):
-            ph = x[i_hose + k]
-            err = drive[k, D_SET] - ph
-            band = drive[k, D_BAND]
-            us_raw = err / band
-            u_s = min(max(us_raw, 0.0), 1.0)
-            du_s = -1.0 / band if 0.0 <= us_raw < 1.0 else 0.0  # at the set point: the open side
-            ur_raw = (-err - drive[k, D_OFFSET]) / band
-            u_r = min(max(ur_raw, 0.0), 1.0)
-            du_r = 1.0 / band if 0.0 < ur_raw < 1.0 else 0.0
-            main = _iso6358(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)
-            dmain = _iso6358_d(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)[1]
-            rel = _iso6358(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)
-            drel = _iso6358_d(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)[0]
-            d = du_s * main + u_s * dmain - (du_r * rel + u_r * drel)
+            d = _hose_regulator_d(k, x[i_hose + k], drive, lam)
             jac[oP + (N_CH + k) * npr + (N_CH + k)] += krt * d / drive[k, D_VOL]
     for c in range(N_CH):
         vol = chamber[c, 0]

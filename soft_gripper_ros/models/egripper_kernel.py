@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 
 from soft_gripper_ros.models.compiled_steps import substep_plan
 from soft_gripper_ros.models.constants import KAPPA_AIR, KAPPA_CRITICAL_PRESSURE_RATIO, P_ATM_PA
+from soft_gripper_ros.models.integrators import etdrk4_weights
 from soft_gripper_ros.models.pneumatics import _EXP_A, _EXP_B, _MASS_FLOW_COEFF
 from soft_gripper_ros.models.regulator import ISO6358_SCALE
 
@@ -87,7 +88,8 @@ F_MODE_PORTS = 40
 F_TAB_LO = 41  # resistance-moment table: first joint angle [rad]
 F_TAB_W = 42  # piece width [rad]
 F_TAB_N = 43  # number of pieces
-N_FP = 44
+F_HOSE_ETD = 44  # 1: the hoses' pressures take ETDRK4 in the RK4 step (integrate)
+N_FP = 45
 
 TABLE_DEGREE: int = 14
 """Chebyshev degree of each piece of the resistance-moment table."""
@@ -118,6 +120,9 @@ _EA = _EXP_A
 _EB = _EXP_B
 _ISO = ISO6358_SCALE
 
+etd_weights = njit(cache=True, error_model="numpy")(etdrk4_weights)
+""":func:`integrators.etdrk4_weights` compiled (one source for both integration paths)."""
+
 # ---- scratch layout of ``work`` (rhs, _joint_torques, _mechanics; contact_outputs' state
 # derivative goes to work[2000:], so n_pt <= MAX_POINTS keeps the point arrays below it)
 W_SEG_THETA = 0
@@ -140,9 +145,71 @@ W_TAB_B1 = 270
 W_TAB_B2 = 315
 W_TAB_U = 360
 W_TAB_PIECE = 405
+W_ANGLE = 85
 W_Q_RE = 450
+W_ETD = 1900  # integrate's ETD scratch: per hose L, 6 weights, N_u, N_a, N_b, a, b, c (13 x 4)
 MAX_POINTS = 700
 """Contact points per finger the scratch layout holds (W_Q_RE + 2 P <= 2000)."""
+
+
+# ---- sin and cos as branch-free polynomials (fdlibm's kernels k_sin.c, k_cos.c with a two-part
+# reduction by pi/2: within 1-2 units in the last place of libm's; the 45 chain angles' libm
+# calls were ~12 % of an evaluation, the polynomials in one loop ~2 %)
+_S1 = -1.66666666666666324348e-01
+_S2 = 8.33333333332248946124e-03
+_S3 = -1.98412698298579493134e-04
+_S4 = 2.75573137070700676789e-06
+_S5 = -2.50507602534068634195e-08
+_S6 = 1.58969099521155010221e-10
+_C1 = 4.16666666666666019037e-02
+_C2 = -1.38888888888741095749e-03
+_C3 = 2.48015872894767294178e-05
+_C4 = -2.75573143513906633035e-07
+_C5 = 2.08757232129817482790e-09
+_C6 = -1.13596475577881948265e-11
+_INVPIO2 = 6.36619772367581382433e-01
+_PIO2_1 = 1.57079632673412561417e00  # first 33 bits of pi/2
+_PIO2_1T = 6.07710050650619224932e-11  # pi/2 - _PIO2_1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def sin_cos(a: float) -> tuple[float, float]:
+    """(sin a, cos a) for |a| < 1e5: reduction by pi/2 in two parts, fdlibm's kernels on
+    [-pi/4, pi/4], the quadrant by arithmetic (no branch)."""
+    kf = math.floor(a * _INVPIO2 + 0.5)
+    y = (a - kf * _PIO2_1) - kf * _PIO2_1T
+    z = y * y
+    sp = y + (z * y) * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+    r = z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+    hz = 0.5 * z
+    w = 1.0 - hz
+    cp = w + (((1.0 - w) - hz) + z * r)
+    q = int(kf) & 3
+    swap = q & 1
+    s_sign = 1.0 - 2.0 * ((q >> 1) & 1)
+    c_sign = 1.0 - 2.0 * (((q + 1) >> 1) & 1)
+    return s_sign * (cp if swap else sp), c_sign * (sp if swap else cp)
+
+
+@njit(cache=True, error_model="numpy")
+def sin_cos_into(work: NDArray[np.float64], i_angle: int, i_sin: int, i_cos: int, n: int) -> None:
+    """:func:`sin_cos` of ``work[i_angle:i_angle + n]`` into ``work[i_sin:]``, ``work[i_cos:]``
+    (the same arithmetic as :func:`sin_cos`, written out: one loop without calls or branches,
+    the processor runs the n polynomials side by side)."""
+    for i in range(n):
+        a = work[i_angle + i]
+        kf = math.floor(a * _INVPIO2 + 0.5)
+        y = (a - kf * _PIO2_1) - kf * _PIO2_1T
+        z = y * y
+        sp = y + (z * y) * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+        r = z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+        hz = 0.5 * z
+        w = 1.0 - hz
+        cp = w + (((1.0 - w) - hz) + z * r)
+        q = int(kf) & 3
+        swap = q & 1
+        work[i_sin + i] = (1.0 - 2.0 * ((q >> 1) & 1)) * (cp if swap else sp)
+        work[i_cos + i] = (1.0 - 2.0 * (((q + 1) >> 1) & 1)) * (sp if swap else cp)
 
 
 @njit(cache=True, error_model="numpy")
@@ -174,6 +241,148 @@ def _iso6358(p_a: float, p_b: float, c: float, b: float, lam: float) -> float:
     d = p_a - p_b
     sgn = 1.0 if d > 0.0 else (-1.0 if d < 0.0 else 0.0)
     return sgn * c * _ISO * hi * f
+
+
+@njit(cache=True, error_model="numpy")
+def _orifice_d(p_a: float, p_b: float, area: float, lam: float, phi_lam: float) -> tuple:
+    """d/dp_a, d/dp_b of :func:`egripper_kernel._orifice` (signed a -> b)."""
+    p_up = max(max(p_a, p_b), 1.0e-9)
+    sigma = min(p_a, p_b) / p_up
+    ac = area * _COEFF
+    if sigma > lam:  # laminar: ac k (p_a - p_b)
+        k = phi_lam / (1.0 - lam)
+        return ac * k, -ac * k
+    dphi = 0.0
+    if _CRIT <= sigma <= lam:
+        log_s = math.log(sigma)
+        sa = math.exp(_EA * log_s)
+        sb = math.exp(_EB * log_s)
+        phi = math.sqrt(max(sa - sb, 0.0))
+        if phi > 0.0:
+            dphi = (_EA * sa - _EB * sb) / (sigma * 2.0 * phi)
+    else:
+        log_s = math.log(min(max(sigma, _CRIT), lam))
+        phi = math.sqrt(max(math.exp(_EA * log_s) - math.exp(_EB * log_s), 0.0))
+    d_up = ac * (phi - sigma * dphi)
+    d_lo = ac * dphi
+    if p_a >= p_b:
+        return d_up, d_lo  # q = ac p_up phi(p_lo / p_up), p_up = p_a
+    return -d_lo, -d_up  # q = -ac p_up phi, p_up = p_b, p_lo = p_a
+
+
+@njit(cache=True, error_model="numpy")
+def _iso6358_d(p_a: float, p_b: float, c: float, b: float, lam: float) -> tuple:
+    """d/dp_a, d/dp_b of :func:`egripper_kernel._iso6358` (signed a -> b)."""
+    hi = max(max(p_a, p_b), 1.0e-9)
+    sigma = min(p_a, p_b) / hi
+    cs = c * _ISO
+    if sigma > lam:
+        x_l = min(max((lam - b) / (1.0 - b), 0.0), 1.0)
+        k = math.sqrt(1.0 - x_l * x_l) / (1.0 - lam)
+        return cs * k, -cs * k
+    xr = (sigma - b) / (1.0 - b)
+    x = min(max(xr, 0.0), 1.0)
+    f = math.sqrt(1.0 - x * x)
+    df = 0.0
+    if 0.0 < xr < 1.0 and f > 0.0:
+        df = -x / f / (1.0 - b)
+    d_hi = cs * (f - sigma * df)
+    d_lo = cs * df
+    if p_a >= p_b:
+        return d_hi, d_lo
+    return -d_lo, -d_hi
+
+
+@njit(cache=True, error_model="numpy")
+def _chamber_inflow(
+    c: int,
+    pc: float,
+    p_hose: float,
+    ports_mode: bool,
+    ports: NDArray[np.float64],
+    chamber: NDArray[np.float64],
+    lam: float,
+    phi_lam: float,
+) -> tuple[float, float]:
+    """Chamber c's net mass inflow [kg/s] at pressure ``pc`` (001 Eq. (21)-(22)): from its hose
+    at ``p_hose`` (charge) or to atmosphere (vent) through its path, or through the legacy
+    ports, plus a leak to atmosphere; and the part of it drawn from the hose."""
+    if ports_mode:
+        q = _orifice(ports[c, 0], pc, ports[c, 1], lam, phi_lam) + _orifice(
+            ports[c, 2], pc, ports[c, 3], lam, phi_lam
+        )
+        from_hose = 0.0
+    elif chamber[c, 3] > 0.5:
+        q = _orifice(p_hose, pc, chamber[c, 2], lam, phi_lam)
+        from_hose = q
+    else:
+        q = _orifice(_PATM, pc, chamber[c, 2], lam, phi_lam)
+        from_hose = 0.0
+    if chamber[c, 7] > 0.0:  # leak to atmosphere (EGripperPlant.set_leak_area_m2)
+        q += _orifice(_PATM, pc, chamber[c, 7], lam, phi_lam)
+    return q, from_hose
+
+
+@njit(cache=True, error_model="numpy")
+def _hose_rate(
+    k: int, ph: float, to_chambers: float, drive: NDArray[np.float64], krt: float, lam: float
+) -> float:
+    """dp/dt of channel k's regulator outlet and hose (models/regulator.py): the main stage from
+    the supply and the relief to atmosphere, minus what its chambers draw [Pa/s]."""
+    err = drive[k, D_SET] - ph
+    band = drive[k, D_BAND]
+    u_s = min(max(err / band, 0.0), 1.0)
+    u_r = min(max((-err - drive[k, D_OFFSET]) / band, 0.0), 1.0)
+    main = u_s * _iso6358(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)
+    relief = u_r * _iso6358(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)
+    return krt * (main - relief - to_chambers) / drive[k, D_VOL]
+
+
+@njit(cache=True, error_model="numpy")
+def _hose_regulator_d(k: int, ph: float, drive: NDArray[np.float64], lam: float) -> float:
+    """d/d(ph) of channel k's regulator flow into its hose, main stage minus relief [kg/(s Pa)]
+    (the derivative of :func:`_hose_rate`'s first two terms)."""
+    err = drive[k, D_SET] - ph
+    band = drive[k, D_BAND]
+    us_raw = err / band
+    u_s = min(max(us_raw, 0.0), 1.0)
+    du_s = -1.0 / band if 0.0 <= us_raw < 1.0 else 0.0  # at the set point: the open side
+    ur_raw = (-err - drive[k, D_OFFSET]) / band
+    u_r = min(max(ur_raw, 0.0), 1.0)
+    du_r = 1.0 / band if 0.0 < ur_raw < 1.0 else 0.0
+    main = _iso6358(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)
+    dmain = _iso6358_d(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)[1]
+    rel = _iso6358(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)
+    drel = _iso6358_d(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)[0]
+    return du_s * main + u_s * dmain - (du_r * rel + u_r * drel)
+
+
+@njit(cache=True, error_model="numpy")
+def hose_stiffness(
+    x: NDArray[np.float64],
+    fp: NDArray[np.float64],
+    drive: NDArray[np.float64],
+    chamber: NDArray[np.float64],
+    out: NDArray[np.float64],
+    o: int,
+) -> None:
+    """Each hose's own rate d(dp_hose/dt)/dp_hose [1/s] at ``x`` into ``out[o:o + 4]`` (drive
+    mode, ``chamber`` paths from :func:`apply_drive`): the regulator's main stage and relief and
+    the chambers it feeds. Clipped at 0 (a hose is never unstable by itself); the rate
+    :func:`integrate`'s ETDRK4 takes for the hoses, -1.3e3 to -3.0e3 1/s over the benchmark's
+    replay (the stiffest modes of the plant: RK4 alone is stable below 0.93-1.0 ms for them)."""
+    lam = fp[F_LAM_RATIO]
+    phi_lam = fp[F_PHI_LAM]
+    i_hose = x.shape[0] - N_HOSE
+    for k in range(N_HOSE):
+        out[o + k] = 0.0
+    for c in range(N_CH):
+        if chamber[c, 3] > 0.5:
+            k = int(chamber[c, 4])
+            out[o + k] -= _orifice_d(x[i_hose + k], x[c], chamber[c, 2], lam, phi_lam)[0]
+    for k in range(N_HOSE):
+        d = _hose_regulator_d(k, x[i_hose + k], drive, lam) + out[o + k]
+        out[o + k] = min(fp[F_KRT] * d / drive[k, D_VOL], 0.0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -223,39 +432,21 @@ def rhs(
             work[W_SEG_THETA + 3 * f + seg] += x[I_THETA + f * J_F + j]
             work[W_SEG_OMEGA + 3 * f + seg] += x[I_OMEGA + f * J_F + j]
     # ---- pneumatics: net mass inflow per chamber (work[W_FLOW:]), to the hoses (W_TO_HOSE)
+    ports_mode = fp[F_MODE_PORTS] > 0.5
     for k in range(N_HOSE):
         work[W_TO_HOSE + k] = 0.0
-    if fp[F_MODE_PORTS] > 0.5:
-        for c in range(N_CH):
-            pc = x[c]
-            q = _orifice(ports[c, 0], pc, ports[c, 1], lam, phi_lam) + _orifice(
-                ports[c, 2], pc, ports[c, 3], lam, phi_lam
-            )
-            if chamber[c, 7] > 0.0:
-                q += _orifice(_PATM, pc, chamber[c, 7], lam, phi_lam)
-            work[W_FLOW + c] = q
-        for k in range(N_HOSE):
+    for c in range(N_CH):
+        k = int(chamber[c, 4])
+        q, from_hose = _chamber_inflow(
+            c, x[c], x[i_hose + k], ports_mode, ports, chamber, lam, phi_lam
+        )
+        work[W_TO_HOSE + k] += from_hose
+        work[W_FLOW + c] = q
+    for k in range(N_HOSE):
+        if ports_mode:
             out[i_hose + k] = 0.0
-    else:
-        for c in range(N_CH):
-            k = int(chamber[c, 4])
-            if chamber[c, 3] > 0.5:
-                q = _orifice(x[i_hose + k], x[c], chamber[c, 2], lam, phi_lam)
-                work[W_TO_HOSE + k] += q
-            else:
-                q = _orifice(_PATM, x[c], chamber[c, 2], lam, phi_lam)
-            if chamber[c, 7] > 0.0:  # leak to atmosphere (EGripperPlant.set_leak_area_m2)
-                q += _orifice(_PATM, x[c], chamber[c, 7], lam, phi_lam)
-            work[W_FLOW + c] = q
-        for k in range(N_HOSE):
-            ph = x[i_hose + k]
-            err = drive[k, D_SET] - ph
-            band = drive[k, D_BAND]
-            u_s = min(max(err / band, 0.0), 1.0)
-            u_r = min(max((-err - drive[k, D_OFFSET]) / band, 0.0), 1.0)
-            main = u_s * _iso6358(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)
-            relief = u_r * _iso6358(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)
-            out[i_hose + k] = krt * (main - relief - work[W_TO_HOSE + k]) / drive[k, D_VOL]
+        else:
+            out[i_hose + k] = _hose_rate(k, x[i_hose + k], work[W_TO_HOSE + k], drive, krt, lam)
     # 001 Eq. (19)
     for c in range(N_CH):
         vol = chamber[c, 0]
@@ -436,9 +627,11 @@ def _mechanics(
         work[W_CH_IM] = 0.0
         for j in range(J_F):
             ang += x[I_THETA + f * J_F + j]
-            ur = math.cos(ang)
-            ui = math.sin(ang)
-            work[W_U_RE + j] = ur
+            work[W_ANGLE + j] = ang
+        sin_cos_into(work, W_ANGLE, W_U_IM, W_U_RE, J_F)
+        for j in range(J_F):
+            ur = work[W_U_RE + j]
+            ui = work[W_U_IM + j]
             work[W_U_IM + j] = ui
             work[W_CH_RE + j + 1] = work[W_CH_RE + j] + link_len[j] * ur
             work[W_CH_IM + j + 1] = work[W_CH_IM + j] + link_len[j] * ui
@@ -684,8 +877,7 @@ def near_contact(
         ang = 0.0
         for j in range(J_F):
             ang += x[I_THETA + f * J_F + j]
-            u_re[j] = math.cos(ang)
-            u_im[j] = math.sin(ang)
+            u_im[j], u_re[j] = sin_cos(ang)
             c_re[j + 1] = c_re[j] + link_len[j] * u_re[j]
             c_im[j + 1] = c_im[j] + link_len[j] * u_im[j]
         for i in range(n_pt):
@@ -750,6 +942,9 @@ def integrate(
     k3 = np.empty(n)
     k4 = np.empty(n)
     y = np.empty(n)
+    etd = fp[F_HOSE_ETD] > 0.5 and fp[F_MODE_PORTS] < 0.5
+    ih = n - N_HOSE
+    # work[W_ETD + 4 j + k] for hose k: j = 0 L, 1-6 the weights, 7-9 N_u, N_a, N_b, 10-12 a, b, c
     for s in range(steps):
         hs = last if s == steps - 1 else h
         rhs(x, k1, fp, drive, ports, chamber, joint, joint_chamber, quad_yl, quad_wy,
@@ -757,19 +952,62 @@ def integrate(
         half = 0.5 * hs
         for i in range(n):
             y[i] = x[i] + half * k1[i]
+        if etd:
+            hose_stiffness(x, fp, drive, chamber, work, W_ETD)
+            for k in range(N_HOSE):
+                e_half, e_full, q, f1, f2, f3 = etd_weights(work[W_ETD + k] * hs)
+                work[W_ETD + 4 + k] = e_half
+                work[W_ETD + 8 + k] = e_full
+                work[W_ETD + 12 + k] = q
+                work[W_ETD + 16 + k] = f1
+                work[W_ETD + 20 + k] = f2
+                work[W_ETD + 24 + k] = f3
+                n_u = k1[ih + k] - work[W_ETD + k] * x[ih + k]
+                a = e_half * x[ih + k] + hs * q * n_u
+                work[W_ETD + 28 + k] = n_u
+                work[W_ETD + 40 + k] = a
+                y[ih + k] = a
         rhs(y, k2, fp, drive, ports, chamber, joint, joint_chamber, quad_yl, quad_wy,
             link_len, pt_link, pt_local, work, tab, joint_type)  # fmt: skip
         for i in range(n):
             y[i] = x[i] + half * k2[i]
+        if etd:
+            for k in range(N_HOSE):
+                n_a = k2[ih + k] - work[W_ETD + k] * work[W_ETD + 40 + k]
+                b = work[W_ETD + 4 + k] * x[ih + k] + hs * work[W_ETD + 12 + k] * n_a
+                work[W_ETD + 32 + k] = n_a
+                work[W_ETD + 44 + k] = b
+                y[ih + k] = b
         rhs(y, k3, fp, drive, ports, chamber, joint, joint_chamber, quad_yl, quad_wy,
             link_len, pt_link, pt_local, work, tab, joint_type)  # fmt: skip
         for i in range(n):
             y[i] = x[i] + hs * k3[i]
+        if etd:
+            for k in range(N_HOSE):
+                n_b = k3[ih + k] - work[W_ETD + k] * work[W_ETD + 44 + k]
+                c = work[W_ETD + 4 + k] * work[W_ETD + 40 + k] + hs * work[W_ETD + 12 + k] * (
+                    2.0 * n_b - work[W_ETD + 28 + k]
+                )
+                work[W_ETD + 36 + k] = n_b
+                work[W_ETD + 48 + k] = c
+                y[ih + k] = c
         rhs(y, k4, fp, drive, ports, chamber, joint, joint_chamber, quad_yl, quad_wy,
             link_len, pt_link, pt_local, work, tab, joint_type)  # fmt: skip
+        if etd:
+            for k in range(N_HOSE):
+                n_c = k4[ih + k] - work[W_ETD + k] * work[W_ETD + 48 + k]
+                # (the new hose value, kept in the weight slot no later stage reads)
+                work[W_ETD + 4 + k] = work[W_ETD + 8 + k] * x[ih + k] + hs * (
+                    work[W_ETD + 16 + k] * work[W_ETD + 28 + k]
+                    + work[W_ETD + 20 + k] * (work[W_ETD + 32 + k] + work[W_ETD + 36 + k])
+                    + work[W_ETD + 24 + k] * n_c
+                )
         sixth = hs / 6.0
         for i in range(n):
             x[i] = x[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+        if etd:
+            for k in range(N_HOSE):
+                x[ih + k] = work[W_ETD + 4 + k]
     return steps
 
 
@@ -845,6 +1083,34 @@ def integrate_batch(
     return total
 
 
+def chamber_array(plant) -> NDArray[np.float64]:  # noqa: ANN001 (EGripperPlant)
+    """The kernel's (10, 8) per-chamber array of a plant (see :func:`rhs`), its path columns
+    and leak not filled (:func:`apply_drive`, :meth:`KernelModel.refresh`)."""
+    from soft_gripper_ros.models.egripper import CHAMBER_CHANNEL_INDEX, CHANNEL_MEMBERS
+
+    chamber = np.zeros((N_CH, 8))
+    chamber[:, 0] = plant._volume_fixed_m3
+    chamber[:, 1] = plant._dvdtheta_m3
+    chamber[:, 4] = CHAMBER_CHANNEL_INDEX
+    chamber[:, 5] = plant._inlet_area_m2
+    chamber[:, 6] = CHANNEL_MEMBERS[CHAMBER_CHANNEL_INDEX]
+    return chamber
+
+
+def hose_rates_of(plant, x: NDArray[np.float64]) -> NDArray[np.float64]:  # noqa: ANN001
+    """:func:`hose_stiffness` of a plant in drive mode at ``x`` (any mechanics model: the numpy
+    reference path's ETDRK4 rates), shape (4,)."""
+    fp = np.zeros(N_FP)
+    fp[F_KRT] = plant._krt
+    fp[F_LAM_RATIO] = plant._laminar_ratio
+    fp[F_PHI_LAM] = plant._phi_laminar
+    chamber = chamber_array(plant)
+    apply_drive(plant._drive_matrix, chamber)
+    rate = np.empty(N_HOSE)
+    hose_stiffness(x, fp, plant._drive_matrix, chamber, rate, 0)
+    return rate
+
+
 @dataclass
 class KernelModel:
     """The plant's constants in the kernel's layout (see the module doc).
@@ -871,7 +1137,7 @@ class KernelModel:
     def from_plant(cls, plant) -> KernelModel:  # noqa: ANN001 (EGripperPlant, import cycle)
         """Pack an :class:`~soft_gripper_ros.models.egripper.EGripperPlant` (with the default
         ``contact.GraspMechanics``)."""
-        from soft_gripper_ros.models.egripper import CHAMBER_CHANNEL_INDEX, JOINT_CHAMBER
+        from soft_gripper_ros.models.egripper import JOINT_CHAMBER
 
         mech = plant._mechanics
         mp = mech.params
@@ -919,14 +1185,8 @@ class KernelModel:
         fine = params.contact_substep_s
         fp[F_H_CONTACT] = params.substep_s if fine is None else fine
         fp[F_MARGIN] = params.contact_margin_m
-        from soft_gripper_ros.models.egripper import CHANNEL_MEMBERS
-
-        chamber = np.zeros((N_CH, 8))
-        chamber[:, 0] = plant._volume_fixed_m3
-        chamber[:, 1] = plant._dvdtheta_m3
-        chamber[:, 4] = CHAMBER_CHANNEL_INDEX
-        chamber[:, 5] = plant._inlet_area_m2
-        chamber[:, 6] = CHANNEL_MEMBERS[CHAMBER_CHANNEL_INDEX]
+        fp[F_HOSE_ETD] = 1.0 if params.hose_exponential else 0.0
+        chamber = chamber_array(plant)
         joint = np.stack([plant._inertia, plant._damping, plant._joint_first_moment_m3], axis=1)
         local = mech._local_pt
         if local.shape[0] > MAX_POINTS:
