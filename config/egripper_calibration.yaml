@@ -13,24 +13,24 @@ segments:
 valves:
   p1:
     proportional:
-      sonic_conductance_m3_s_pa: 1.20812932e-09
+      sonic_conductance_m3_s_pa: 1.21134601e-09
   p2:
     proportional:
-      sonic_conductance_m3_s_pa: 1.20812932e-09
+      sonic_conductance_m3_s_pa: 1.21134601e-09
   p3:
     proportional:
-      sonic_conductance_m3_s_pa: 1.20812932e-09
+      sonic_conductance_m3_s_pa: 1.21134601e-09
 mechanics:
-  mu_static: 0.704496403
-  mu_kinetic: 0.528372302
+  mu_static: 0.708073015
+  mu_kinetic: 0.531054761
   palm_pad_offset_m: 0.005
 fit:
   paper: 001_48d883bd2c40a80c.txt
   command: soft-gripper calibrate
-  date: '2026-12-15'
+  date: '2026-12-24'
   bench: soft_gripper_ros.sim.bench.Bench (valves -> plant -> sensors -> controller)
-  runs: 25
-  wall_s: 36.0
+  runs: 24
+  wall_s: 5.8
   response_time:
     fitted:
     - valves.p1/p2/p3.proportional.sonic_conductance_m3_s_pa = conductance_scale x config/egripper.yaml
@@ -40,7 +40,7 @@ fit:
       not fitted: calibration.egripper.DAMPING_RATIO)'
     target: 001 Sec. 4.2, Table 2, E-Gripper row
     sequence: 'response_time_test (mechanics.object_mounted: false, 001 Fig. 11)'
-    conductance_scale: 1.208129
+    conductance_scale: 1.211346
     damping_scale: 0.3
     pressures_kpa:
     - 30.0
@@ -55,17 +55,17 @@ fit:
     - 0.277
     - 0.321
     model_s:
-    - 0.07123
-    - 0.14362
-    - 0.1978
-    - 0.25554
-    - 0.30447
+    - 0.07129
+    - 0.14369
+    - 0.19785
+    - 0.25562
+    - 0.30455
     relative_residuals:
-    - 0.0792
-    - 0.0407
-    - 0.0302
-    - -0.0775
-    - -0.0515
+    - 0.0802
+    - 0.0412
+    - 0.0305
+    - -0.0772
+    - -0.0512
     tolerance: 0.1
     optimizer: scipy.optimize.least_squares (trf, log-scaled conductance factor, bounds [0.05, 20.0],
       forward-difference Jacobian, step 0.05 in log; residual t_model/t_paper - 1)
@@ -74,24 +74,24 @@ fit:
     status: '`xtol` termination condition is satisfied.'
     segment_response_s:
       30 kPa:
-      - 0.0337
-      - 0.047
-      - 0.0712
+      - 0.0339
+      - 0.0471
+      - 0.0713
       60 kPa:
-      - 0.0641
-      - 0.0973
-      - 0.1436
+      - 0.0644
+      - 0.0975
+      - 0.1437
       90 kPa:
-      - 0.0947
-      - 0.1424
-      - 0.1978
+      - 0.0951
+      - 0.1426
+      - 0.1979
       120 kPa:
-      - 0.1222
-      - 0.1806
-      - 0.2555
+      - 0.1228
+      - 0.181
+      - 0.2556
       150 kPa:
-      - 0.1474
-      - 0.2177
+      - 0.1481
+      - 0.218
       - 0.3045
     segment_order_tip_middle_root:
       30 kPa: true
@@ -107,16 +107,16 @@ fit:
     sequence: load_test_150
     pressure_kpa: 150.0
     paper_n: 35.0
-    model_n: 34.68
-    residual_n: -0.32
+    model_n: 35.27
+    residual_n: 0.27
     tolerance: 0.1
-    mu_static: 0.7045
+    mu_static: 0.70807
     mu_bounds:
     - 0.2
     - 1.0
     optimizer: scipy.optimize.brentq on F(mu_static) - 35 N, then the better of root -/+ xtol
     evaluations: 9
-    status: brentq root 0.7070; F = 34.68 / 35.34 N at mu -/+ 0.0025; the closer one is kept
+    status: brentq root 0.7056; F = 34.64 / 35.27 N at mu -/+ 0.0025; the closer one is kept
   not_fitted: first-contact pressure, all-segments contact, the force at the other pressures (linearity
     from the grip onset) and the response-time shape are predictions of config/egripper.yaml
   workspace_height:
@@ -127,7 +127,7 @@ fit:
       straight line through the held load-test points, 001 Fig. 14)'
     sequence: sphere_grasp_load_test
     paper_kpa: 43.0
-    model_kpa: 77.37
+    model_kpa: 77.38
     tolerance: 0.1
     seat_offset_m: 0.005
     bounds_m:
@@ -135,5 +135,5 @@ fit:
     - 0.045
     optimizer: scipy.optimize.brentq on onset(seat) - 43 kPa
     evaluations: 3
-    status: target 43 kPa not reached by the seat in [0, 45] mm (onset 76.3 / 57.2 kPa there); the nominal
+    status: target 43 kPa not reached by the seat in [0, 45] mm (onset 76.2 / 66.1 kPa there); the nominal
       5 mm is kept; with the fitted mu_static the onset is 77.4 kPa
