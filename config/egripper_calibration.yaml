@@ -30,7 +30,7 @@ fit:
   date: '2026-12-24'
   bench: soft_gripper_ros.sim.bench.Bench (valves -> plant -> sensors -> controller)
   runs: 24
-  wall_s: 5.8
+  wall_s: 10.4
   response_time:
     fitted:
     - valves.p1/p2/p3.proportional.sonic_conductance_m3_s_pa = conductance_scale x config/egripper.yaml
@@ -135,5 +135,5 @@ fit:
     - 0.045
     optimizer: scipy.optimize.brentq on onset(seat) - 43 kPa
     evaluations: 3
-    status: target 43 kPa not reached by the seat in [0, 45] mm (onset 76.2 / 66.1 kPa there); the nominal
+    status: target 43 kPa not reached by the seat in [0, 45] mm (onset 76.2 / 66.4 kPa there); the nominal
       5 mm is kept; with the fitted mu_static the onset is 77.4 kPa

@@ -120,7 +120,18 @@ _EA = _EXP_A
 _EB = _EXP_B
 _ISO = ISO6358_SCALE
 
-etd_weights = njit(cache=True, error_model="numpy")(etdrk4_weights)
+
+def kernel_fn(**options: object):  # noqa: ANN201
+    """``numba.njit`` as every function of this kernel is compiled: cached, numpy's error model
+    (no Python division checks), and without numba's reference counting (``_nrt=False``, an
+    option of numba's CPU target): nothing here allocates, every array is the caller's or a
+    view of one, and the counting's atomic increments and decrements around each array passed
+    or viewed were ~20 % of an evaluation (perf, session 10). ``inline="always"`` for the
+    helpers called in the loops."""
+    return njit(cache=True, error_model="numpy", _nrt=False, **options)
+
+
+etd_weights = kernel_fn()(etdrk4_weights)
 """:func:`integrators.etdrk4_weights` compiled (one source for both integration paths)."""
 
 # ---- scratch layout of ``work`` (rhs, _joint_torques, _mechanics; contact_outputs' state
@@ -147,6 +158,7 @@ W_TAB_U = 360
 W_TAB_PIECE = 405
 W_ANGLE = 85
 W_Q_RE = 450
+W_RK = 2200  # integrate's four RK4 stages and its stage state (5 n)
 W_ETD = 1900  # integrate's ETD scratch: per hose L, 6 weights, N_u, N_a, N_b, a, b, c (13 x 4)
 MAX_POINTS = 700
 """Contact points per finger the scratch layout holds (W_Q_RE + 2 P <= 2000)."""
@@ -172,7 +184,7 @@ _PIO2_1 = 1.57079632673412561417e00  # first 33 bits of pi/2
 _PIO2_1T = 6.07710050650619224932e-11  # pi/2 - _PIO2_1
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel_fn(inline="always")
 def sin_cos(a: float) -> tuple[float, float]:
     """(sin a, cos a) for |a| < 1e5: reduction by pi/2 in two parts, fdlibm's kernels on
     [-pi/4, pi/4], the quadrant by arithmetic (no branch)."""
@@ -191,7 +203,7 @@ def sin_cos(a: float) -> tuple[float, float]:
     return s_sign * (cp if swap else sp), c_sign * (sp if swap else cp)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn(inline="always")
 def sin_cos_into(work: NDArray[np.float64], i_angle: int, i_sin: int, i_cos: int, n: int) -> None:
     """:func:`sin_cos` of ``work[i_angle:i_angle + n]`` into ``work[i_sin:]``, ``work[i_cos:]``
     (the same arithmetic as :func:`sin_cos`, written out: one loop without calls or branches,
@@ -212,7 +224,39 @@ def sin_cos_into(work: NDArray[np.float64], i_angle: int, i_sin: int, i_cos: int
         work[i_cos + i] = (1.0 - 2.0 * (((q + 1) >> 1) & 1)) * (sp if swap else cp)
 
 
-@njit(cache=True, error_model="numpy")
+# sin on [-pi/2, pi/2] by its Taylor series to a^21 (remainder < 1.4e-18; the bristle's phase)
+_SIN_T0 = 1.0
+_SIN_T1 = -0.16666666666666666
+_SIN_T2 = 0.008333333333333333
+_SIN_T3 = -0.0001984126984126984
+_SIN_T4 = 2.7557319223985893e-06
+_SIN_T5 = -2.505210838544172e-08
+_SIN_T6 = 1.6059043836821613e-10
+_SIN_T7 = -7.647163731819816e-13
+_SIN_T8 = 2.8114572543455206e-15
+_SIN_T9 = -8.22063524662433e-18
+_SIN_T10 = 1.9572941063391263e-20
+
+
+@kernel_fn(inline="always")
+def sin_half_pi(a: float) -> float:
+    """sin a for |a| <= pi/2 (no reduction; within 1-2 units in the last place of libm's)."""
+    z = a * a
+    p = _SIN_T10
+    p = _SIN_T9 + z * p
+    p = _SIN_T8 + z * p
+    p = _SIN_T7 + z * p
+    p = _SIN_T6 + z * p
+    p = _SIN_T5 + z * p
+    p = _SIN_T4 + z * p
+    p = _SIN_T3 + z * p
+    p = _SIN_T2 + z * p
+    p = _SIN_T1 + z * p
+    p = _SIN_T0 + z * p
+    return a * p
+
+
+@kernel_fn()
 def _orifice(p_a: float, p_b: float, area: float, lam: float, phi_lam: float) -> float:
     """001 Eq. (21)-(22) with the corrections of models/pneumatics.py, signed a -> b [kg/s]."""
     p_up = max(max(p_a, p_b), 1.0e-9)
@@ -227,7 +271,7 @@ def _orifice(p_a: float, p_b: float, area: float, lam: float, phi_lam: float) ->
     return sgn * (area * _COEFF) * p_up * phi
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def _iso6358(p_a: float, p_b: float, c: float, b: float, lam: float) -> float:
     """ISO 6358 flow with the laminar continuation of models/regulator.py, signed a -> b."""
     hi = max(max(p_a, p_b), 1.0e-9)
@@ -243,7 +287,7 @@ def _iso6358(p_a: float, p_b: float, c: float, b: float, lam: float) -> float:
     return sgn * c * _ISO * hi * f
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def _orifice_d(p_a: float, p_b: float, area: float, lam: float, phi_lam: float) -> tuple:
     """d/dp_a, d/dp_b of :func:`egripper_kernel._orifice` (signed a -> b)."""
     p_up = max(max(p_a, p_b), 1.0e-9)
@@ -270,7 +314,7 @@ def _orifice_d(p_a: float, p_b: float, area: float, lam: float, phi_lam: float) 
     return -d_lo, -d_up  # q = -ac p_up phi, p_up = p_b, p_lo = p_a
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def _iso6358_d(p_a: float, p_b: float, c: float, b: float, lam: float) -> tuple:
     """d/dp_a, d/dp_b of :func:`egripper_kernel._iso6358` (signed a -> b)."""
     hi = max(max(p_a, p_b), 1.0e-9)
@@ -293,7 +337,7 @@ def _iso6358_d(p_a: float, p_b: float, c: float, b: float, lam: float) -> tuple:
     return -d_lo, -d_hi
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn(inline="always")
 def _chamber_inflow(
     c: int,
     pc: float,
@@ -323,7 +367,7 @@ def _chamber_inflow(
     return q, from_hose
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn(inline="always")
 def _hose_rate(
     k: int, ph: float, to_chambers: float, drive: NDArray[np.float64], krt: float, lam: float
 ) -> float:
@@ -338,7 +382,7 @@ def _hose_rate(
     return krt * (main - relief - to_chambers) / drive[k, D_VOL]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def _hose_regulator_d(k: int, ph: float, drive: NDArray[np.float64], lam: float) -> float:
     """d/d(ph) of channel k's regulator flow into its hose, main stage minus relief [kg/(s Pa)]
     (the derivative of :func:`_hose_rate`'s first two terms)."""
@@ -357,7 +401,7 @@ def _hose_regulator_d(k: int, ph: float, drive: NDArray[np.float64], lam: float)
     return du_s * main + u_s * dmain - (du_r * rel + u_r * drel)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def hose_stiffness(
     x: NDArray[np.float64],
     fp: NDArray[np.float64],
@@ -385,7 +429,7 @@ def hose_stiffness(
         out[o + k] = min(fp[F_KRT] * d / drive[k, D_VOL], 0.0)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def rhs(
     x: NDArray[np.float64],
     out: NDArray[np.float64],
@@ -465,7 +509,7 @@ def rhs(
         out[I_OMEGA + i] = (work[W_TORQUE + i] - joint[i, 1] * om) / joint[i, 0]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn(inline="always")
 def _joint_torques(
     x: NDArray[np.float64],
     fp: NDArray[np.float64],
@@ -574,7 +618,7 @@ def _joint_torques(
         work[W_TORQUE + i] = (x[joint_chamber[i]] - _PATM) * joint[i, 2] - m
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn(inline="always")
 def _mechanics(
     x: NDArray[np.float64],
     out: NDArray[np.float64],
@@ -722,7 +766,7 @@ def _mechanics(
                 ratio = v_rel / fp[F_VS]
                 z_ss = fp[F_STICK] * (mu_k + (mu_s - mu_k) * math.exp(-ratio * ratio))
                 ph = min(max((mag - 0.5 * (z_ss + z_ba)) / (z_ss - z_ba), -0.5), 0.5)
-                alpha = 0.5 + 0.5 * math.sin(math.pi * ph)
+                alpha = 0.5 + 0.5 * sin_half_pi(math.pi * ph)
                 if not z * v_rel > 0.0:
                     alpha = 0.0
                 zdot = v_rel * (1.0 - alpha * z / z_ss)
@@ -782,12 +826,18 @@ def _mechanics(
     out[m0 + 2] = latch_dot
 
 
+def work_size(n_points: int) -> int:
+    """Length of the scratch array for ``n_points`` contact points in all (the stages of
+    :func:`integrate` after the fixed layout; the Jacobian's 4000)."""
+    return max(4096, W_RK + 5 * (I_MECH + 3 + n_points + N_HOSE))
+
+
 def rec_size(n_pt: int) -> int:
     """Length of :func:`contact_outputs`' ``rec`` for ``n_pt`` contact points per finger."""
     return N_F * (3 * n_pt + 32)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def contact_outputs(
     x: NDArray[np.float64],
     fp: NDArray[np.float64],
@@ -810,7 +860,7 @@ def contact_outputs(
     _mechanics(x, scratch, fp, link_len, pt_link, pt_local, pull, torque, 0, work, n_pt, rec)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def assemble_contact(
     rec: NDArray[np.float64],
     pt_link: NDArray[np.int64],
@@ -852,15 +902,17 @@ def assemble_contact(
     return max(capacity, 0.0)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def near_contact(
     x: NDArray[np.float64],
     fp: NDArray[np.float64],
     link_len: NDArray[np.float64],
     pt_link: NDArray[np.int64],
     pt_local: NDArray[np.float64],
+    work: NDArray[np.float64],
 ) -> bool:
-    """contact.GraspMechanics.near_contact: a contact point within the margin of the sphere."""
+    """contact.GraspMechanics.near_contact: a contact point within the margin of the sphere
+    (``work``: scratch at the mechanics' unit-vector and chain offsets)."""
     if fp[F_MOUNTED] < 0.5:
         return False
     n_pt = pt_link.shape[0]
@@ -869,29 +921,31 @@ def near_contact(
     cen_im = fp[F_AX0_IM] + cz * fp[F_EZ_IM]
     limit = fp[F_R] + fp[F_MARGIN]
     limit2 = limit * limit
-    u_re = np.empty(J_F)
-    u_im = np.empty(J_F)
-    c_re = np.zeros(J_F + 1)
-    c_im = np.zeros(J_F + 1)
+    work[W_CH_RE] = 0.0
+    work[W_CH_IM] = 0.0
     for f in range(N_F):
         ang = 0.0
         for j in range(J_F):
             ang += x[I_THETA + f * J_F + j]
-            u_im[j], u_re[j] = sin_cos(ang)
-            c_re[j + 1] = c_re[j] + link_len[j] * u_re[j]
-            c_im[j + 1] = c_im[j] + link_len[j] * u_im[j]
+            ui, ur = sin_cos(ang)
+            work[W_U_RE + j] = ur
+            work[W_U_IM + j] = ui
+            work[W_CH_RE + j + 1] = work[W_CH_RE + j] + link_len[j] * ur
+            work[W_CH_IM + j + 1] = work[W_CH_IM + j] + link_len[j] * ui
         for i in range(n_pt):
             lk = pt_link[i]
             a = pt_local[i]
             bb = pt_local[n_pt + i]
-            qx = c_re[lk] + (u_re[lk] * a - u_im[lk] * bb) - cen_re
-            qy = c_im[lk] + (u_re[lk] * bb + u_im[lk] * a) - cen_im
+            ur = work[W_U_RE + lk]
+            ui = work[W_U_IM + lk]
+            qx = work[W_CH_RE + lk] + (ur * a - ui * bb) - cen_re
+            qy = work[W_CH_IM + lk] + (ur * bb + ui * a) - cen_im
             if qx * qx + qy * qy < limit2:
                 return True
     return False
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def apply_drive(drive: NDArray[np.float64], chamber: NDArray[np.float64]) -> None:
     """Per-chamber path of the drives (EGripperPlant.set_drives): the directional valve's area
     shared by the channel's chambers in series with the chamber inlet, from the hose (charge)
@@ -908,7 +962,7 @@ def apply_drive(drive: NDArray[np.float64], chamber: NDArray[np.float64]) -> Non
         chamber[c, 3] = 1.0 if charge else 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def integrate(
     x: NDArray[np.float64],
     dt: float,
@@ -934,14 +988,14 @@ def integrate(
     if fp[F_MODE_PORTS] < 0.5:
         apply_drive(drive, chamber)
     h = fp[F_H_FREE]
-    if fp[F_H_CONTACT] < h and near_contact(x, fp, link_len, pt_link, pt_local):
+    if fp[F_H_CONTACT] < h and near_contact(x, fp, link_len, pt_link, pt_local, work):
         h = fp[F_H_CONTACT]
     steps, last = substep_plan(dt, h)
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    y = np.empty(n)
+    k1 = work[W_RK : W_RK + n]  # the stages in the scratch array (no allocation)
+    k2 = work[W_RK + n : W_RK + 2 * n]
+    k3 = work[W_RK + 2 * n : W_RK + 3 * n]
+    k4 = work[W_RK + 3 * n : W_RK + 4 * n]
+    y = work[W_RK + 4 * n : W_RK + 5 * n]
     etd = fp[F_HOSE_ETD] > 0.5 and fp[F_MODE_PORTS] < 0.5
     ih = n - N_HOSE
     # work[W_ETD + 4 j + k] for hose k: j = 0 L, 1-6 the weights, 7-9 N_u, N_a, N_b, 10-12 a, b, c
@@ -1011,7 +1065,7 @@ def integrate(
     return steps
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def all_finite(x: NDArray[np.float64]) -> bool:
     """Whether every entry of ``x`` is finite (``np.all(np.isfinite(x))`` without its two
     temporary arrays: ~0.4 us instead of ~5 us per plant step)."""
@@ -1021,7 +1075,7 @@ def all_finite(x: NDArray[np.float64]) -> bool:
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def integrate_schedule(
     x: NDArray[np.float64],
     dts: NDArray[np.float64],
@@ -1055,7 +1109,7 @@ def integrate_schedule(
     return total
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def integrate_batch(
     xs: NDArray[np.float64],
     dt: float,
@@ -1205,7 +1259,7 @@ class KernelModel:
             pt_link=np.asarray(mech._pt_link, dtype=np.int64),
             pt_local=np.concatenate([local.real, local.imag]),
             ports=np.zeros((N_CH, 4)),
-            work=np.zeros(4096),
+            work=np.zeros(work_size(N_F * local.shape[0])),
             tab=np.zeros((1, 1, 1)),
             joint_type=np.zeros(N_J, dtype=np.int64),
         )
