@@ -135,8 +135,9 @@ def median_run(repeat: int, key: str, fn, *args, **kwargs) -> dict[str, Any]:
 def measure(tiny: bool, only: set[str] | None, repeat: int = 3) -> dict[str, Any]:
     """Every figure (or those in ``only``); a failing measurement is reported, not raised.
 
-    :param repeat: runs of each short figure (``bench_rtf``, ``loop_rtf_one_process``, the
-        other benches' ``*_bench_rtf``): the median is the figure (:func:`median_run`).
+    :param repeat: runs of each short figure (the plant's replays, ``bench_rtf``,
+        ``loop_rtf_one_process``, the other benches' ``*_bench_rtf``): the median is the figure
+        (:func:`median_run`).
     """
     from soft_gripper_ros.perf import loop
 
@@ -164,7 +165,7 @@ def measure(tiny: bool, only: set[str] | None, repeat: int = 3) -> dict[str, Any
         except ImportError as exc:
             errors["plant"] = f"ImportError: {exc}"
         else:
-            res = run("plant", measure_plant, tiny=tiny)
+            res = run("plant", measure_plant, tiny=tiny, repeat=repeat)
             if res:
                 out.update(res)
     sim = 2.0 if tiny else 30.0

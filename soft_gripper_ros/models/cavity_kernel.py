@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from soft_gripper_ros.models.compiled_steps import substep_plan
+from soft_gripper_ros.models.compiled_steps import kernel_fn, substep_plan
 from soft_gripper_ros.models.constants import KAPPA_AIR, P_ATM_PA
 from soft_gripper_ros.models.egripper_kernel import _iso6358, _orifice
 
@@ -32,7 +32,7 @@ A_CHANNEL, A_CHARGE, A_PATH, A_SC, A_V0, A_WN, A_ZETA = range(7)
 C_SET, C_BAND, C_OFFSET, C_B, C_SUPPLY, C_MAIN, C_RELIEF, C_VHOSE = range(8)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def rhs(
     x: NDArray[np.float64],
     out: NDArray[np.float64],

@@ -1,6 +1,7 @@
-"""The substep split every compiled kernel uses (egripper, DEA, cavity, variable stiffness):
-:func:`soft_gripper_ros.models.integrators.substeps` without a list, so a step of ``dt`` is cut
-into the same substeps compiled and in Python."""
+"""What every compiled kernel shares (egripper, DEA, cavity, variable stiffness): the substep
+split (:func:`soft_gripper_ros.models.integrators.substeps` without a list, so a step of ``dt``
+is cut into the same substeps compiled and in Python) and the compile options
+(:func:`kernel_fn`)."""
 
 from __future__ import annotations
 
@@ -8,11 +9,22 @@ import math
 
 from numba import njit
 
+
+def kernel_fn(**options: object):  # noqa: ANN201
+    """``numba.njit`` as the kernels' functions are compiled: cached, numpy's error model (no
+    Python division checks), and without numba's reference counting (``_nrt=False``, an option
+    of numba's CPU target, numba pinned in requirements.txt) for functions that allocate
+    nothing: every array is the caller's or a view of one. The counting's atomic increments and
+    decrements around each array passed or viewed were ~20 % of an E-Gripper evaluation (perf,
+    session 10). ``inline="always"`` for the helpers called in loops."""
+    return njit(cache=True, error_model="numpy", _nrt=False, **options)
+
+
 SUBSTEP_TOLERANCE: float = 1.0e-9
 """integrators._SUBSTEP_TOLERANCE: dt within this fraction of a substep is a whole number."""
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def substep_plan(dt: float, h: float) -> tuple[int, float]:
     """(number of substeps, the last one's size) of ``dt`` in steps of ``h``: every substep but
     the last is ``h``; the last is shortened to the rest, or absorbs a rest below the

@@ -43,10 +43,9 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
-from soft_gripper_ros.models.compiled_steps import substep_plan
+from soft_gripper_ros.models.compiled_steps import kernel_fn, substep_plan
 
 if TYPE_CHECKING:  # pragma: no cover
     from soft_gripper_ros.models.dea_plant import DEAGripperPlant
@@ -91,7 +90,7 @@ STATUS_OK = 0
 STATUS_NON_FINITE = 1
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def section_forces(
     s: float,
     th: float,
@@ -142,7 +141,7 @@ def section_forces(
     return q_s, q_t, ea, eb
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def rhs(
     x: NDArray[np.float64],
     u: NDArray[np.float64],
@@ -174,7 +173,7 @@ def rhs(
         out[k + 5] = zb * rate * (2.0 * eb - 1.0 - 1.0 / eb)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def _numpy_scalar_power(base: float, exponent: float) -> float:
     """``numpy.asarray(base) ** exponent`` as numpy computes it for an array and a Python float
     (its fast paths for 1, 2, 0.5, -1, 0; libm pow otherwise, see the module doc)."""
@@ -191,7 +190,7 @@ def _numpy_scalar_power(base: float, exponent: float) -> float:
     return math.pow(base, exponent)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def breakdown_margin_ok(s: float, th: float, u: float, fp: NDArray[np.float64]) -> bool:
     """True if the field U / t of the electroded half is below E_b(t)
     (``SectionModel.field_v_m`` / ``breakdown_strength_v_m``, ``BreakdownParams.strength_v_m``:
@@ -203,7 +202,7 @@ def breakdown_margin_ok(s: float, th: float, u: float, fp: NDArray[np.float64]) 
     return not (field >= strength)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def advance(
     x: NDArray[np.float64],
     t: float,

@@ -34,10 +34,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
-from soft_gripper_ros.models.compiled_steps import substep_plan
+from soft_gripper_ros.models.compiled_steps import kernel_fn, substep_plan
 from soft_gripper_ros.models.constants import KAPPA_AIR, KAPPA_CRITICAL_PRESSURE_RATIO, P_ATM_PA
 from soft_gripper_ros.models.integrators import etdrk4_weights
 from soft_gripper_ros.models.pneumatics import _EXP_A, _EXP_B, _MASS_FLOW_COEFF
@@ -121,16 +120,6 @@ _EB = _EXP_B
 _ISO = ISO6358_SCALE
 
 
-def kernel_fn(**options: object):  # noqa: ANN201
-    """``numba.njit`` as every function of this kernel is compiled: cached, numpy's error model
-    (no Python division checks), and without numba's reference counting (``_nrt=False``, an
-    option of numba's CPU target): nothing here allocates, every array is the caller's or a
-    view of one, and the counting's atomic increments and decrements around each array passed
-    or viewed were ~20 % of an evaluation (perf, session 10). ``inline="always"`` for the
-    helpers called in the loops."""
-    return njit(cache=True, error_model="numpy", _nrt=False, **options)
-
-
 etd_weights = kernel_fn()(etdrk4_weights)
 """:func:`integrators.etdrk4_weights` compiled (one source for both integration paths)."""
 
@@ -156,12 +145,12 @@ W_TAB_B1 = 270
 W_TAB_B2 = 315
 W_TAB_U = 360
 W_TAB_PIECE = 405
-W_ANGLE = 85
+W_ANGLE = 1760  # the 45 links' angles, their sines, their cosines (135)
 W_Q_RE = 450
 W_RK = 2200  # integrate's four RK4 stages and its stage state (5 n)
 W_ETD = 1900  # integrate's ETD scratch: per hose L, 6 weights, N_u, N_a, N_b, a, b, c (13 x 4)
-MAX_POINTS = 700
-"""Contact points per finger the scratch layout holds (W_Q_RE + 2 P <= 2000)."""
+MAX_POINTS = 650
+"""Contact points per finger the scratch layout holds (W_Q_RE + 2 P <= W_ANGLE)."""
 
 
 # ---- sin and cos as branch-free polynomials (fdlibm's kernels k_sin.c, k_cos.c with a two-part
@@ -664,18 +653,21 @@ def _mechanics(
     mu_s = fp[F_MU_S]
     mu_k = fp[F_MU_K]
     recording = rec.shape[0] > 0
+    # the links' absolute angles of all three fingers, then their sin and cos in one loop
+    for f in range(N_F):
+        ang = 0.0
+        for j in range(J_F):
+            ang += x[I_THETA + f * J_F + j]
+            work[W_ANGLE + f * J_F + j] = ang
+    sin_cos_into(work, W_ANGLE, W_ANGLE + N_J, W_ANGLE + 2 * N_J, N_J)
     for f in range(N_F):
         # positions (001 Eq. (15)-(16)) as complex numbers X + iY
-        ang = 0.0
         work[W_CH_RE] = 0.0
         work[W_CH_IM] = 0.0
         for j in range(J_F):
-            ang += x[I_THETA + f * J_F + j]
-            work[W_ANGLE + j] = ang
-        sin_cos_into(work, W_ANGLE, W_U_IM, W_U_RE, J_F)
-        for j in range(J_F):
-            ur = work[W_U_RE + j]
-            ui = work[W_U_IM + j]
+            ui = work[W_ANGLE + N_J + f * J_F + j]
+            ur = work[W_ANGLE + 2 * N_J + f * J_F + j]
+            work[W_U_RE + j] = ur
             work[W_U_IM + j] = ui
             work[W_CH_RE + j + 1] = work[W_CH_RE + j] + link_len[j] * ur
             work[W_CH_IM + j + 1] = work[W_CH_IM + j] + link_len[j] * ui

@@ -27,7 +27,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from soft_gripper_ros.models.compiled_steps import substep_plan
+from soft_gripper_ros.models.compiled_steps import kernel_fn, substep_plan
 from soft_gripper_ros.models.constants import KAPPA_AIR, KAPPA_CRITICAL_PRESSURE_RATIO, P_ATM_PA
 
 (M_SA, M_L, M_MU, M_SERIES, M_FRICTION, M_ETA, M_B1, M_B2, M_OFFSET, M_R0, M_FC, M_JAM,
@@ -40,7 +40,7 @@ from soft_gripper_ros.models.constants import KAPPA_AIR, KAPPA_CRITICAL_PRESSURE
 F_CONTAINER, F_GRIPPED, F_DROPPED, F_PRESENT = range(4)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def _orifice(p_a: float, p_b: float, area: float, rig: NDArray[np.float64]) -> float:
     """varstiff_plant.orifice_flow_kg_s."""
     lam = rig[R_LAM]
@@ -55,7 +55,7 @@ def _orifice(p_a: float, p_b: float, area: float, rig: NDArray[np.float64]) -> f
     return sign * area * rig[R_COEFF] * hi * phi
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def _iso(p_a: float, p_b: float, c: float, b: float, rig: NDArray[np.float64]) -> float:
     """varstiff_plant.iso6358_flow_scalar_kg_s."""
     lam = rig[R_LAM]
@@ -71,7 +71,7 @@ def _iso(p_a: float, p_b: float, c: float, b: float, rig: NDArray[np.float64]) -
     return sign * c * rig[R_ISO] * hi * f
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def elastic_moment(theta: float, hl: NDArray[np.float64], hw: NDArray[np.float64], mu: float,
                    series: bool, min_stretch: float) -> float:  # fmt: skip
     """varstiff.elastic_moment_nm at one angle [N m] (``hl`` fibre height / L0, ``hw`` height x
@@ -89,18 +89,18 @@ def elastic_moment(theta: float, hl: NDArray[np.float64], hw: NDArray[np.float64
     return mu * acc
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def _elastic(theta: float, mp: NDArray[np.float64], hl: NDArray[np.float64],
              hw: NDArray[np.float64], min_stretch: float) -> float:  # fmt: skip
     return elastic_moment(theta, hl, hw, mp[M_MU], mp[M_SERIES] > 0.5, min_stretch)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def _arc(length: float, t_minus_s: float, two_minus: float, offset: float, th: float) -> float:
     return length * length * t_minus_s + offset * length * two_minus + offset * offset * th
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def _lock_capacity(x: NDArray[np.float64], mp: NDArray[np.float64]) -> float:
     """VarStiffPlant.lock_capacity_nm (friction_capacity_nm, literal_friction_moment_nm)."""
     pv = x[1] - P_ATM_PA
@@ -129,7 +129,7 @@ def _lock_capacity(x: NDArray[np.float64], mp: NDArray[np.float64]) -> float:
     return mp[M_ETA] * cap
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def _contact(x: NDArray[np.float64], mp: NDArray[np.float64], present: bool) -> float:
     """VarStiffPlant.contact_moment_nm."""
     if not present or x[2] <= mp[M_ANGLE]:
@@ -138,7 +138,7 @@ def _contact(x: NDArray[np.float64], mp: NDArray[np.float64], present: bool) -> 
     return -max(push + mp[M_C_CONT] * x[3], 0.0)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel_fn()
 def rhs(y: NDArray[np.float64], out: NDArray[np.float64], mp: NDArray[np.float64],
         hl: NDArray[np.float64], hw: NDArray[np.float64], rig: NDArray[np.float64],
         flags: NDArray[np.int64]) -> None:  # fmt: skip

@@ -172,9 +172,12 @@ def _batch(params: Any, x0: np.ndarray, schedule: Schedule, n: int) -> tuple[flo
     return time.perf_counter() - start, steps
 
 
-def measure_plant(tiny: bool = False) -> dict[str, Any]:
+def measure_plant(tiny: bool = False, repeat: int = 3) -> dict[str, Any]:
     """Measure the plant (module doc). ``tiny``: short spans, a few seconds in all.
 
+    :param repeat: timed runs of the replay and of the batch (each ~0.1 s here); their median
+        is the figure, every run in ``plant_rtf_9ch_runs`` / ``plant_rtf_90ch_runs`` (a single
+        run of this length varied by +-15 % minutes apart on this shared machine).
     :returns: the four benchmark keys plus context (spans, steps, wall times, machine).
     """
     import numba
@@ -188,7 +191,11 @@ def measure_plant(tiny: bool = False) -> dict[str, Any]:
     n = schedule[0].size
     span_s = float(schedule[0].sum())
     _replay(params, x0, _cut(schedule, slice(0, 2)))  # compile (numba cache) outside timing
-    theta, wall, steps, _ = _replay(params, x0, schedule)
+    replays = [_replay(params, x0, schedule) for _ in range(max(1, repeat))]
+    walls = sorted(r[1] for r in replays)
+    theta, _, steps, _ = replays[0]
+    assert all(np.array_equal(r[0], theta) for r in replays)  # (deterministic)
+    wall = walls[(len(walls) - 1) // 2]
     theta_ref, wall_ref, _, _ = _replay(params, x0, schedule, refine=10)
     api_wall = _replay_api(params, x0, schedule)
     # LSODA over a span of the schedule in contact (grip and pulls); the compiled replay over it
@@ -202,11 +209,15 @@ def measure_plant(tiny: bool = False) -> dict[str, Any]:
     seg_wall = _replay(params, x_seg, seg)[1]
     batch_n = min(n, 50 if tiny else 500)
     part = _cut(schedule, slice(0, batch_n))
-    b1, _ = _batch(params, x0, part, 1)
-    b10, _ = _batch(params, x0, part, 10)
+    b1 = sorted(_batch(params, x0, part, 1)[0] for _ in range(max(1, repeat)))
+    b10 = sorted(_batch(params, x0, part, 10)[0] for _ in range(max(1, repeat)))
+    b10_runs = [float(part[0].sum()) / w for w in b10]
+    b1, b10 = b1[(len(b1) - 1) // 2], b10[(len(b10) - 1) // 2]
     batch_span = float(part[0].sum())
     return {
         "plant_rtf_9ch": span_s / wall,
+        "plant_rtf_9ch_runs": [span_s / w for w in walls],
+        "plant_rtf_90ch_runs": b10_runs,
         "plant_angle_error_rad": float(np.max(np.abs(theta - theta_ref))),
         "plant_speedup_vs_lsoda": lsoda_wall / seg_wall,
         "plant_rtf_90ch": batch_span / b10,
@@ -226,7 +237,8 @@ def measure_plant(tiny: bool = False) -> dict[str, Any]:
         "plant_batch_wall_10_s": b10,
         "plant_capture_wall_s": capture_wall,
         "plant_integrator": (
-            "fixed-step RK4, substep 1 ms (config/egripper.yaml integration; reference: / 10)"
+            f"fixed-step RK4, substep {params.substep_s * 1e3:.4g} ms, the hoses by ETDRK4: "
+            f"{params.hose_exponential} (config/egripper.yaml integration; reference: / 10)"
         ),
         "machine": platform.platform(),
         "cpus": os.cpu_count(),
