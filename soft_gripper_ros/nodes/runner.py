@@ -242,6 +242,12 @@ def run_node(
     # in-process (a test) gets the normal path (the factory's return or error)
     stop = _install_stop_handlers(building if fast_exit else None)
     if fast_exit:
+        # a node process: a native crash (SIGSEGV, SIGABRT in rclpy, Fast DDS or a compiled
+        # kernel) prints every thread's Python stack into the node's log before the process
+        # dies, instead of a bare exit code -11
+        import faulthandler
+
+        faulthandler.enable(file=sys.stderr, all_threads=True)
         _start_stop_watchdog(closed, building, stop, phases)
     node: Node | None = None
     code = 0
