@@ -195,22 +195,12 @@ def sin_cos(a: float) -> tuple[float, float]:
 @kernel_fn(inline="always")
 def sin_cos_into(work: NDArray[np.float64], i_angle: int, i_sin: int, i_cos: int, n: int) -> None:
     """:func:`sin_cos` of ``work[i_angle:i_angle + n]`` into ``work[i_sin:]``, ``work[i_cos:]``
-    (the same arithmetic as :func:`sin_cos`, written out: one loop without calls or branches,
-    the processor runs the n polynomials side by side)."""
+    (one loop, :func:`sin_cos` inlined: no calls or branches, the processor runs the n
+    polynomials side by side)."""
     for i in range(n):
-        a = work[i_angle + i]
-        kf = math.floor(a * _INVPIO2 + 0.5)
-        y = (a - kf * _PIO2_1) - kf * _PIO2_1T
-        z = y * y
-        sp = y + (z * y) * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
-        r = z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
-        hz = 0.5 * z
-        w = 1.0 - hz
-        cp = w + (((1.0 - w) - hz) + z * r)
-        q = int(kf) & 3
-        swap = q & 1
-        work[i_sin + i] = (1.0 - 2.0 * ((q >> 1) & 1)) * (cp if swap else sp)
-        work[i_cos + i] = (1.0 - 2.0 * (((q + 1) >> 1) & 1)) * (sp if swap else cp)
+        s, c = sin_cos(work[i_angle + i])
+        work[i_sin + i] = s
+        work[i_cos + i] = c
 
 
 # sin on [-pi/2, pi/2] by its Taylor series to a^21 (remainder < 1.4e-18; the bristle's phase)
