@@ -13,13 +13,13 @@ segments:
 valves:
   p1:
     proportional:
-      sonic_conductance_m3_s_pa: 1.21134601e-09
+      sonic_conductance_m3_s_pa: 1.21119495e-09
   p2:
     proportional:
-      sonic_conductance_m3_s_pa: 1.21134601e-09
+      sonic_conductance_m3_s_pa: 1.21119495e-09
   p3:
     proportional:
-      sonic_conductance_m3_s_pa: 1.21134601e-09
+      sonic_conductance_m3_s_pa: 1.21119495e-09
 mechanics:
   mu_static: 0.708073015
   mu_kinetic: 0.531054761
@@ -29,8 +29,8 @@ fit:
   command: soft-gripper calibrate
   date: '2026-12-24'
   bench: soft_gripper_ros.sim.bench.Bench (valves -> plant -> sensors -> controller)
-  runs: 24
-  wall_s: 10.4
+  runs: 22
+  wall_s: 9.4
   response_time:
     fitted:
     - valves.p1/p2/p3.proportional.sonic_conductance_m3_s_pa = conductance_scale x config/egripper.yaml
@@ -40,7 +40,7 @@ fit:
       not fitted: calibration.egripper.DAMPING_RATIO)'
     target: 001 Sec. 4.2, Table 2, E-Gripper row
     sequence: 'response_time_test (mechanics.object_mounted: false, 001 Fig. 11)'
-    conductance_scale: 1.211346
+    conductance_scale: 1.211195
     damping_scale: 0.3
     pressures_kpa:
     - 30.0
@@ -55,23 +55,23 @@ fit:
     - 0.277
     - 0.321
     model_s:
-    - 0.07129
-    - 0.14369
-    - 0.19785
-    - 0.25562
-    - 0.30455
+    - 0.0713
+    - 0.1437
+    - 0.19791
+    - 0.25561
+    - 0.30454
     relative_residuals:
-    - 0.0802
-    - 0.0412
-    - 0.0305
+    - 0.0803
+    - 0.0413
+    - 0.0308
     - -0.0772
-    - -0.0512
+    - -0.0513
     tolerance: 0.1
     optimizer: scipy.optimize.least_squares (trf, log-scaled conductance factor, bounds [0.05, 20.0],
       forward-difference Jacobian, step 0.05 in log; residual t_model/t_paper - 1)
     at_bound: []
-    nfev: 6
-    status: '`xtol` termination condition is satisfied.'
+    nfev: 4
+    status: '`ftol` termination condition is satisfied.'
     segment_response_s:
       30 kPa:
       - 0.0339
@@ -82,12 +82,12 @@ fit:
       - 0.0975
       - 0.1437
       90 kPa:
-      - 0.0951
+      - 0.0952
       - 0.1426
       - 0.1979
       120 kPa:
       - 0.1228
-      - 0.181
+      - 0.1809
       - 0.2556
       150 kPa:
       - 0.1481
@@ -135,5 +135,5 @@ fit:
     - 0.045
     optimizer: scipy.optimize.brentq on onset(seat) - 43 kPa
     evaluations: 3
-    status: target 43 kPa not reached by the seat in [0, 45] mm (onset 76.2 / 66.4 kPa there); the nominal
+    status: target 43 kPa not reached by the seat in [0, 45] mm (onset 76.2 / 66.3 kPa there); the nominal
       5 mm is kept; with the fitted mu_static the onset is 77.4 kPa

@@ -90,9 +90,11 @@ F_TAB_N = 43  # number of pieces
 F_HOSE_ETD = 44  # 1: the hoses' pressures take ETDRK4 in the RK4 step (integrate)
 N_FP = 45
 
-TABLE_DEGREE: int = 14
-"""Chebyshev degree of each piece of the resistance-moment table."""
-TABLE_PIECE_RAD: float = 0.05
+TABLE_DEGREE: int = 8
+"""Chebyshev degree of each piece of the resistance-moment table (session 10: 14 on 0.05 rad
+pieces before; degree 8 on 0.01 rad is as accurate, 1.6e-15 against the quadrature, and its
+recurrences ~10 % of an evaluation cheaper; the table 3 x 180 x 9 doubles, 39 kB)."""
+TABLE_PIECE_RAD: float = 0.01
 """Width of a piece [rad of joint angle]."""
 TABLE_HIGH_RAD: float = 1.6
 """Upper end of the table [rad of joint angle] (92 deg per joint, 460 deg per segment)."""
@@ -149,8 +151,8 @@ W_ANGLE = 1760  # the 45 links' angles, their sines, their cosines (135)
 W_Q_RE = 450
 W_RK = 2200  # integrate's four RK4 stages and its stage state (5 n)
 W_ETD = 1900  # integrate's ETD scratch: per hose L, 6 weights, N_u, N_a, N_b, a, b, c (13 x 4)
-MAX_POINTS = 650
-"""Contact points per finger the scratch layout holds (W_Q_RE + 2 P <= W_ANGLE)."""
+MAX_POINTS = 160
+"""Contact points per finger the scratch layout holds (W_Q_RE + 8 P <= W_ANGLE)."""
 
 
 # ---- sin and cos as branch-free polynomials (fdlibm's kernels k_sin.c, k_cos.c with a two-part
@@ -637,11 +639,20 @@ def _mechanics(
     mounted = fp[F_MOUNTED] > 0.5
     # scratch: unit vectors (15), chain (16), their rates, per-link force sums (15), per point q
     w_qim = W_Q_RE + n_pt
+    # per point in contact: unit normal, normal force, bristle rate; the lists of the points in
+    # contact and of the slipping bristles (indices, as floats)
+    w_nre = W_Q_RE + 2 * n_pt
+    w_nim = W_Q_RE + 3 * n_pt
+    w_normal = W_Q_RE + 4 * n_pt
+    w_zdot = W_Q_RE + 5 * n_pt
+    w_touch = W_Q_RE + 6 * n_pt
+    w_slip = W_Q_RE + 7 * n_pt
     finger_axial = 0.0
     inv_relax = 1.0 / fp[F_RELAX]
     inv_stick = 1.0 / fp[F_STICK]
     mu_s = fp[F_MU_S]
     mu_k = fp[F_MU_K]
+    z_ba = fp[F_BA] * mu_k * fp[F_STICK]
     recording = rec.shape[0] > 0
     # the links' absolute angles of all three fingers, then their sin and cos in one loop
     for f in range(N_F):
@@ -702,16 +713,18 @@ def _mechanics(
             work[W_FL_RE + j] = 0.0
             work[W_FL_IM + j] = 0.0
             work[W_ML + j] = 0.0
-        fsum_re = 0.0
-        fsum_im = 0.0
+        # three passes: (1) the points in contact, their normal force and sliding speed, the
+        # sticking bristles' rates; (2) the slipping bristles' rates in a loop of their own (a
+        # long exp-divide-sin chain per bristle: independent iterations overlap); (3) the
+        # friction forces and their sums, in point order
+        n_touch = 0
+        n_slip = 0
         for i in range(n_pt):
             lk = pt_link[i]
             a = pt_local[i]
             bb = pt_local[n_pt + i]
-            qr = work[W_Q_RE + i]
-            qi = work[w_qim + i]
-            ox = qr - cen_re
-            oy = qi - cen_im
+            ox = work[W_Q_RE + i] - cen_re
+            oy = work[w_qim + i] - cen_im
             dist = math.sqrt(ox * ox + oy * oy)
             pen = radius - dist
             z = x[brow + i]
@@ -737,23 +750,42 @@ def _mechanics(
                 rec[r0 + i] = normal
                 rec[r0 + n_pt + i] = n_re
                 rec[r0 + 2 * n_pt + i] = n_im
+            work[w_nre + i] = n_re
+            work[w_nim + i] = n_im
+            work[w_normal + i] = normal
+            work[w_zdot + i] = v_rel  # the rate below z_ba; pass 2 replaces it beyond
+            work[w_touch + n_touch] = i
+            n_touch += 1
             # bristle (Dupont et al. 2002), contact.GraspMechanics._bristle_rate; below the
             # breakaway deflection z_ba (< mu_k d_stick <= z_ss) alpha = 0 and nothing exceeds
             # z_ss, so the rate is v_rel exactly (the same number without exp and sin)
+            if abs(z) > z_ba:
+                work[w_slip + n_slip] = i
+                n_slip += 1
+        for k in range(n_slip):
+            i = int(work[w_slip + k])
+            z = x[brow + i]
+            v_rel = work[w_zdot + i]
             mag = abs(z)
-            z_ba = fp[F_BA] * mu_k * fp[F_STICK]
-            if mag <= z_ba:
-                zdot = v_rel
-            else:
-                ratio = v_rel / fp[F_VS]
-                z_ss = fp[F_STICK] * (mu_k + (mu_s - mu_k) * math.exp(-ratio * ratio))
-                ph = min(max((mag - 0.5 * (z_ss + z_ba)) / (z_ss - z_ba), -0.5), 0.5)
-                alpha = 0.5 + 0.5 * sin_half_pi(math.pi * ph)
-                if not z * v_rel > 0.0:
-                    alpha = 0.0
-                zdot = v_rel * (1.0 - alpha * z / z_ss)
-                sgn = 1.0 if z > 0.0 else (-1.0 if z < 0.0 else 0.0)
-                zdot -= max(mag - z_ss, 0.0) * sgn / fp[F_RELAX]
+            ratio = v_rel / fp[F_VS]
+            z_ss = fp[F_STICK] * (mu_k + (mu_s - mu_k) * math.exp(-ratio * ratio))
+            ph = min(max((mag - 0.5 * (z_ss + z_ba)) / (z_ss - z_ba), -0.5), 0.5)
+            alpha = 0.5 + 0.5 * sin_half_pi(math.pi * ph)
+            if not z * v_rel > 0.0:
+                alpha = 0.0
+            zdot = v_rel * (1.0 - alpha * z / z_ss)
+            sgn = 1.0 if z > 0.0 else (-1.0 if z < 0.0 else 0.0)
+            work[w_zdot + i] = zdot - max(mag - z_ss, 0.0) * sgn / fp[F_RELAX]
+        fsum_re = 0.0
+        fsum_im = 0.0
+        for k in range(n_touch):
+            i = int(work[w_touch + k])
+            lk = pt_link[i]
+            z = x[brow + i]
+            zdot = work[w_zdot + i]
+            normal = work[w_normal + i]
+            n_re = work[w_nre + i]
+            n_im = work[w_nim + i]
             out[brow + i] = zdot
             elastic = min(max(z * inv_stick, -mu_s), mu_s)
             friction = normal * elastic + min(fp[F_FD] * normal, fp[F_CAP]) * zdot
@@ -762,7 +794,7 @@ def _mechanics(
             f_im = n_re * friction + n_im * normal
             work[W_FL_RE + lk] += f_re
             work[W_FL_IM + lk] += f_im
-            work[W_ML + lk] += qr * f_im - qi * f_re
+            work[W_ML + lk] += work[W_Q_RE + i] * f_im - work[w_qim + i] * f_re
             fsum_re += f_re
             fsum_im += f_im
         # tau_j = sum_{link >= j} Im(conj(q) F) - Im(conj(o_j) sum_{link >= j} F)
