@@ -40,13 +40,17 @@ inconsistent with the 66-321 ms responses of 001 Table 2. J_j and C_j are theref
 defaulted to physical estimates (config/egripper.yaml) and calibrated on Table 2 later.
 
 Integration: fixed RK4 substeps, ports held over a ``step``: ``integration.substep_s``
-(default 1e-3 s) while no contact point is within ``contact_margin_m`` (5 mm) of the object,
-``contact_substep_s`` (default: the same) near and in contact, chosen per step from the state
-(:meth:`EGripperPlant.substep_now_s`). The constructor rejects a substep too coarse for the
-fastest pressure mode (:meth:`EGripperPlant.pressure_stiffness_per_s`). Error bound at 1e-3 s
-(config/egripper.yaml): 1.7e-4 rad on the joint angles over the demo schedule against step / 10;
-grip capacity and segment angles of a 150 kPa step grasp within 0.03 % / 0.006 % of a 4x finer
-step (tested to 0.3 %; 5e-4 s near contact was the default until session 6, at twice the cost).
+(config/egripper.yaml: 10/7 ms; the dataclass default 1e-3 s) while no contact point is within
+``contact_margin_m`` (5 mm) of the object, ``contact_substep_s`` (default: the same) near and in
+contact, chosen per step from the state (:meth:`EGripperPlant.substep_now_s`). The four hoses'
+pressures take ETDRK4 inside each substep (``integration.hose_exponential``, default true:
+:func:`soft_gripper_ros.models.integrators.etdrk4_step`, the rates from
+:func:`soft_gripper_ros.models.egripper_kernel.hose_stiffness`), so their stiff modes do not
+bound the substep. The constructor rejects a substep too coarse for the fastest chamber pressure
+mode (:meth:`EGripperPlant.pressure_stiffness_per_s`), and one above 1 ms with the hoses on
+plain RK4. Error bound at 10/7 ms (config/egripper.yaml): 3.5e-4 rad on the joint angles over
+the benchmark's sphere grasp and load test against step / 10; grip capacity and segment angles
+of a 150 kPa step grasp against a 4x finer step tested to 0.3 %.
 The derivative uses the mechanics model's output-free hot path
 (``torques_and_rates``) when it has one; ``outputs()`` evaluates the full result once per tick.
 """
