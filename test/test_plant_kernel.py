@@ -299,24 +299,24 @@ def test_valve_drive_is_validated() -> None:
 
 
 def compare_outputs(plant: EGripperPlant) -> None:
-    """The compiled outputs (egripper_kernel.contact_outputs) == the numpy ones
-    (GraspMechanics.output_quantities), to 1e-12 of each quantity's scale."""
-    x = plant.state()
-    theta = x[10:55].reshape(3, 15)
-    omega = x[55:100].reshape(3, 15)
-    pull = plant.pull_force_command_n(float(x[9]))
-    got = plant._compiled_outputs(x, pull)  # noqa: SLF001
-    ref = plant._mechanics.output_quantities(theta, omega, x[100:196], pull)  # noqa: SLF001
-    names = ("torque", "deriv", "normal", "in_contact", "object", "slip", "line", "capacity")
-    names += ("markers", "tips")
-    for name, a, b in zip(names, got, ref, strict=True):
-        if name == "deriv":
-            assert a is None  # not formed: the kernel integrates
+    """The compiled outputs (egripper_kernel.plant_output_arrays: the contact loop, the segment
+    sums) == the numpy ones (a compiled=False plant at the same state:
+    GraspMechanics.output_quantities and the numpy products), field by field, to 1e-12 of each
+    quantity's scale."""
+    import dataclasses
+
+    ref_plant = EGripperPlant(plant.params, compiled=False)
+    ref_plant.set_object_mounted(plant._mechanics.object_mounted)  # noqa: SLF001
+    ref_plant.set_state(plant.state())
+    got, ref = plant.outputs(), ref_plant.outputs()
+    for field in dataclasses.fields(ref):
+        if field.name == "time_s":  # (set_state does not carry the clock)
             continue
-        a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
-        assert a.shape == b.shape, name
+        a = np.asarray(getattr(got, field.name), dtype=np.float64)
+        b = np.asarray(getattr(ref, field.name), dtype=np.float64)
+        assert a.shape == b.shape, field.name
         scale = max(np.abs(b).max(initial=0.0), 1e-300)
-        assert np.abs(a - b).max(initial=0.0) <= 1e-12 * scale, (name, a, b)
+        assert np.abs(a - b).max(initial=0.0) <= 1e-12 * scale, (field.name, a, b)
 
 
 def test_compiled_outputs_equal_numpy_free_and_in_contact(params) -> None:  # noqa: ANN001

@@ -1174,12 +1174,10 @@ class EGripperPlant:
             pull = float(self.pull_force_command_n(float(x[LOAD_CYLINDER_INDEX])))
             fast = self._fast_outputs
             if self._compiled:
-                # the contact part from the compiled kernel's own loop (contact_outputs)
-                (torque, deriv, normal, in_contact, obj, slip, line, capacity, markers, tips) = (
-                    self._compiled_outputs(x, pull)
-                )
-                torque = torque.reshape(N_FINGERS, JOINTS_PER_FINGER)
-            elif fast is not None:
+                # every array from the compiled kernel's own loop (plant_output_arrays)
+                self._outputs = self._compiled_outputs(x, pull)
+                return self._outputs
+            if fast is not None:
                 # contact.GraspMechanics.output_quantities: evaluate()'s numbers, fresh arrays
                 (torque, deriv, normal, in_contact, obj, slip, line, capacity, markers, tips) = (
                     fast(theta, omega, x[self._i_mech], pull)
@@ -1216,19 +1214,14 @@ class EGripperPlant:
             )
         return self._outputs
 
-    def _compiled_outputs(self, x: NDArray[np.float64], pull: float) -> tuple[Any, ...]:
-        """:meth:`GraspMechanics.output_quantities`' tuple with its contact part compiled
-        (:func:`egripper_kernel.contact_outputs`, the right-hand side's own loop, and
-        :func:`egripper_kernel.assemble_contact`): ~10 us instead of ~180 us of numpy in
-        contact. The state derivative is not formed (None: the kernel integrates, no numpy
-        right-hand side reuses it). Equal to the numpy path to round-off
+    def _compiled_outputs(self, x: NDArray[np.float64], pull: float) -> PlantOutputs:
+        """:meth:`outputs` with the arrays from one compiled call
+        (:func:`egripper_kernel.plant_output_arrays`: the right-hand side's own contact loop,
+        :func:`egripper_kernel.assemble_contact` and the segment sums): ~10 us instead of ~30
+        us of small numpy calls per tick. Equal to the numpy path to round-off
         (``test_plant_kernel.py``)."""
         from soft_gripper_ros.models.contact import IDX_SLIP
-        from soft_gripper_ros.models.egripper_kernel import (
-            assemble_contact,
-            contact_outputs,
-            rec_size,
-        )
+        from soft_gripper_ros.models.egripper_kernel import plant_output_arrays, rec_size
 
         km = self.kernel_model()
         mech = self._mechanics
@@ -1238,28 +1231,38 @@ class EGripperPlant:
                 np.empty(rec_size(mech.n_points)),
                 np.ascontiguousarray(np.stack((frame.real, frame.imag), axis=1)),
                 np.ascontiguousarray(mech._base[:, 0, :]),  # noqa: SLF001
+                np.ascontiguousarray(JOINT_TO_SEGMENT_SUM),
+                np.ascontiguousarray(SEGMENT_TO_JOINT),
             )
-        rec, frame2, base = self._contact_buffers
-        torque = np.empty((N_FINGERS, JOINTS_PER_FINGER))
-        contact_outputs(
-            x, km.fp, km.link_len, km.pt_link, km.pt_local, km.work, torque.reshape(-1), rec
-        )
+        rec, frame2, base, j2s, s2j = self._contact_buffers
+        torque = np.empty(N_FINGERS * JOINTS_PER_FINGER)
         normal = np.empty((N_FINGERS, 3))
         markers = np.empty((N_FINGERS, JOINTS_PER_FINGER + 1, 3))
-        capacity = assemble_contact(rec, km.pt_link, km.fp, frame2, base, normal, markers)
+        seg_angle = np.empty((N_FINGERS, N_SEGMENTS))
+        seg_velocity = np.empty((N_FINGERS, N_SEGMENTS))
+        seg_moment = np.empty((N_FINGERS, N_SEGMENTS))
+        capacity = plant_output_arrays(
+            x, km.fp, km.link_len, km.pt_link, km.pt_local, km.work, rec, frame2, base, j2s,
+            s2j, torque, normal, markers, seg_angle, seg_velocity, seg_moment,
+        )  # fmt: skip
         x_mech = x[self._i_mech]
         slip = float(x_mech[IDX_SLIP])
-        return (
-            torque,
-            None,
-            normal,
-            normal > 0.0,
-            np.array([0.0, 0.0, mech.seat_height_m + slip]),
-            slip,
-            mech.line_force_n(x_mech, pull),
-            capacity,
-            markers[:, :JOINTS_PER_FINGER, :],
-            markers[:, JOINTS_PER_FINGER, :].copy(),
+        self._mech_cache = None
+        return PlantOutputs(
+            time_s=self._time_s,
+            chamber_pressure_pa=x[_I_P].copy(),
+            segment_angle_rad=seg_angle,
+            segment_velocity_rad_s=seg_velocity,
+            joint_angle_rad=x[_I_THETA].reshape(N_FINGERS, JOINTS_PER_FINGER).copy(),
+            segment_moment_nm=seg_moment,
+            marker_position_m=markers[:, :JOINTS_PER_FINGER, :],
+            fingertip_position_m=markers[:, JOINTS_PER_FINGER, :].copy(),
+            in_contact=normal > 0.0,
+            normal_force_n=normal,
+            object_position_m=np.array([0.0, 0.0, mech.seat_height_m + slip]),
+            object_slip_m=slip,
+            pull_force_n=float(mech.line_force_n(x_mech, pull)),
+            grip_capacity_n=float(capacity),
         )
 
     # ---- statics -----------------------------------------------------------------------

@@ -917,6 +917,50 @@ def assemble_contact(
 
 
 @kernel_fn()
+def plant_output_arrays(
+    x: NDArray[np.float64],
+    fp: NDArray[np.float64],
+    link_len: NDArray[np.float64],
+    pt_link: NDArray[np.int64],
+    pt_local: NDArray[np.float64],
+    work: NDArray[np.float64],
+    rec: NDArray[np.float64],
+    frame: NDArray[np.float64],
+    base: NDArray[np.float64],
+    joint_to_segment: NDArray[np.float64],
+    segment_to_joint: NDArray[np.float64],
+    torque: NDArray[np.float64],
+    normal_seg: NDArray[np.float64],
+    markers: NDArray[np.float64],
+    segment_angle: NDArray[np.float64],
+    segment_velocity: NDArray[np.float64],
+    segment_moment: NDArray[np.float64],
+) -> float:
+    """The array outputs of ``EGripperPlant.outputs`` in one call: :func:`contact_outputs`
+    (the joint torques, ``torque`` (45,)), :func:`assemble_contact` (the normal force per segment
+    ``normal_seg`` (3, 3), the chain points ``markers`` (3, 16, 3)) and the segment angles,
+    rates (``theta @ joint_to_segment``, 001 Eq. (14)) and generalised moments
+    (``-(torque @ segment_to_joint)``) per finger (3, 3) as the same sums, joint order. Returns
+    the grip capacity [N]. (~20 small numpy calls of ~1 us each before.)"""
+    contact_outputs(x, fp, link_len, pt_link, pt_local, work, torque, rec)
+    capacity = assemble_contact(rec, pt_link, fp, frame, base, normal_seg, markers)
+    n_seg = joint_to_segment.shape[1]
+    for f in range(N_F):
+        for s in range(n_seg):
+            a = 0.0
+            v = 0.0
+            m = 0.0
+            for j in range(J_F):
+                a += x[I_THETA + f * J_F + j] * joint_to_segment[j, s]
+                v += x[I_OMEGA + f * J_F + j] * joint_to_segment[j, s]
+                m += torque[f * J_F + j] * segment_to_joint[j, s]
+            segment_angle[f, s] = a
+            segment_velocity[f, s] = v
+            segment_moment[f, s] = -m
+    return capacity
+
+
+@kernel_fn()
 def near_contact(
     x: NDArray[np.float64],
     fp: NDArray[np.float64],
