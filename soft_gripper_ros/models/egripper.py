@@ -1169,14 +1169,16 @@ class EGripperPlant:
         """Outputs at the current time (mechanics evaluated at the current state)."""
         if self._outputs is None:
             x = self._x
-            theta = x[_I_THETA].reshape(N_FINGERS, JOINTS_PER_FINGER)
-            omega = x[_I_OMEGA].reshape(N_FINGERS, JOINTS_PER_FINGER)
             pull = float(self.pull_force_command_n(float(x[LOAD_CYLINDER_INDEX])))
-            fast = self._fast_outputs
             if self._compiled:
-                # every array from the compiled kernel's own loop (plant_output_arrays)
+                # every array from the compiled kernel's own loop (plant_output_arrays); no
+                # state derivative is formed (the kernel integrates): nothing to cache
+                self._mech_cache = None
                 self._outputs = self._compiled_outputs(x, pull)
                 return self._outputs
+            theta = x[_I_THETA].reshape(N_FINGERS, JOINTS_PER_FINGER)
+            omega = x[_I_OMEGA].reshape(N_FINGERS, JOINTS_PER_FINGER)
+            fast = self._fast_outputs
             if fast is not None:
                 # contact.GraspMechanics.output_quantities: evaluate()'s numbers, fresh arrays
                 (torque, deriv, normal, in_contact, obj, slip, line, capacity, markers, tips) = (
@@ -1247,7 +1249,6 @@ class EGripperPlant:
         )  # fmt: skip
         x_mech = x[self._i_mech]
         slip = float(x_mech[IDX_SLIP])
-        self._mech_cache = None
         return PlantOutputs(
             time_s=self._time_s,
             chamber_pressure_pa=x[_I_P].copy(),

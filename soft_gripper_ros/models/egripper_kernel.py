@@ -150,7 +150,18 @@ W_TAB_PIECE = 405
 W_ANGLE = 1760  # the 45 links' angles, their sines, their cosines (135)
 W_Q_RE = 450
 W_RK = 2200  # integrate's four RK4 stages and its stage state (5 n)
-W_ETD = 1900  # integrate's ETD scratch: per hose L, 6 weights, N_u, N_a, N_b, a, b, c (13 x 4)
+W_ETD = 1900  # integrate's ETD scratch, 4 per quantity (one per hose):
+E_RATE = W_ETD  # the hose's rate L [1/s] (hose_stiffness)
+E_HALF = W_ETD + 4  # the weights of etdrk4_weights(L h): e^(z/2), e^z, q, f1, f2, f3
+E_FULL = W_ETD + 8
+E_Q = W_ETD + 12
+E_F1 = W_ETD + 16
+E_F2 = W_ETD + 20
+E_F3 = W_ETD + 24
+E_NU = W_ETD + 28  # N = f - L x at the step's start, at stages a and b
+E_NA = W_ETD + 32
+E_NB = W_ETD + 36
+E_A = W_ETD + 40  # stage a's hose value (stage c starts from it)
 MAX_POINTS = 160
 """Contact points per finger the scratch layout holds (W_Q_RE + 8 P <= W_ANGLE)."""
 
@@ -1055,8 +1066,8 @@ def integrate(
     k4 = work[W_RK + 3 * n : W_RK + 4 * n]
     y = work[W_RK + 4 * n : W_RK + 5 * n]
     etd = fp[F_HOSE_ETD] > 0.5 and fp[F_MODE_PORTS] < 0.5
-    ih = n - N_HOSE
-    # work[W_ETD + 4 j + k] for hose k: j = 0 L, 1-6 the weights, 7-9 N_u, N_a, N_b, 10-12 a, b, c
+    ih = n - N_HOSE  # the hoses are the last states: RK4 updates the rest, ETDRK4 them
+    n_rk4 = ih if etd else n
     for s in range(steps):
         hs = last if s == steps - 1 else h
         rhs(x, k1, fp, drive, ports, chamber, joint, joint_chamber, quad_yl, quad_wy,
@@ -1065,61 +1076,52 @@ def integrate(
         for i in range(n):
             y[i] = x[i] + half * k1[i]
         if etd:
-            hose_stiffness(x, fp, drive, chamber, work, W_ETD)
+            hose_stiffness(x, fp, drive, chamber, work, E_RATE)
             for k in range(N_HOSE):
-                e_half, e_full, q, f1, f2, f3 = etd_weights(work[W_ETD + k] * hs)
-                work[W_ETD + 4 + k] = e_half
-                work[W_ETD + 8 + k] = e_full
-                work[W_ETD + 12 + k] = q
-                work[W_ETD + 16 + k] = f1
-                work[W_ETD + 20 + k] = f2
-                work[W_ETD + 24 + k] = f3
-                n_u = k1[ih + k] - work[W_ETD + k] * x[ih + k]
-                a = e_half * x[ih + k] + hs * q * n_u
-                work[W_ETD + 28 + k] = n_u
-                work[W_ETD + 40 + k] = a
-                y[ih + k] = a
+                e_half, e_full, q, f1, f2, f3 = etd_weights(work[E_RATE + k] * hs)
+                work[E_HALF + k] = e_half
+                work[E_FULL + k] = e_full
+                work[E_Q + k] = q
+                work[E_F1 + k] = f1
+                work[E_F2 + k] = f2
+                work[E_F3 + k] = f3
+                work[E_NU + k] = k1[ih + k] - work[E_RATE + k] * x[ih + k]
+                y[ih + k] = e_half * x[ih + k] + hs * q * work[E_NU + k]  # stage a
+                work[E_A + k] = y[ih + k]
         rhs(y, k2, fp, drive, ports, chamber, joint, joint_chamber, quad_yl, quad_wy,
             link_len, pt_link, pt_local, work, tab, joint_type)  # fmt: skip
         for i in range(n):
             y[i] = x[i] + half * k2[i]
         if etd:
             for k in range(N_HOSE):
-                n_a = k2[ih + k] - work[W_ETD + k] * work[W_ETD + 40 + k]
-                b = work[W_ETD + 4 + k] * x[ih + k] + hs * work[W_ETD + 12 + k] * n_a
-                work[W_ETD + 32 + k] = n_a
-                work[W_ETD + 44 + k] = b
-                y[ih + k] = b
+                work[E_NA + k] = k2[ih + k] - work[E_RATE + k] * work[E_A + k]
+                # stage b
+                y[ih + k] = work[E_HALF + k] * x[ih + k] + hs * work[E_Q + k] * work[E_NA + k]
         rhs(y, k3, fp, drive, ports, chamber, joint, joint_chamber, quad_yl, quad_wy,
             link_len, pt_link, pt_local, work, tab, joint_type)  # fmt: skip
+        if etd:
+            for k in range(N_HOSE):
+                work[E_NB + k] = k3[ih + k] - work[E_RATE + k] * y[ih + k]  # (y: stage b)
         for i in range(n):
             y[i] = x[i] + hs * k3[i]
         if etd:
             for k in range(N_HOSE):
-                n_b = k3[ih + k] - work[W_ETD + k] * work[W_ETD + 44 + k]
-                c = work[W_ETD + 4 + k] * work[W_ETD + 40 + k] + hs * work[W_ETD + 12 + k] * (
-                    2.0 * n_b - work[W_ETD + 28 + k]
-                )
-                work[W_ETD + 36 + k] = n_b
-                work[W_ETD + 48 + k] = c
-                y[ih + k] = c
+                y[ih + k] = work[E_HALF + k] * work[E_A + k] + hs * work[E_Q + k] * (
+                    2.0 * work[E_NB + k] - work[E_NU + k]
+                )  # stage c
         rhs(y, k4, fp, drive, ports, chamber, joint, joint_chamber, quad_yl, quad_wy,
             link_len, pt_link, pt_local, work, tab, joint_type)  # fmt: skip
         if etd:
             for k in range(N_HOSE):
-                n_c = k4[ih + k] - work[W_ETD + k] * work[W_ETD + 48 + k]
-                # (the new hose value, kept in the weight slot no later stage reads)
-                work[W_ETD + 4 + k] = work[W_ETD + 8 + k] * x[ih + k] + hs * (
-                    work[W_ETD + 16 + k] * work[W_ETD + 28 + k]
-                    + work[W_ETD + 20 + k] * (work[W_ETD + 32 + k] + work[W_ETD + 36 + k])
-                    + work[W_ETD + 24 + k] * n_c
+                n_c = k4[ih + k] - work[E_RATE + k] * y[ih + k]
+                x[ih + k] = work[E_FULL + k] * x[ih + k] + hs * (
+                    work[E_F1 + k] * work[E_NU + k]
+                    + work[E_F2 + k] * (work[E_NA + k] + work[E_NB + k])
+                    + work[E_F3 + k] * n_c
                 )
         sixth = hs / 6.0
-        for i in range(n):
+        for i in range(n_rk4):
             x[i] = x[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
-        if etd:
-            for k in range(N_HOSE):
-                x[ih + k] = work[W_ETD + 4 + k]
     return steps
 
 
