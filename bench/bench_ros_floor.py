@@ -73,7 +73,40 @@ CLOCK_NODE = "sim_clock"
 RECORDER_NODE = "recorder"
 CLOCK_TOPIC = "/clock"
 FINAL_KIND = "final"
-MODES = ("one", "multi", "paced", "lean", "lean_paced")
+MODES = (
+    "one",
+    "multi",
+    "paced",
+    "lean",
+    "lean_paced",
+    "barrier",
+    "barrier_paced",
+    "minimal",
+    "minimal_paced",
+)
+MINIMAL_PREFIXES = (
+    "/sensors/",
+    "/egripper/joint_states",
+    "/valves/",
+    "/grasp/",
+    "/_bench/valve_drive",
+    "/_bench/plant_truth",
+)
+"""The ``minimal`` mode's topics: what any bench with a 100 Hz controller on the README's
+instruments must carry (every instrument sample, the joint states the controller reads, its
+commands and outcome, the valve -> plant -> instrument couplings); the participants are the
+ones that publish or take them (no fault injector, no 3-D view)."""
+
+
+def minimal_set(
+    topics: list[TopicTraffic], participants: list[str]
+) -> tuple[list[TopicTraffic], list[str]]:
+    """The ``minimal`` mode's message set and participants (:data:`MINIMAL_PREFIXES`)."""
+    kept = [t for t in topics if t.topic.startswith(MINIMAL_PREFIXES)]
+    users = {n for t in kept for n in (*t.publishers, *t.subscribers)}
+    return kept, [p for p in participants if p in users]
+
+
 STALL_S = 20.0
 """Wall seconds without an acknowledgement before a multi-process run gives up."""
 
@@ -1231,6 +1264,12 @@ def print_multi(name: str, res: dict[str, Any]) -> None:
         f"= {res['cores']:.2f} cores; recorded {res['recorded']}/{res['recorded_expected']}"
         + (f"; {res['late_ticks']} ticks > 1 period late" if res["rtf_cap"] > 0 else "")
     )
+    if "data_published_per_tick" in res:
+        print(
+            f"    {len(res['participants'])} participants; data per tick: "
+            f"{res['data_published_per_tick']:.2f} published, {res['data_taken_per_tick']:.2f} "
+            "taken (lockstep and /clock apart)"
+        )
     for role, p in res["processes"].items():
         threads = sorted(p["threads_cpu_s"].items(), key=lambda kv: -kv[1])
         life = sum(v for _, v in threads) or 1.0
@@ -1251,7 +1290,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--modes",
         default=",".join(MODES),
-        help=f"comma list of {','.join(MODES)} (lean: bytes, raw takes, count-free lockstep)",
+        help=f"comma list of {','.join(MODES)} (lean: bytes, raw takes, count-free lockstep; "
+        "barrier: the lockstep alone, no data; minimal: the instruments, joint states, "
+        "commands and couplings only)",
     )
     ap.add_argument("--variants", default="objects,bytes,graph", help="one-process variants")
     ap.add_argument("--no-clock-subscribers", action="store_true")
@@ -1313,19 +1354,43 @@ def main(argv: list[str] | None = None) -> int:
         "paced": ("multi_process_paced", paced_ticks, 1.0, False),
         "lean": ("multi_process_lean", a.ticks, 0.0, True),
         "lean_paced": ("multi_process_lean_paced", paced_ticks, 1.0, True),
+        # the lockstep alone: every process takes the tick and acks, no data at all (the floor
+        # of any design with one process per participant at this control period)
+        "barrier": ("multi_process_barrier", a.ticks, 0.0, False),
+        "barrier_paced": ("multi_process_barrier_paced", paced_ticks, 1.0, False),
+        # the leanest bench that keeps the README's instruments and a 100 Hz controller
+        "minimal": ("multi_process_minimal", a.ticks, 0.0, False),
+        "minimal_paced": ("multi_process_minimal_paced", paced_ticks, 1.0, False),
     }
     header = False
     for mode, (key, n, rtf, lean) in runs.items():
         if mode not in modes:
             continue
         if not header:
-            print(f"multi-process ({len(participants) + 2} processes, lockstep over DDS):")
+            print("multi-process (every participant, the recorder and the clock a process each):")
             header = True
+        run_topics, run_participants = topics, participants
+        if mode.startswith("barrier"):
+            run_topics = []
+        elif mode.startswith("minimal"):
+            run_topics, run_participants = minimal_set(topics, participants)
         res = run_multi_process(
-            topics, participants, n, a.warmup, rtf, not a.no_clock_subscribers, spy, lean
+            run_topics,
+            run_participants,
+            n,
+            a.warmup,
+            rtf,
+            not a.no_clock_subscribers,
+            spy,
+            lean,
         )
         spy = None
         res["load_average_end"] = list(os.getloadavg())
+        res["participants"] = run_participants
+        res["data_published_per_tick"] = sum(t.per_tick for t in run_topics)
+        res["data_taken_per_tick"] = sum(
+            t.per_tick * (len(t.subscribers) + (1 if t.recorded else 0)) for t in run_topics
+        )
         out[key] = res
         print_multi(mode, res)
     out["load_average_end"] = list(os.getloadavg())

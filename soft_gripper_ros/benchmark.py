@@ -18,7 +18,9 @@ key, the same targets); ``demo_wall_s`` (the README's demo); ``recorder_offline_
 ``varstiff_bench_rtf`` and ``varstiff_loop_rtf_multiprocess``: for the variable-stiffness bench
 (its default sequences in process; ``stiffen_and_hold``, every node its own process);
 ``cavity_bench_rtf`` and ``cavity_loop_rtf_multiprocess``: for the inclined-cavity bench
-(``pressure_sweep``).
+(``pressure_sweep``). ``ros_floor*`` (:data:`FLOORS`, no targets): what rclpy + Fast DDS allow
+in the same minutes, beside the ROS keys they bound (the machine's speed swings ~2x between
+stretches: a ROS figure is read against the floor of its own run).
 """
 
 from __future__ import annotations
@@ -57,6 +59,22 @@ TARGETS: dict[str, tuple[str, float, str]] = {
     "cavity_loop_rtf_multiprocess": (">=", 3.0, "x real time"),
 }
 """Target per key (issue 6): (comparison, value, unit)."""
+
+FLOORS: dict[str, tuple[str, str]] = {
+    "ros_floor_rtf": ("loop_rtf_multiprocess", "the bench's messages, no physics, no logic"),
+    "ros_floor_minimal_rtf": (
+        "loop_rtf_multiprocess",
+        "instruments + joint states + commands + couplings only",
+    ),
+    "ros_floor_barrier_rtf": ("loop_rtf_multiprocess", "the lockstep alone, no data"),
+    "ros_floor_paced_cores": ("wallclock_cpu_cores", "the bench's messages at x1"),
+    "ros_floor_minimal_paced_cores": ("wallclock_cpu_cores", "the minimal set at x1"),
+    "ros_floor_barrier_paced_cores": ("wallclock_cpu_cores", "the lockstep alone at x1"),
+}
+"""The ROS floor measured in the same invocation (:func:`soft_gripper_ros.perf.loop.ros_floor`):
+figure -> (the bench key it bounds, what runs). Where even the minimal floor misses a target,
+no design with one process per node and a standard message per instrument sample reaches it
+on the machine as it ran."""
 
 
 def machine() -> dict[str, Any]:
@@ -219,6 +237,10 @@ def measure(tiny: bool, only: set[str] | None, repeat: int = 3) -> dict[str, Any
             if res:
                 out[rtf_key] = res["rtf"]
                 out[cpu_key] = res["cpu_cores"]
+    if want("ros_floor"):
+        res = run("ros_floor", loop.ros_floor, tiny=tiny)
+        if res:
+            out.update(res)
     if want("demo_wall_s") and not tiny:
         res = run("demo_wall_s", loop.demo_wall_s)
         if res:
@@ -289,6 +311,18 @@ def format_table(figures: dict[str, Any]) -> str:
         value = figures.get(key)
         text = "-" if value is None else f"{value:14.4g}"
         lines.append(f"{key:30s} {text:>14s}  {op} {target:g} {unit:>8s}  {verdict(key, value)}")
+    floors = [k for k in FLOORS if isinstance(figures.get(k), (int, float))]
+    if floors:
+        lines.append("the ROS floor in the same minutes (bench/bench_ros_floor.py; no targets):")
+        for key in floors:
+            bench_key, what = FLOORS[key]
+            op, target, _ = TARGETS[bench_key]
+            floor = figures[key]
+            text = f"{figures[bench_key]:.4g}" if isinstance(figures.get(bench_key), float) else "-"
+            lines.append(
+                f"{key:30s} {floor:14.4g}  {what}; {bench_key} {text} ({op} {target:g}: the floor "
+                f"{verdict(bench_key, floor)})"
+            )
     return "\n".join(lines)
 
 
@@ -304,7 +338,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--only",
         action="append",
-        choices=sorted(TARGETS),
+        choices=sorted([*TARGETS, "ros_floor"]),
         default=None,
         help="measure only this key (repeatable)",
     )

@@ -64,3 +64,27 @@ def test_tiny_run_prints_and_writes_figures(tmp_path):
     one = res["one_process"]["bytes"]
     assert one["ticks"] == 20 and one["wall_us_per_tick"] > 0 and one["rtf"] > 0
     assert one["messages_written_total"] > 0
+
+
+def test_minimal_set_keeps_the_instruments_joint_states_commands_and_couplings():
+    mod = _module()
+    ms = mod.message_set(mod.DEFAULT_BAG)
+    topics, participants = mod.minimal_set(ms["topics"], ms["participants"])
+    names = {t.topic for t in topics}
+    sensors = {t.topic for t in ms["topics"] if t.topic.startswith("/sensors/")}
+    assert len(sensors) == 7 and sensors <= names
+    assert {"/egripper/joint_states", "/_bench/valve_drive", "/_bench/plant_truth"} <= names
+    assert {"/valves/p1/set_pressure", "/grasp/status"} <= names
+    # the truth the README calls simulation-only, the faults coupling and the 3-D view go
+    for gone in ("/egripper/contact", "/egripper/markers", "/egripper/shape", "/_bench/faults"):
+        assert gone in {t.topic for t in ms["topics"]} and gone not in names
+    assert "fault_injector" in ms["participants"] and "fault_injector" not in participants
+    assert "egripper_shape_view" not in participants
+    assert set(participants) == {
+        "valve_bank",
+        "egripper_plant",
+        "bench_sensors",
+        "grasp_controller",
+    }
+    per_tick = sum(t.per_tick for t in topics)
+    assert 10.0 < per_tick < sum(t.per_tick for t in ms["topics"]) - 5.0

@@ -62,6 +62,30 @@ def test_tiny_in_process_figures_and_json(tmp_path) -> None:
     assert "bench_rtf" in table and ("meets" in table or "misses" in table)
 
 
+def test_the_ros_floor_is_printed_beside_the_key_it_bounds() -> None:
+    figures = {
+        "loop_rtf_multiprocess": 1.2,
+        "wallclock_cpu_cores": 1.4,
+        "ros_floor_minimal_rtf": 2.5,
+        "ros_floor_barrier_rtf": 5.6,
+        "ros_floor_minimal_paced_cores": 0.9,
+    }
+    lines = benchmark.format_table(figures).splitlines()
+    row = {line.split()[0]: line for line in lines if line.startswith("ros_floor")}
+    assert set(row) == {
+        "ros_floor_minimal_rtf",
+        "ros_floor_barrier_rtf",
+        "ros_floor_minimal_paced_cores",
+    }
+    assert "loop_rtf_multiprocess 1.2" in row["ros_floor_minimal_rtf"]
+    assert "the floor misses" in row["ros_floor_minimal_rtf"]
+    assert "the floor meets" in row["ros_floor_barrier_rtf"]
+    assert "wallclock_cpu_cores 1.4" in row["ros_floor_minimal_paced_cores"]
+    assert "the floor meets" in row["ros_floor_minimal_paced_cores"]
+    assert set(benchmark.FLOORS) >= set(row)
+    assert all(bench in benchmark.TARGETS for bench, _ in benchmark.FLOORS.values())
+
+
 def test_a_short_figure_is_the_median_of_its_runs() -> None:
     from soft_gripper_ros.benchmark import median_run
 

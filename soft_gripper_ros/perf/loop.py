@@ -145,6 +145,88 @@ def loop_run(
         return result
 
 
+FLOOR_RUNS: dict[str, tuple[str, str]] = {
+    "multi": ("multi_process", "ros_floor_rtf"),
+    "minimal": ("multi_process_minimal", "ros_floor_minimal_rtf"),
+    "barrier": ("multi_process_barrier", "ros_floor_barrier_rtf"),
+    "paced": ("multi_process_paced", "ros_floor_paced_cores"),
+    "minimal_paced": ("multi_process_minimal_paced", "ros_floor_minimal_paced_cores"),
+    "barrier_paced": ("multi_process_barrier_paced", "ros_floor_barrier_paced_cores"),
+}
+"""The runs of ``bench/bench_ros_floor.py`` the benchmark makes (mode -> its JSON key, the
+figure): the bench's own messages with no physics and no logic (``multi``), the leanest message
+set of any bench that keeps the README's instruments and a 100 Hz controller (``minimal``: the
+instrument samples, the joint states, the controller's commands and outcome, the valve -> plant
+-> instrument couplings; no fault injector, no 3-D view), and the lockstep alone (``barrier``:
+every process takes the tick and acks, no data); each as fast as possible (an RTF) and paced at
+real time (cores)."""
+
+
+def ros_floor(tiny: bool = False, ticks: int = 1000, paced_s: float = 10.0) -> dict[str, Any]:
+    """What rclpy + Fast DDS allow on this machine in the minutes of the bench's own ROS
+    figures: ``bench/bench_ros_floor.py`` (a source checkout's script) with :data:`FLOOR_RUNS`.
+
+    Compare ``ros_floor*_rtf`` with ``loop_rtf_multiprocess`` and ``ros_floor*_paced_cores``
+    with ``wallclock_cpu_cores``: where even the ``minimal`` floor misses a target, no design
+    with one process per node and one standard message per instrument sample reaches it on
+    the machine as it runs now.
+
+    :returns: the figures of :data:`FLOOR_RUNS` and ``ros_floor_detail`` (per run: RTF, cores,
+        CPU ms per tick, data messages published and taken per tick, participants).
+    :raises FileNotFoundError: outside a source checkout (the script is not installed).
+    """
+    from soft_gripper_ros.paths import _source_root
+
+    root = _source_root()
+    script = None if root is None else root / "bench" / "bench_ros_floor.py"
+    if script is None or not script.is_file():
+        raise FileNotFoundError("bench/bench_ros_floor.py: the ROS floor needs a source checkout")
+    with tempfile.TemporaryDirectory(prefix="sg_floor_") as tmp:
+        out = Path(tmp) / "floor.json"
+        cmd = [
+            sys.executable,
+            str(script),
+            "--modes",
+            ",".join(FLOOR_RUNS),
+            "--no-clock-subscribers",
+            "--ticks",
+            str(ticks),
+            "--paced-s",
+            str(paced_s),
+            "--json",
+            str(out),
+        ]
+        if tiny:
+            cmd.append("--tiny")
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=900, check=False)
+        if proc.returncode != 0:
+            raise RuntimeError(
+                f"bench/bench_ros_floor.py exited {proc.returncode}: {proc.stdout[-400:]}"
+                f"{proc.stderr[-800:]}"
+            )
+        data = json.loads(out.read_text())
+    res: dict[str, Any] = {}
+    detail: dict[str, Any] = {}
+    for mode, (key, figure) in FLOOR_RUNS.items():
+        run = data[key]
+        res[figure] = run["cores"] if mode.endswith("paced") else run["rtf"]
+        detail[mode] = {
+            k: run[k]
+            for k in (
+                "rtf",
+                "cores",
+                "cpu_ms_per_tick_total",
+                "data_published_per_tick",
+                "data_taken_per_tick",
+                "participants",
+                "late_ticks",
+            )
+            if k in run
+        }
+    res["ros_floor_detail"] = detail
+    return res
+
+
 def demo_wall_s(timeout_s: float = 900.0, extra: list[str] | None = None) -> dict:
     """Wall time of the README's demo (both sequences, every node its own process)."""
     with tempfile.TemporaryDirectory(prefix="sg_demo_") as tmp:
