@@ -230,10 +230,14 @@ def _contact_time_ns(reader: Any) -> tuple[int, int]:
     return stamps[len(stamps) // 2], len(stamps)
 
 
+FAULTS_COUPLING = "/_bench/faults"
+
+
 def _couplings(channels: list[str]) -> dict[str, bytes]:
-    """The same-tick couplings of one tick as the bench encodes them (not in any bag): the
-    fault injector's active set (none), the valve bank's drive schedule (one segment, every
-    channel) and the plant's instrument truth, through ``nodes/codecs.py``'s ARRAY codec."""
+    """The couplings inside the bench hardware as the bench encodes them (not in any bag): the
+    fault injector's active set (none; next tick, on change), the valve bank's drive schedule
+    (one segment, every channel) and the plant's instrument truth (same tick, every tick),
+    through ``nodes/codecs.py``'s ARRAY codec."""
     from rclpy.serialization import serialize_message
 
     from soft_gripper_ros.models.regulator import ValveDrive
@@ -302,17 +306,20 @@ def message_set(bag_dir: Path) -> dict[str, Any]:
     )
     for name, payload in _couplings(channels).items():
         t = topo[name]
+        # the fault injector's set goes out on change and once per diagnostics period (1 s:
+        # 100 ticks), for the next tick; the drive and the truth every tick, in the same tick
+        faults = name == FAULTS_COUPLING
         topics.append(
             TopicTraffic(
                 name,
                 "std_msgs/msg/Float64MultiArray",
                 _b64(payload),
-                span,
+                span // 100 if faults else span,
                 span,
                 list(t["publishers"]),
                 list(t["subscribers"]),
                 recorded=False,
-                same_tick=True,
+                same_tick=not faults,
                 origin="coupling",
             )
         )

@@ -13,7 +13,13 @@ calibration: egripper_calibration.yaml   # fitted parameters merged on top (soft
 # valve channel of each chamber, in the plant's chamber order f0_s1, f0_s2, f0_s3, f1_s1, ...
 chamber_channels: [p1, p2, p3, p1, p2, p3, p1, p2, p3, load]
 plant:
-  state_period_s: 0.01            # /egripper/chamber_pressure and /contact at 100 Hz
+  state_period_s: 0.01            # /egripper/chamber_pressure at 100 Hz (the response and hold-ripple figures)
+  # The mechanics' ground truth no instrument of the real bench measures (/egripper/contact,
+  # /fingertips, /object_pose, /load_line) at 25 Hz, the camera's frame rate (001 Sec. 4.1); the
+  # instruments (/sensors/*) and /egripper/joint_states (the controller reads it) go out at the
+  # control rate. 0.01 publishes it every tick (more messages per tick with every node its own
+  # process: docs/PERFORMANCE.md).
+  truth_period_s: 0.04
   markers_period_s: 0.04          # /egripper/markers at 25 Hz (the camera's frame rate)
 sensors:
   seed: 1

@@ -75,11 +75,11 @@ def test_invalid_fixture_names_file_key_path_value_range_unit() -> None:
         (
             {"plant": {"state_period_ticks": 5}},
             "plant.state_period_ticks=5 is an unknown key; allowed: markers_period_s, "
-            "state_period_s",
+            "state_period_s, truth_period_s",
         ),
         (
             {"plant": {"state_period_s": -1}},
-            "plant.state_period_s=-1 must be in (0, 3600] (s): chamber pressure / contact",
+            "plant.state_period_s=-1 must be in (0, 3600] (s): chamber pressure topic period",
         ),
         (
             {"controller": {"sequences": "sequences.yaml", "cancel_action": "drop"}},

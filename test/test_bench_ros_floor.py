@@ -87,4 +87,4 @@ def test_minimal_set_keeps_the_instruments_joint_states_commands_and_couplings()
         "grasp_controller",
     }
     per_tick = sum(t.per_tick for t in topics)
-    assert 10.0 < per_tick < sum(t.per_tick for t in ms["topics"]) - 5.0
+    assert 10.0 < per_tick <= sum(t.per_tick for t in ms["topics"]) - 2.5

@@ -196,27 +196,33 @@ def test_injector_schedules_by_simulated_time_and_names_every_fault_on_diagnosti
         targets=TARGETS,
     )  # fmt: skip
     sets, diags = _run_injector(inj, 80, {40: ["clear pressure_bias target=p2"]})
-    assert len(sets) == 80  # a same-tick output: every tick
-    active = {k: {f.key for f in s.faults} for k, s in sets}
-    assert active[9] == set() and active[10] == {("pressure_bias", "p2")}
-    assert active[20] == {("pressure_bias", "p2"), ("valve_stuck", "p1")}
-    assert active[40] == {("valve_stuck", "p1")}  # cleared by the command
-    assert active[50] == set()  # ended after duration_s
+    # one tick ahead, on change: the set published at tick k is what the devices show from k+1
+    assert [k for k, _ in sets] == [0, 9, 19, 40, 49]
+    published = dict(sets)
+    active = {}
+    for k in range(1, 80):
+        last = max(j for j in published if j < k)
+        active[k] = {f.key for f in published[last].faults}
+    assert active[9] == set() and active[10] == {("pressure_bias", "p2")}  # start_s 0.1
+    assert active[20] == {("pressure_bias", "p2"), ("valve_stuck", "p1")}  # start_s 0.2
+    assert active[41] == {("valve_stuck", "p1")}  # the command came at tick 40
+    assert active[49] == {("valve_stuck", "p1")} and active[50] == set()  # ends at 0.5 s
+    assert len(_run_injector(FaultInjector([], targets=TARGETS), 250)[0]) == 3  # once a period
     by_tick = dict(diags)
-    start = {s.name: s for s in by_tick[20].status}
+    start = {s.name: s for s in by_tick[19].status}  # named with the set it announces
     st = start["fault_injector/valve_stuck/p1"]
     values = dict(st.values)
     assert st.level == 1 and "valve_stuck" in st.message
     assert values["kind"] == "valve_stuck" and values["target"] == "p1"
     assert values["params"] == "state=closed" and values["since_s"] == "0.2"
     assert values["until_s"] == "0.5" and values["device"] == "valve_bank"
-    ended = {s.name: s for s in by_tick[50].status}
+    ended = {s.name: s for s in by_tick[49].status}
     assert ended["fault_injector/valve_stuck/p1"].level == 0
     assert "ended" in ended["fault_injector/valve_stuck/p1"].message
     cleared = {s.name: s for s in by_tick[40].status}
     assert "cleared" in cleared["fault_injector/pressure_bias/p2"].message
     # no fault, no change: no diagnostics
-    assert all(k in (10, 20, 40, 50) for k, _ in diags)
+    assert all(k in (9, 19, 40, 49) for k, _ in diags)
 
 
 def test_same_seed_same_faults_other_seed_other_draws() -> None:
@@ -608,11 +614,11 @@ def test_applied_fault_commands_are_republished_and_a_replay_reproduces_them() -
         (25, "clear all"),
         (25, "valve_stuck target=p1 state=sideways"),
     ]
-    # applied (and active) from the tick after the republication
-    assert [(round(t, 6), what) for t, what, _ in inj.history] == [(0.11, "start"), (0.26, "clear")]
+    # taken by the injector at the tick after the republication, shown from the tick after that
+    assert [(round(t, 6), what) for t, what, _ in inj.history] == [(0.12, "start"), (0.27, "clear")]
     assert inj.reporter.total == {"command.state": 2}
     i = CHAMBER_NAMES.index("f0_s1")
-    assert abs(original[24][i] - original[12][i]) < 300.0  # blocked from tick 11 to 26
+    assert abs(original[25][i] - original[13][i]) < 300.0  # blocked from tick 12 to 27
     assert original[45][i] > original[24][i] + 5e3  # filling again after 'clear all'
     _, replayed, inj2 = run(applied)
     assert inj2.history == inj.history

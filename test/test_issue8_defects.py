@@ -369,7 +369,8 @@ def test_defect_1_user_commands_in_the_bag_as_applied_and_replayable(bench: Benc
     chamber = {t: np.array(m.data) for t, m in rows["/egripper/chamber_pressure"]}
     rest = chamber[0][0]  # chamber 0 is on channel p1 (config/bench.yaml chamber_channels)
     assert all(chamber[t][0] == rest for t in chamber if t < first - TICK_NS)
-    assert chamber[t1][0] > rest + 5_000.0, (
+    last = max(t for t in chamber if t <= t1)  # the ground truth is sampled at 25 Hz
+    assert chamber[last][0] > rest + 5_000.0, (
         "the user's setpoint did not fill the p1 chambers: directional in the bag "
         f"{[(t, m.data) for t, m in rows.get('/valves/p1/directional', [])][-6:]}, setpoints "
         f"{[(t, m.data) for t, m in rows.get('/valves/p1/set_pressure', [])][-4:]}, t1={t1}"

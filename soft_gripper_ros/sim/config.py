@@ -120,8 +120,13 @@ REQUIRED_SECTIONS: tuple[str, ...] = tuple(f.name for f in BENCH_FIELDS if f.def
 """Top-level keys every bench file must have."""
 
 PLANT_FIELDS: tuple[Field, ...] = (
+    Field("state_period_s", None, "chamber pressure topic period", optional=True, **PERIOD),
     Field(
-        "state_period_s", None, "chamber pressure / contact topics period", optional=True, **PERIOD
+        "truth_period_s",
+        None,
+        "contact, fingertips, object pose and load line topics period",
+        optional=True,
+        **PERIOD,
     ),
     Field("markers_period_s", None, "marker (camera-like) topic period", optional=True, **PERIOD),
 )

@@ -326,7 +326,10 @@ class BenchCamera(Participant):
     def _read_faults(self, inputs: TickInputs) -> None:
         if not self._fault_input:
             return
-        faults = camera_drop_faults(inputs.latest(FAULTS_TOPIC))
+        value = inputs.latest(FAULTS_TOPIC)
+        if value is None:
+            return  # the injector publishes on change: the last set holds
+        faults = camera_drop_faults(value)
         if faults != self._drop_faults:
             self._force_diag = True
             self._fault_rng = {f: r for f, r in self._fault_rng.items() if f in faults}

@@ -4,13 +4,21 @@ Inputs: ``/_bench/valve_drive`` (same tick, from the valve bank) and ``/rig/obje
 (Bool, the loading rig mounts / removes the sphere; the controller's sequence ``rig`` step).
 Outputs, stamped with the tick's simulated time, frame ``palm``:
 
-* ``/egripper/joint_states`` (JointState): the 9 segments ``f<finger>_s<segment>``, position =
-  bending angle [rad], velocity [rad/s], effort = moment the segment exerts on the object [N m].
-* ``/egripper/chamber_pressure`` (Float64MultiArray, Pa abs, labelled), ``/egripper/contact``
-  (normal force per segment [N], in contact 0/1, grip capacity [N], slip [m]),
-  ``/egripper/fingertips`` (PoseArray), ``/egripper/object_pose`` (PoseStamped: sphere centre),
-  ``/egripper/load_line`` (WrenchStamped: force.z = pull in the tension line [N]),
-  ``/egripper/markers`` (PoseArray: the 15 joint markers per finger, finger-major).
+* ``/egripper/joint_states`` (JointState, every tick): the 9 segments ``f<finger>_s<segment>``,
+  position = bending angle [rad], velocity [rad/s], effort = moment the segment exerts on the
+  object [N m].
+* ``/egripper/chamber_pressure`` (Float64MultiArray, Pa abs, labelled; every
+  ``state_every_ticks``, ``plant.state_period_s``: the control rate by default, the pneumatic
+  state the response and hold-ripple figures are read from).
+* every ``truth_every_ticks`` (``plant.truth_period_s``, 25 Hz by default: the frame rate of the
+  bench's camera, 001 Sec. 4.1, the rate the real bench observes the fingers at; no instrument
+  of the real bench measures these, and the instruments that see positions and the pull sample
+  at the control rate): ``/egripper/contact`` (normal force per segment [N], in contact 0/1,
+  grip capacity [N], slip [m]), ``/egripper/fingertips`` (PoseArray), ``/egripper/object_pose``
+  (PoseStamped: sphere centre), ``/egripper/load_line`` (WrenchStamped: force.z = pull in the
+  tension line [N]).
+* ``/egripper/markers`` (PoseArray: the 15 joint markers per finger, finger-major; every
+  ``markers_every_ticks``).
 * ``/_bench/plant_truth`` (same tick, internal): what the bench instruments measure (line
   pressure per channel, finger 0's fingertip, the sphere centre, the line force), encoded and
   decoded here only (:class:`PlantTruth`).
@@ -94,8 +102,10 @@ class EGripperPlantParticipant(Participant):
 
     :param params: physical parameters (model + calibration).
     :param chamber_channels: valve channel of each chamber (10, chamber order).
-    :param state_every_ticks: period of ``chamber_pressure`` and ``contact`` [ticks].
+    :param state_every_ticks: period of ``chamber_pressure`` [ticks].
     :param markers_every_ticks: period of ``markers`` [ticks].
+    :param truth_every_ticks: period of ``contact``, ``fingertips``, ``object_pose`` and
+        ``load_line`` [ticks].
     :param frame_id: frame of positions and wrenches.
     :param fault_input: read the injected faults (``/_bench/faults``, same tick):
         ``chamber_leak`` opens a leak orifice on the chamber
@@ -113,6 +123,7 @@ class EGripperPlantParticipant(Participant):
         markers_every_ticks: int = 5,
         frame_id: str = "palm",
         fault_input: bool = False,
+        truth_every_ticks: int = 1,
     ) -> None:
         self.core = PlantParticipant(params, chamber_channels)
         # warm up: the first step loads (or compiles) the plant's kernel; do it now, before the
@@ -122,6 +133,7 @@ class EGripperPlantParticipant(Participant):
         self.frame_id = frame_id
         self._state_every = int(state_every_ticks)
         self._markers_every = int(markers_every_ticks)
+        self._truth_every = int(truth_every_ticks)
         self.last_outputs: PlantOutputs | None = None
         self._last_drives: dict | None = None
         self._fault_input = bool(fault_input)
@@ -170,14 +182,20 @@ class EGripperPlantParticipant(Participant):
         ] + ([fault_input()] if self._fault_input else [])
 
     def outputs(self) -> list[PortSpec]:
-        s, m = self._state_every, self._markers_every
+        s, m, g = self._state_every, self._markers_every, self._truth_every
         return [
             PortSpec("/egripper/joint_states", PortKind.JOINTS, "rad, rad/s, N m", "segments"),
             PortSpec("/egripper/chamber_pressure", PortKind.ARRAY, "Pa abs", every_ticks=s),
-            PortSpec("/egripper/contact", PortKind.ARRAY, "N, 0/1, N, m", every_ticks=s),
-            PortSpec("/egripper/fingertips", PortKind.POINTS, "m"),
-            PortSpec("/egripper/object_pose", PortKind.POINT, "m", "sphere centre"),
-            PortSpec("/egripper/load_line", PortKind.FORCE, "N", "pull in the tension line"),
+            PortSpec("/egripper/contact", PortKind.ARRAY, "N, 0/1, N, m", every_ticks=g),
+            PortSpec("/egripper/fingertips", PortKind.POINTS, "m", every_ticks=g),
+            PortSpec("/egripper/object_pose", PortKind.POINT, "m", "sphere centre", every_ticks=g),
+            PortSpec(
+                "/egripper/load_line",
+                PortKind.FORCE,
+                "N",
+                "pull in the tension line",
+                every_ticks=g,
+            ),
             PortSpec("/egripper/markers", PortKind.POINTS, "m", "joint markers", every_ticks=m),
             PortSpec(
                 TRUTH_TOPIC,
@@ -244,9 +262,6 @@ class EGripperPlantParticipant(Participant):
                 ),
             ),
             Published(TRUTH_TOPIC, truth),
-            Published("/egripper/fingertips", Points(stamp, frame, tuple(map(tuple, tips)))),
-            Published("/egripper/object_pose", Points(stamp, frame, (tuple(obj),))),
-            Published("/egripper/load_line", ForceSample(stamp, frame, pull)),
         ]
         if k % self._state_every == 0:
             pubs.append(
@@ -254,6 +269,12 @@ class EGripperPlantParticipant(Participant):
                     "/egripper/chamber_pressure", LabelledArray(CHAMBER_NAMES, tuple(chamber_pa))
                 )
             )
+        if k % self._truth_every == 0:
+            pubs += [
+                Published("/egripper/fingertips", Points(stamp, frame, tuple(map(tuple, tips)))),
+                Published("/egripper/object_pose", Points(stamp, frame, (tuple(obj),))),
+                Published("/egripper/load_line", ForceSample(stamp, frame, pull)),
+            ]
             pubs.append(
                 Published(
                     "/egripper/contact",

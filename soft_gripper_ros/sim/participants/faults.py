@@ -9,13 +9,20 @@ participant takes faults from
 * the command topic ``/bench/fault`` (``std_msgs/String``, users publish it; grammar below) and
   the ``/bench/clear_faults`` service (``std_srvs/Trigger``: ``clear all``).
 
-Every tick it publishes the active set on the same-tick internal topic ``/_bench/faults``
-(:class:`FaultSet`, a labelled ``Float64MultiArray`` across processes) and, while a fault is
-active or when one starts or ends, names each on ``/diagnostics`` (key-values ``kind``,
-``target``, ``params``, ``since_s``, ``until_s``, ``device``). The devices that show a fault read
-``/_bench/faults`` as an optional same-tick input (declared only when the bench has an
+At tick k it works one tick ahead: it applies the commands delivered at tick k and the
+scheduled starts and ends up to t_{k+1}, and publishes the set active from tick k+1 on the
+internal topic ``/_bench/faults`` (:class:`FaultSet`, a labelled ``Float64MultiArray`` across
+processes) for the next tick, only when it changed (and once per diagnostics period, so a
+restarted device has it again within that period). The devices read it as an optional
+next-tick input and keep the last set they received (declared only when the bench has an
 injector, so a bench without one runs exactly as before): the valve bank, the E-Gripper plant,
-the bench sensors and the HV amplifier (see :data:`FAULT_KINDS`). Controllers never read it: a
+the bench sensors, the HV amplifier and the cameras (see :data:`FAULT_KINDS`). A scheduled fault
+therefore shows from the first tick at or after its ``start_s``, as a same-tick coupling would
+show it, at the cost of one message per change instead of one per tick (across processes a
+message per tick and device was ~6 % of the bench's CPU: ``docs/PERFORMANCE.md``). While a
+fault is active, and when one starts or ends, the injector names each on ``/diagnostics``
+(key-values ``kind``, ``target``, ``params``, ``since_s``, ``until_s``, ``device``), in the
+tick before the devices show the change. Controllers never read it: a
 real controller cannot; they detect what their own sensors show (``control/supervision.py``).
 
 Command grammar (one command per message, at most :data:`MAX_COMMAND_CHARS` characters)::
@@ -25,10 +32,11 @@ Command grammar (one command per message, at most :data:`MAX_COMMAND_CHARS` char
     clear <kind> [target=<name>]
 
 e.g. ``valve_stuck target=p1 state=open for=2.0``, ``chamber_leak target=f0_s1 area_mm2=0.5``,
-``pressure_dropout target=p2 mode=nan``, ``clear all``. ``at`` defaults to the tick the command
-is applied at (a user's command is applied one tick after it arrives and republished on
-``/bench/fault`` by the host, so the bag holds every applied fault command with the stamp of the
-tick it took effect from and a replay reproduces it); an ``at`` in the past means now. A new
+``pressure_dropout target=p2 mode=nan``, ``clear all``. A user's command is applied at the tick
+after it arrives and republished on ``/bench/fault`` by the host, stamped with that tick (the
+bag holds every applied fault command, and a replay reproduces it); the devices show it from
+the tick after that. ``at`` defaults to that tick's time (t_{k+1}); an ``at`` in the past means
+then. A new
 fault on the same ``(kind, target)`` replaces the active one. A rejected command (unknown kind
 or parameter, value out of range, NaN/inf, empty, too long, non-printable) changes nothing and
 is reported on ``/diagnostics`` with ``field``, ``value``, ``allowed`` and ``count``
@@ -67,7 +75,6 @@ from soft_gripper_ros.sim.participants.ports import (
     ServiceSpec,
     StatusEntry,
     TickInputs,
-    Timing,
 )
 
 FAULT_COMMAND_TOPIC = "/bench/fault"
@@ -398,12 +405,12 @@ NO_FAULTS = FaultSet()
 
 
 def fault_input() -> PortSpec:
-    """The optional same-tick input a device declares when its bench has an injector."""
+    """The optional input a device declares when its bench has an injector (next tick: the
+    injector publishes the set for the next tick, on change; the device keeps the last one)."""
     return PortSpec(
         FAULTS_TOPIC,
         PortKind.ARRAY,
         description="active injected faults (internal coupling from the fault injector)",
-        timing=Timing.SAME_TICK,
         required=False,
         value_type=FaultSet,
         optional=True,
@@ -640,8 +647,9 @@ class FaultInjector(Participant):
     :param targets: known target names per group (``valve``, ``chamber``, ``pressure_sensor``,
         ``laser``, ``hv``, ``camera``); a group not given accepts any well-formed name.
     :param diagnostics_every_ticks: period of the active-fault statuses (and of the rejection
-        rate limit) [ticks].
+        rate limit, and of the repeated ``/_bench/faults``) [ticks].
     :param file: where the config came from (for error messages).
+    :param tick_period_s: the bench's tick [s]: the injector works one tick ahead (module doc).
     :raises FaultSpecError: an invalid config fault (field, value, allowed range).
     """
 
@@ -654,12 +662,16 @@ class FaultInjector(Participant):
         targets: Mapping[str, Sequence[str]] | None = None,
         diagnostics_every_ticks: int = 100,
         file: str = "bench config",
+        tick_period_s: float = 0.01,
     ) -> None:
         if isinstance(faults, Mapping) or not isinstance(faults, Sequence):
             raise _error(file, "faults", faults, "must be a list of faults", "a list")
         self._rng = np.random.default_rng(int(seed))
         self.targets = None if targets is None else {k: tuple(v) for k, v in targets.items()}
         self._diag_every = max(1, int(diagnostics_every_ticks))
+        if not tick_period_s > 0:
+            raise _error(file, "tick_period_s", tick_period_s, "must be > 0", "(0, inf) s")
+        self._tick_period_ns = round(float(tick_period_s) * 1e9)
         self._scheduled: list[Fault] = []
         for i, data in enumerate(faults):
             fault = fault_from_dict(
@@ -705,8 +717,9 @@ class FaultInjector(Participant):
             PortSpec(
                 FAULTS_TOPIC,
                 PortKind.ARRAY,
-                description="active injected faults (internal coupling)",
-                timing=Timing.SAME_TICK,
+                description="the faults active from the next tick (internal coupling; on "
+                "change and once per diagnostics period)",
+                every_ticks=0,
                 value_type=FaultSet,
             ),
             PortSpec(
@@ -771,9 +784,10 @@ class FaultInjector(Participant):
             )
         )
 
-    def _command(self, tick: TickInfo, text: Any) -> None:
+    def _command(self, tick: TickInfo, text: Any, now_s: float) -> None:
+        """Apply a command delivered at ``tick``; ``now_s``: the time it takes effect (t_{k+1})."""
         try:
-            cmd = parse_command(text, tick.time_s, self.targets, seed=0)
+            cmd = parse_command(text, now_s, self.targets, seed=0)
         except FaultSpecError as err:
             self.reporter.reject(
                 err.path or "command", err.value if err.value is not None else text, err.allowed,
@@ -784,7 +798,7 @@ class FaultInjector(Participant):
         if isinstance(cmd, Clear):
             for f in sorted(self._active.values(), key=lambda f: f.key):
                 if cmd.matches(f):
-                    self._end(f, tick.time_s, "clear")
+                    self._end(f, now_s, "clear")
             self._scheduled = [f for f in self._scheduled if not cmd.matches(f)]
             self.log.append(("info", f"tick {tick.index}: {bounded_echo(text)} applied"))
             return
@@ -796,11 +810,12 @@ class FaultInjector(Participant):
         self.log.append(("info", f"tick {tick.index}: fault {fault.command()} scheduled"))
 
     def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
-        t = tick.time_s
+        # one tick ahead: what this tick publishes is what the devices show from t_{k+1}
+        t = (tick.stamp_ns + self._tick_period_ns) * 1e-9
         n_changes = len(self.history)
         for topic, value in inputs.values:
             if topic == FAULT_COMMAND_TOPIC:
-                self._command(tick, value)
+                self._command(tick, value, t)
         for f in sorted(self._active.values(), key=lambda f: f.key):
             if f.end_s <= t + _EPS_S:
                 self._end(f, t, "end")
@@ -818,7 +833,9 @@ class FaultInjector(Participant):
         changed = len(self.history) != n_changes
         if changed:
             self.current = FaultSet(tuple(self._active[k] for k in sorted(self._active)))
-        out = [Published(FAULTS_TOPIC, self.current)]
+        out = []
+        if changed or tick.index % self._diag_every == 0:
+            out.append(Published(FAULTS_TOPIC, self.current))
         rejected = self.reporter.due(tick.index)
         periodic = bool(self._active) and tick.index % self._diag_every == 0
         if changed or periodic or rejected:
@@ -867,8 +884,8 @@ def fault_injection_enabled(bench_config: Mapping[str, Any], file: str = "bench 
 def build_fault_injector(bench_config: Mapping[str, Any], options: Any = None) -> FaultInjector:
     """The injector of a bench: ``faults:`` (list, default none), ``fault_seed`` (default 0;
     ``options.seed`` overrides it when set), ``diagnostics_period_s`` and ``tick_period_s``.
-    Role ``faults``, node name ``fault_injector``, first in the same-tick order (it has no
-    same-tick input; every device that shows a fault reads its output in the same tick)."""
+    Role ``faults``, node name ``fault_injector`` (its output reaches the devices at the next
+    tick; it works one tick ahead, so they show a fault from its start)."""
     from soft_gripper_ros.sim.participants.common import period_ticks
 
     tick_s = float(bench_config["tick_period_s"])
@@ -883,6 +900,7 @@ def build_fault_injector(bench_config: Mapping[str, Any], options: Any = None) -
         int(seed),
         fault_targets(bench_config),
         diag_every,
+        tick_period_s=tick_s,
     )
 
 

@@ -131,6 +131,9 @@ def _egripper(role: str, cfg: Mapping[str, Any], opt: BuildOptions) -> Participa
                 float(plant_cfg.get("markers_period_s", tick_s)), tick_s, "markers_period_s"
             ),
             fault_input=fi,
+            truth_every_ticks=period_ticks(
+                float(plant_cfg.get("truth_period_s", tick_s)), tick_s, "truth_period_s"
+            ),
         )
     if role == "sensors":
         from soft_gripper_ros.sim.participants.bench_sensors import BenchSensors
