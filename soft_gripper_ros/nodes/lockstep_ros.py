@@ -721,7 +721,7 @@ class LockstepParticipant:
                 # one message per tick from the producer: this tick's on top of the counts
                 # through the previous one (the counts survive a producer's rejoin); a topic
                 # absent from the counts has no producer among the participants (an optional
-                # input, e.g. /_bench/faults without the fault injector): nothing to wait for
+                # input without its producer in the bench): nothing to wait for
                 if topic in expected:
                     expected[topic] += 1
         return expected

@@ -52,7 +52,7 @@ def _order(participants: Sequence[Participant], names: Sequence[str]) -> list[in
                 continue
             makers = [j for j in producer.get(spec.topic, []) if j != i]
             if not makers and spec.optional:
-                continue  # e.g. /_bench/faults without the injector: nothing arrives
+                continue  # an optional input without its producer: nothing arrives
             if not makers:
                 raise GraphError(
                     f"{names[i]}: same-tick input {spec.topic} has no producer in the graph "

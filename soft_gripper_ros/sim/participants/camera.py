@@ -38,8 +38,9 @@ describes, one tick after it was published), so a frame's stamp is the state's t
 publication comes at least one tick after it; between two sets it takes no frame.
 
 Frame drops (a fault, :mod:`~soft_gripper_ros.sim.participants.faults`): built with
-``fault_input=True`` (the bench has a fault injector) the camera reads ``/_bench/faults`` (same
-tick, the active :class:`~soft_gripper_ros.sim.participants.faults.FaultSet`); while a
+``fault_input=True`` (the bench has a fault injector) the camera reads ``/_bench/faults`` (the
+active :class:`~soft_gripper_ros.sim.participants.faults.FaultSet`, sent on change for the next
+tick; the last one holds); while a
 ``camera_frame_drop`` fault with ``probability`` p is active, every frame taken is lost (no
 image, marker or bending message) when a draw of that fault's own generator
 (``default_rng(fault.seed)``, as every device draws its fault decisions) is below p (always

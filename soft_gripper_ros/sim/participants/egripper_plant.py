@@ -107,7 +107,7 @@ class EGripperPlantParticipant(Participant):
     :param truth_every_ticks: period of ``contact``, ``fingertips``, ``object_pose`` and
         ``load_line`` [ticks].
     :param frame_id: frame of positions and wrenches.
-    :param fault_input: read the injected faults (``/_bench/faults``, same tick):
+    :param fault_input: read the injected faults (``/_bench/faults``, the last set holds):
         ``chamber_leak`` opens a leak orifice on the chamber
         (:meth:`~soft_gripper_ros.models.egripper.EGripperPlant.set_leak_area_m2`, clipped to
         the chamber's inlet area). False: the port is not declared and nothing changes.

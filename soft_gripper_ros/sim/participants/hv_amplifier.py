@@ -177,7 +177,7 @@ class HVAmplifier(Participant):
     :param diagnostics_every_ticks: period of ``/diagnostics`` in ticks (and of the rejection
         rate limit: a command topic's first rejection is reported at once, repeats within the
         period once at its end with their ``count``).
-    :param fault_input: read the injected faults (``/_bench/faults``, same tick):
+    :param fault_input: read the injected faults (``/_bench/faults``, the last set holds):
         ``hv_breakdown`` trips the channel (an arc across the output; while the fault lasts,
         every re-arm trips again), ``hv_overcurrent`` adds a short of ``conductance_us`` to the
         channel's load (the current limit holds; the over-current trip follows after

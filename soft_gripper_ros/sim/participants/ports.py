@@ -72,10 +72,10 @@ class PortSpec:
     :param external: an input that users may publish too (``ros2 topic pub``); those messages
         are delivered at the next tick, uncounted.
     :param required: an input that must have a publisher before the participant reports ready.
-    :param optional: a same-tick input that may have no producer in the bench (the in-process
-        graph then leaves it out instead of refusing the bench: e.g. ``/_bench/faults`` in a
-        test graph without the fault injector). Across processes a device declares such an
-        input only when its producer is part of the bench (the lockstep waits for it).
+    :param optional: an input that may have no producer in the bench (a same-tick one is then
+        left out of the in-process graph's order instead of refusing the bench; e.g.
+        ``/_bench/faults`` in a test graph without the fault injector). Across processes a
+        device declares such an input only when its producer is part of the bench.
     :param value_type: for ``ARRAY`` ports that carry a structured value: its class, with
         ``to_array() -> LabelledArray`` and ``from_array(LabelledArray)``; the value crosses a
         process as the labelled array and stays an object in process (no encoding cost).

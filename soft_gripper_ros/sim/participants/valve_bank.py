@@ -141,7 +141,7 @@ class ValveBank(Participant):
     :param channels: channel names.
     :param diagnostics_every_ticks: period of ``/diagnostics`` in ticks (and of the rejection
         rate limit: at most one status per command topic per period, with the count).
-    :param fault_input: read the injected faults (``/_bench/faults``, same tick; the bench has a
+    :param fault_input: read the injected faults (``/_bench/faults``, the last set holds; the bench has a
         :class:`~soft_gripper_ros.sim.participants.faults.FaultInjector`): ``valve_stuck`` and
         ``supply_drop`` change the drive (:meth:`ValveChannel.set_fault`). False: the port is
         not declared and nothing changes.
