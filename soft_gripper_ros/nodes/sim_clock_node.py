@@ -205,10 +205,15 @@ class SimClockNode(Node):
         self._ready_paused_logged = False
         self._last_timer_wall = self._last_progress_wall
         self._warned_at = 0.0
-        # paced: wake a few times per tick period of wall time (due times are absolute, so the
-        # timer's granularity adds jitter, never drift); as fast as possible: acks drive it
-        pace_s = p["tick_period_s"] / self._rtf / 4.0 if self._rtf > 0 else 0.05
-        self.create_timer(min(max(pace_s, 0.0005), 0.05), self._on_timer, clock=steady)
+        # housekeeping (watchdog, heartbeat, stall warnings) every 50 ms; the ticks themselves
+        # are driven by the acks and, paced, by a one-shot timer armed for the next tick's due
+        # time (due times are absolute: no drift). A periodic pace timer at a quarter period
+        # woke this process ~4x per tick at x1 for nothing (session 11: ~0.4 ms of CPU per tick).
+        self.create_timer(0.05, self._on_timer, clock=steady)
+        self._pace_timer = None
+        if self._rtf > 0:
+            self._pace_timer = self.create_timer(1.0, self._on_pace, clock=steady)
+            self._pace_timer.cancel()
         self.get_logger().info(
             f"waiting for participants {list(self._coord.participants)}; tick "
             f"{p['tick_period_s'] * 1e3:g} ms, real_time_factor {self._rtf:g}"
@@ -473,6 +478,19 @@ class SimClockNode(Node):
                     f"`ros2 run soft_gripper_ros <executable>` on ROS_DOMAIN_ID of this clock)"
                 )
 
+    def _arm_pace(self, wait_s: float) -> None:
+        """Wake once when the next tick is due (one-shot: :meth:`_on_pace` cancels it)."""
+        timer = self._pace_timer
+        if timer is None:
+            return
+        timer.timer_period_ns = max(1, int(wait_s * 1e9))
+        timer.reset()
+
+    def _on_pace(self) -> None:
+        if self._pace_timer is not None:
+            self._pace_timer.cancel()
+        self._maybe_advance()
+
     def _maybe_advance(self) -> None:
         if self._coord.finished:
             self._on_finished()
@@ -512,6 +530,7 @@ class SimClockNode(Node):
                 self._sim_start_ns = next_ns
             due = self._wall_start + (next_ns - self._sim_start_ns) * 1e-9 / self._rtf
             if now < due:
+                self._arm_pace(due - now)
                 return
         tick = self._coord.next_tick()
         if tick.index == 0:
