@@ -58,6 +58,23 @@ def test_include_and_exclude_filters(tmp_path: Path) -> None:
     assert list(BagReader(tmp_path / "f").topics) == ["/a"]
 
 
+def test_every_topic_leaves_hidden_topics_out_unless_asked(tmp_path: Path) -> None:
+    from soft_gripper_ros.bag.recorder import is_hidden_topic
+
+    assert is_hidden_topic("/_bench/faults") and is_hidden_topic("/ns/_private")
+    assert not is_hidden_topic("/egripper/joint_states") and not is_hidden_topic("/a_b")
+    every = RecorderCore.create(tmp_path / "all")
+    assert every.wants("/egripper/contact") and not every.wants("/_bench/valve_drive")
+    assert every.add_topic("/_bench/valve_drive", "std_msgs/msg/Float64MultiArray") is False
+    every.finish()
+    hidden = RecorderCore.create(tmp_path / "hidden", include_hidden_topics=True)
+    assert hidden.wants("/_bench/valve_drive") and hidden.wants("/egripper/contact")
+    hidden.finish()
+    named = RecorderCore.create(tmp_path / "named", include_topics={"/_bench/faults"})
+    assert named.wants("/_bench/faults") and not named.wants("/egripper/contact")
+    named.finish()
+
+
 def test_unregistered_topic_without_filter_raises(tmp_path: Path) -> None:
     core = RecorderCore.create(tmp_path / "u")
     with pytest.raises(BagError, match="topic='/ghost' was not registered"):

@@ -62,12 +62,21 @@ class RecorderStats:
         return self.end_time_ns - self.start_time_ns
 
 
+def is_hidden_topic(name: str) -> bool:
+    """A hidden ROS name: one of its tokens starts with ``_`` (``/_bench/faults``)."""
+    return any(token.startswith("_") for token in name.split("/"))
+
+
 class RecorderCore:
     """Topic registry + writer front end used by the recorder node.
 
     :param writer: an open :class:`BagWriter` (the core finishes it).
     :param include_topics: record only these topics (``None`` = every topic offered).
     :param exclude_topics: never record these topics (wins over ``include_topics``).
+    :param include_hidden_topics: with ``include_topics`` None, record hidden topics too (a
+        name token starting with ``_``, e.g. the bench's internal ``/_bench/...`` couplings);
+        by default they are left out, as ``ros2 bag record -a`` leaves them out without
+        ``--include-hidden-topics``. A hidden topic named in ``include_topics`` is recorded.
     """
 
     def __init__(
@@ -76,12 +85,14 @@ class RecorderCore:
         *,
         include_topics: Collection[str] | None = None,
         exclude_topics: Collection[str] = (),
+        include_hidden_topics: bool = False,
     ) -> None:
         if writer.finished:
             raise BagError(f"writer for {str(writer.path)!r} is already finished")
         self._writer = writer
         self._include = None if include_topics is None else frozenset(include_topics)
         self._exclude = frozenset(exclude_topics)
+        self._include_hidden = bool(include_hidden_topics)
         self._lock = threading.RLock()
         self._writing = False
         self._finish_requested = False
@@ -99,6 +110,7 @@ class RecorderCore:
         *,
         include_topics: Collection[str] | None = None,
         exclude_topics: Collection[str] = (),
+        include_hidden_topics: bool = False,
         **writer_options: Any,
     ) -> RecorderCore:
         """Open a :class:`BagWriter` on ``dir_path`` and wrap it.
@@ -106,6 +118,7 @@ class RecorderCore:
         :param dir_path: bag directory to create.
         :param include_topics: see the class.
         :param exclude_topics: see the class.
+        :param include_hidden_topics: see the class.
         :param writer_options: keyword arguments of :class:`BagWriter`.
         :returns: the recorder.
         """
@@ -113,6 +126,7 @@ class RecorderCore:
             BagWriter(dir_path, **writer_options),
             include_topics=include_topics,
             exclude_topics=exclude_topics,
+            include_hidden_topics=include_hidden_topics,
         )
 
     @property
@@ -155,7 +169,9 @@ class RecorderCore:
         """Whether the include/exclude filter accepts ``topic`` (the node subscribes only then)."""
         if topic in self._exclude:
             return False
-        return self._include is None or topic in self._include
+        if self._include is None:
+            return self._include_hidden or not is_hidden_topic(topic)
+        return topic in self._include
 
     def add_topic(
         self,

@@ -11,7 +11,7 @@ time, ``chunk_max_age_s`` of wall time; see :func:`soft_gripper_ros.bag.writer.l
 ``metadata.yaml`` exists from the start and ``soft-gripper bag repair DIR`` restores the index.
 
 Parameters: ``output`` (bag directory), ``topics`` (empty = every topic discovered, minus
-``exclude``), ``exclude``, ``compression`` (none|zstd|lz4), ``overwrite``, ``lockstep``,
+``exclude`` and the hidden ones), ``exclude``, ``include_hidden_topics``, ``compression`` (none|zstd|lz4), ``overwrite``, ``lockstep``,
 ``participant_name``, ``discovery_period_s``, ``chunk_interval_s``, ``chunk_max_age_s``,
 ``fsync``.
 """
@@ -42,6 +42,12 @@ PARAMS = [
         "topics", [], "Topics to record; empty = every topic discovered.", kind="string_array"
     ),
     ParamSpec("exclude", DEFAULT_EXCLUDE, "Topics never recorded."),
+    ParamSpec(
+        "include_hidden_topics",
+        False,
+        "With topics empty, record hidden topics too (a name token starting with '_', e.g. the "
+        "bench's internal /_bench/... couplings), as ros2 bag record --include-hidden-topics.",
+    ),
     ParamSpec("compression", "zstd", "MCAP chunk compression.", choices=("none", "zstd", "lz4")),
     ParamSpec("overwrite", False, "Replace an existing bag directory."),
     ParamSpec("lockstep", True, "Take part in the lockstep barrier (lossless, deterministic)."),
@@ -122,6 +128,7 @@ class RecorderNode(Node):
             p["output"],
             include_topics=self._explicit or None,
             exclude_topics=p["exclude"],
+            include_hidden_topics=p["include_hidden_topics"],
             compression=None if p["compression"] == "none" else p["compression"],
             overwrite=p["overwrite"],
             chunk_interval_ns=round(p["chunk_interval_s"] * 1e9),
