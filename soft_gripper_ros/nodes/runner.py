@@ -274,7 +274,11 @@ def run_node(
         ex.add_node(node)
         # the node's MessageInfo callbacks (users' messages on command topics) live on side
         # nodes that no executor spins (rclpy 9.1's EventsExecutor raises SystemError on
-        # them): their subscriptions are drained by direct takes every 10 ms
+        # them): their subscriptions are drained by direct takes, at most every 10 ms, after
+        # the executor's events (a running bench's ticks) and at least every 50 ms. The take is
+        # cheap; a wake-up only to drain is not: a 10 ms spin timeout woke each such process
+        # once per tick at x1 and 100 times a second while paused (session 11: ~3 % of a core
+        # each, idle)
         side = [sub for n in getattr(node, "message_info_nodes", ()) for sub in n.subscriptions]
         try:
             # spin_once in a loop: rclpy 9.1's EventsExecutor.spin() did not deliver
@@ -284,7 +288,7 @@ def run_node(
                 if not side:
                     ex.spin_once(timeout_sec=0.1)
                     continue
-                ex.spin_once(timeout_sec=0.01)
+                ex.spin_once(timeout_sec=0.05)
                 now = time.monotonic()
                 if now >= next_side:  # users' messages: looked at every 10 ms of wall time
                     drain_users(side)
