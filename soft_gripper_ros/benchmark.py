@@ -221,7 +221,8 @@ def measure(tiny: bool, only: set[str] | None, repeat: int = 3) -> dict[str, Any
             out["loop_rtf_multiprocess"] = res["rtf"]
             out["recorder_lost_messages"] = res["lost"]
             out["loop_multiprocess_detail"] = {
-                k: res[k] for k in ("sim_time_s", "wall_s", "cpu_cores", "published")
+                k: res[k]
+                for k in ("sim_time_s", "wall_s", "cpu_cores", "cpu_ms_per_tick", "published")
             }
     for suffix, one_process in (("", False), ("_one_process", True)):
         rtf_key, cpu_key = f"wallclock_rtf{suffix}", f"wallclock_cpu_cores{suffix}"
@@ -237,6 +238,7 @@ def measure(tiny: bool, only: set[str] | None, repeat: int = 3) -> dict[str, Any
             if res:
                 out[rtf_key] = res["rtf"]
                 out[cpu_key] = res["cpu_cores"]
+                out[f"wallclock{suffix}_cpu_ms_per_tick"] = res["cpu_ms_per_tick"]
     if want("ros_floor"):
         res = run("ros_floor", loop.ros_floor, tiny=tiny)
         if res:

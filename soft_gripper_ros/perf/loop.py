@@ -72,6 +72,7 @@ def loop_run(
 
     :returns: ``rtf`` (simulated s per wall s from tick 0 to the final tick), ``sim_time_s``,
         ``wall_s``, ``cpu_cores`` (CPU seconds of every bench process over that window / wall),
+        ``cpu_ms_per_tick`` (per process name: its CPU over that window per tick),
         ``published`` and ``recorded`` message counts per recorded topic, ``lost`` (published
         minus recorded over the recorded topics).
     """
@@ -94,6 +95,7 @@ def loop_run(
         )
         clock = clock_process(specs)
         cpu0: dict[int, float] = {}
+        names: dict[int, str] = {}
         ready_wall: float | None = None
         with Launcher(out / "logs") as launcher:
             for spec in specs:
@@ -117,6 +119,7 @@ def loop_run(
                 ):
                     ready_wall = time.monotonic()
                     cpu0 = {p.pid: _proc_cpu_s(p.pid) for p in launcher.procs.values()}
+                    names = {p.pid: n for n, p in launcher.procs.items()}
                 # CPU of every process just before the clock's exit (sampled while alive)
                 cpu_last = {p.pid: _proc_cpu_s(p.pid) for p in launcher.procs.values()}
                 time.sleep(0.05)
@@ -124,12 +127,17 @@ def loop_run(
             launcher.stop_all()
         data = json.loads(summary.read_text())
         cpu = sum(cpu_last.get(pid, 0.0) - c for pid, c in cpu0.items())
+        ticks = max(1, int(data["last_tick"]))  # ticks 1..last stepped (tick 0: dt = 0)
         window = end_wall - (ready_wall or end_wall)
         result: dict[str, Any] = {
             "rtf": data["sim_time_s"] / data["wall_s_from_tick0"],
             "sim_time_s": data["sim_time_s"],
             "wall_s": data["wall_s_from_tick0"],
             "cpu_cores": cpu / window if window > 0 else float("nan"),
+            "cpu_ms_per_tick": {
+                names.get(pid, str(pid)): 1e3 * (cpu_last.get(pid, c) - c) / ticks
+                for pid, c in cpu0.items()
+            },
         }
         if record:
             from soft_gripper_ros.bag.reader import BagReader
