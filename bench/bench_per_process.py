@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/bench_per_process.py [--rtf 0] [--sim-s 25.75]
 
-Runs the demo's sequences with every node its own process, the run ``soft-gripper benchmark``
+Runs the demo's sequences (or ``--sequence NAME ...``) with every node its own process, the run ``soft-gripper benchmark``
 makes for ``loop_rtf_multiprocess`` (``--rtf 1``: for ``wallclock_*``;
 :func:`soft_gripper_ros.perf.loop.loop_run`), and prints the RTF and each process's CPU
 (``/proc/<pid>/stat``, every thread) from "all participants ready" to the clock's exit, per
@@ -26,10 +26,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--rtf", type=float, default=0.0, help="real_time_factor (0: as fast)")
     ap.add_argument("--sim-s", type=float, default=25.75, help="simulated seconds at most")
+    ap.add_argument(
+        "--sequence", action="append", default=None, help="a sequence (repeatable; default both)"
+    )
     a = ap.parse_args(argv)
     from soft_gripper_ros.perf.loop import DEMO_SEQUENCES, loop_run
 
-    res = loop_run(False, DEMO_SEQUENCES, a.sim_s, a.rtf)
+    res = loop_run(False, a.sequence or DEMO_SEQUENCES, a.sim_s, a.rtf)
     per = res["cpu_ms_per_tick"]
     print(
         f"RTF x{res['rtf']:.3f} ({a.rtf:g} asked), {res['sim_time_s']:.2f} s simulated in "
