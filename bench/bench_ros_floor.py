@@ -179,10 +179,11 @@ def message_class(type_name: str) -> Any:
     return getattr(importlib.import_module(f"{package}.{kind}"), name)
 
 
-def port_topology() -> tuple[list[str], dict[str, dict[str, Any]]]:
-    """The E-Gripper bench's participants (node names, same-tick order) and, per topic, who
-    publishes it, who takes it and whether it is a same-tick coupling, from the port
-    declarations of the participants its default bench config runs.
+def port_topology() -> tuple[list[str], dict[str, dict[str, Any]], dict[str, int]]:
+    """The E-Gripper bench's participants (node names, same-tick order), per topic who
+    publishes it, who takes it and whether it is a same-tick coupling, and each participant's
+    step period in ticks (``step_every_ticks``), from the participants its default bench
+    config runs.
 
     An input that nobody declares as an output (a command users publish: ``/grasp/command``,
     ``/bench/fault``) is republished by the participant that applies it (its node's counted
@@ -196,9 +197,11 @@ def port_topology() -> tuple[list[str], dict[str, dict[str, Any]]]:
     cfg = gripper_bench_config(spec)
     nodes: list[str] = []
     topo: dict[str, dict[str, Any]] = {}
+    every: dict[str, int] = {}
     for role, name in spec.active_roles(cfg):
         part = build_participant(role, cfg)
         nodes.append(name)
+        every[name] = int(part.step_every_ticks)
         for port in part.outputs():
             t = topo.setdefault(port.topic, {"publishers": [], "subscribers": [], "same": False})
             t["publishers"].append(name)
@@ -210,7 +213,7 @@ def port_topology() -> tuple[list[str], dict[str, dict[str, Any]]]:
     for t in topo.values():
         if not t["publishers"]:
             t["publishers"] = list(t["subscribers"])
-    return nodes, topo
+    return nodes, topo, every
 
 
 def _contact_time_ns(reader: Any) -> tuple[int, int]:
@@ -267,7 +270,7 @@ def message_set(bag_dir: Path) -> dict[str, Any]:
 
     from soft_gripper_ros.bag.reader import BagReader
 
-    nodes, topo = port_topology()
+    nodes, topo, every = port_topology()
     with BagReader(bag_dir) as reader:
         span = (reader.end_time_ns - reader.start_time_ns) // TICK_NS + 1
         contact_ns, n_contact = _contact_time_ns(reader)
@@ -326,6 +329,7 @@ def message_set(bag_dir: Path) -> dict[str, Any]:
     return {
         "bag": str(bag_dir),
         "participants": nodes,
+        "every": every,
         "topics": topics,
         "span_ticks": span,
         "contact_time_s": contact_ns * 1e-9,
@@ -708,6 +712,10 @@ class Child:
         self.ticks, self.warmup = int(plan["ticks"]), int(plan["warmup"])
         self.everyone = [*plan["participants"], RECORDER_NODE]
         self.lean = bool(plan.get("lean", False))
+        # step periods (a participant acks only the ticks it steps at); the lean variant
+        # derives its counts from the schedule, every participant every tick
+        self.periods: dict[str, int] = {} if self.lean else dict(plan.get("every") or {})
+        self.every = int(self.periods.get(role, 1))
         self.ctx, self.ros = init_context()
         self.node = Node(role, context=self.ctx)
         self.executor = EventsExecutor(context=self.ctx)
@@ -869,6 +877,9 @@ class ParticipantChild(Child):
 
     def _try_run(self) -> None:
         index, expected, final = self.pending
+        if not final and index % self.every:
+            self.pending = None  # not a tick it steps at (the bench's step_every_ticks)
+            return
         inbox = self.inbox
         if expected is None:  # lean: the counts through the previous tick from the schedule
             by_topic = self.by_topic
@@ -896,7 +907,8 @@ class ParticipantChild(Child):
             stamp = index * TICK_NS
             # same-tick couplings first: the next participant of the chain can start
             for pub, tmpl, t, _ in sorted(self.pubs.values(), key=lambda p: not p[2].same_tick):
-                n = t.messages_at(index, self.role)
+                first = max(0, index - self.every + 1)  # the ticks since its last step
+                n = sum(t.messages_at(j, self.role) for j in range(first, index + 1))
                 for _ in range(n):
                     pub.publish(t.payload_bytes if self.lean else tmpl.touch(stamp))
                 self.counts[t.topic] += n
@@ -948,6 +960,8 @@ class ClockChild(Child):
         )
         self.counted = sorted({t.topic for t in self.topics})
         self.acked: dict[str, dict[str, int]] = {}
+        self.last_counts: dict[str, dict[str, int]] = {}
+        self.n_due = len(self.everyone)
         self.ready: set[str] = set()
         self.index = -1
         self.origin = 0.0
@@ -963,6 +977,7 @@ class ClockChild(Child):
             self.ready.add(msg.name)
         elif index == self.index:
             self.acked[msg.name] = {} if self.lean else decode_counts(msg.values)
+            self.last_counts[msg.name] = self.acked[msg.name]
 
     def _issue(self, index: int, final: bool = False) -> None:
         from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
@@ -971,13 +986,14 @@ class ClockChild(Child):
         from soft_gripper_ros.nodes.lockstep_ros import NODES_KEY, encode_counts
 
         expected = dict.fromkeys(self.counted, 0)
-        for counts in self.acked.values():
+        for counts in self.last_counts.values():
             for t, n in counts.items():
                 expected[t] = expected.get(t, 0) + n
         stamp = index * TICK_NS
         sec, nsec = divmod(stamp, 1_000_000_000)
         self.acked = {}
         self.index = index
+        self.n_due = sum(1 for p in self.everyone if final or index % self.periods.get(p, 1) == 0)
         self.clock_pub.publish(Clock(clock=_time(sec, nsec)))
         self.tick_pub.publish(
             DiagnosticStatus(
@@ -1006,9 +1022,8 @@ class ClockChild(Child):
         last = self.warmup + self.ticks
         self.origin = time.perf_counter()
         self._issue(0)
-        n = len(self.everyone)
         while True:
-            if len(self.acked) < n:
+            if len(self.acked) < self.n_due:
                 ex.spin_once(timeout_sec=0.1)
                 if time.monotonic() - self.last_progress > STALL_S:
                     missing = sorted(set(self.everyone) - set(self.acked))
@@ -1035,7 +1050,7 @@ class ClockChild(Child):
             self._issue(nxt)
         self._issue(last, final=True)
         end = time.monotonic() + 10.0
-        while len(self.acked) < n and time.monotonic() < end:
+        while len(self.acked) < self.n_due and time.monotonic() < end:
             ex.spin_once(timeout_sec=0.1)
         self.done = True
 
@@ -1091,6 +1106,7 @@ def run_multi_process(
     clock_subscribers: bool = True,
     py_spy: tuple[str, Path, float] | None = None,
     lean: bool = False,
+    every: dict[str, int] | None = None,
 ) -> dict[str, Any]:
     """Every participant, the recorder and the clock in their own processes, lockstep over DDS.
 
@@ -1114,6 +1130,7 @@ def run_multi_process(
         "rtf": rtf,
         "clock_subscribers": clock_subscribers,
         "lean": lean,
+        "every": every or {},
     }
     plan_path = tmp / "plan.json"
     plan_path.write_text(json.dumps(plan))
@@ -1390,6 +1407,7 @@ def main(argv: list[str] | None = None) -> int:
             not a.no_clock_subscribers,
             spy,
             lean,
+            ms.get("every"),
         )
         spy = None
         res["load_average_end"] = list(os.getloadavg())

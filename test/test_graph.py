@@ -160,3 +160,61 @@ def test_port_spec_validation() -> None:
         PortSpec("/a", PortKind.SCALAR, timing=Timing.SAME_TICK, every_ticks=2)
     assert PortSpec("/_bench/x", PortKind.ARRAY).internal
     assert not PortSpec("/x", PortKind.ARRAY).internal
+
+
+class SlowSink(Sink):
+    """A sink that steps every third tick (a view at a lower rate)."""
+
+    default_name = "slow"
+
+    def __init__(self, every: int = 3, same: bool = True, out_every: int = 3) -> None:
+        super().__init__(same)
+        self._every = every
+        self._out_every = out_every
+        self.dts: list[tuple[int, int]] = []
+
+    @property
+    def step_every_ticks(self) -> int:
+        return self._every
+
+    def outputs(self):
+        return [PortSpec("/r", PortKind.RANGE, every_ticks=self._out_every)]
+
+    def step(self, tick, inputs):
+        self.dts.append((tick.index, tick.dt_ns))
+        return super().step(tick, inputs)
+
+
+def test_a_participant_with_a_step_period_gets_every_value_of_the_ticks_it_passed() -> None:
+    src, fast, slow = Source(), Sink(), SlowSink(every=3)
+    g = Graph([src, fast, slow], 10_000_000, names=["source", "fast", "slow"])
+    outs = [g.step() for _ in range(7)]
+    assert [k for k, _ in slow.dts] == [0, 3, 6]  # steps at its own rate only
+    assert slow.dts[1][1] == 30_000_000  # dt over the ticks it passed
+    assert [bool(o["slow"]) for o in outs] == [True, False, False, True, False, False, True]
+    # at tick 6: /a (same tick) of ticks 4, 5, 6 and /b (next tick) of ticks 3, 4, 5, in order,
+    # exactly what the every-tick sink received over ticks 4-6
+    at6 = [(t, v) for k, t, v in slow.seen if k == 6]
+    assert at6 == [("/a", 4.0), ("/a", 5.0), ("/a", 6.0), ("/b", 3.0), ("/b", 4.0), ("/b", 5.0)]
+    every_tick = sorted((t, v) for k, t, v in fast.seen if 4 <= k <= 6)
+    assert sorted(at6) == every_tick
+
+
+@pytest.mark.parametrize(
+    ("every", "out_every", "match"),
+    [
+        (0, 3, "step_every_ticks=0 must be an integer >= 1"),
+        (3, 2, "/r every_ticks=2 is not a multiple of step_every_ticks=3"),
+    ],
+)
+def test_a_step_period_is_checked_against_the_outputs(every, out_every, match) -> None:
+    with pytest.raises(GraphError, match=match):
+        Graph([Source(), SlowSink(every=every, out_every=out_every)], 10_000_000)
+
+
+def test_a_same_tick_output_needs_every_tick() -> None:
+    class SlowSource(Source):
+        step_every_ticks = 2
+
+    with pytest.raises(GraphError, match="/a is a same-tick output"):
+        Graph([SlowSource(), Sink()], 10_000_000)

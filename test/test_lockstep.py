@@ -183,3 +183,26 @@ def test_inbox_rebase_reset_discards_the_history_of_a_rejoiner() -> None:
     assert box.rebase({"/a": 40}, reset=True) == {"/a": 35}
     box.push("/a", "new")
     assert box.take({"/a": 41}) == [("/a", "new")]
+
+
+def test_coordinator_waits_for_a_participant_with_a_step_period_at_its_ticks_only() -> None:
+    c = TickCoordinator(["fast", "view"], 1000)
+    c.on_ack("fast", READY_TICK, {})
+    c.on_ack("view", READY_TICK, {"/shape": 0}, every=4)
+    c.next_tick()  # tick 0: everyone
+    assert c.missing() == ["fast", "view"]
+    c.on_ack("fast", 0, {})
+    c.on_ack("view", 0, {"/shape": 1})
+    for k in (1, 2, 3):
+        c.next_tick()
+        assert c.missing() == ["fast"] and not c.due("view")
+        c.on_ack("fast", k, {})
+    t4 = c.next_tick()
+    assert t4.index == 4 and c.missing() == ["fast", "view"]  # its next step
+    assert dict(t4.expected_counts) == {"/shape": 1}
+    c.on_ack("fast", 4, {"stop": 0}, stop=True)
+    c.on_ack("view", 4, {"/shape": 2})
+    final = c.next_tick()
+    assert final.final and final.index == 5 and c.missing() == ["fast", "view"]  # final: all
+    with pytest.raises(LockstepError, match="every=0 must be >= 1"):
+        c.on_ack("view", 5, {}, every=0)

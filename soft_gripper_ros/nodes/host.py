@@ -30,7 +30,12 @@ from soft_gripper_ros.nodes.lockstep_ros import (
     users_node,
 )
 from soft_gripper_ros.sim.lockstep.barrier import Tick
-from soft_gripper_ros.sim.participants.base import Participant, ServiceReply, TickInfo
+from soft_gripper_ros.sim.participants.base import (
+    Participant,
+    ServiceReply,
+    TickInfo,
+    step_period,
+)
 from soft_gripper_ros.sim.participants.ports import (
     EXTERNAL_QUEUE,
     PortKind,
@@ -76,6 +81,7 @@ class ParticipantNode(Node):
             stop_check=lambda: participant.wants_stop,
             on_lost=self._on_lost,
             on_clock_lost=self._on_clock_lost,
+            step_every_ticks=step_period(participant, pname),
         )
         self._decode: dict[str, Callable[[Any], Any]] = {}
         self._specs = {s.topic: s for s in participant.inputs()}
@@ -100,6 +106,9 @@ class ParticipantNode(Node):
                 decode = lambda m, d=codec.decode, t=spec.value_type: t.from_array(d(m))  # noqa: E731
             self._decode[topic] = decode
         self._port_pubs = {}
+        self._same_outputs = frozenset(
+            s.topic for s in participant.outputs() if s.timing is Timing.SAME_TICK
+        )
         self._encode: dict[str, Callable[[Any], Any]] = {}
         # external inputs: the applied users' messages are republished (counted) on the topic
         self.lock.keep_external_suffix = True
@@ -201,6 +210,10 @@ class ParticipantNode(Node):
                 )
         values = [(t, self._decode[t](m)) for t, m in counted]
         outs = self.participant.step(TickInfo(tick.index, tick.stamp_ns, dt), TickInputs(values))
+        if self._same_outputs and len(outs) > 1:
+            # same-tick couplings first: the next participant of the chain starts sooner (each
+            # publish is ~0.1 ms here); per topic the order is unchanged
+            outs = sorted(outs, key=lambda o: o.topic not in self._same_outputs)
         for pub in outs:
             self._port_pubs[pub.topic].publish(self._encode[pub.topic](pub.value))
             if self._tf is not None and pub.topic in self._shape_topics:

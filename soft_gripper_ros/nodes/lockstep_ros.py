@@ -253,6 +253,9 @@ REJOIN_KEY = "@rejoin"
 SAME_TICK_KEY = "@same_tick"
 """Key of an ack's entry: the participant's same-tick input topics, comma-separated."""
 
+EVERY_KEY = "@every"
+"""Key of a ready ack's entry: the participant's step period in ticks (absent: every tick)."""
+
 REBASED_KEY = "@rebased"
 """Key of an ack's entry: the index of the rebase the participant applied."""
 
@@ -424,6 +427,9 @@ class LockstepParticipant:
         messages come back.
     :param clock_timeout_s: the watchdog's time; None = the node's ``clock_timeout_s``
         parameter (declared here when the node has none), 0 = no watchdog.
+    :param step_every_ticks: step (and acknowledge) only the ticks k with k % n == 0 and the
+        final tick (:mod:`soft_gripper_ros.sim.lockstep.barrier`); the other ticks are taken
+        and passed over, their messages delivered at the next step.
     """
 
     def __init__(
@@ -438,7 +444,11 @@ class LockstepParticipant:
         on_clock_lost: Callable[[float], None] | None = None,
         on_clock_back: Callable[[], None] | None = None,
         clock_timeout_s: float | None = None,
+        step_every_ticks: int = 1,
     ) -> None:
+        if int(step_every_ticks) < 1:
+            raise ValueError(f"step_every_ticks={step_every_ticks} must be >= 1")
+        self.step_every_ticks = int(step_every_ticks)
         self._node = node
         self._stop_check = stop_check
         self._on_lost = on_lost
@@ -676,6 +686,8 @@ class LockstepParticipant:
             values.append(KeyValue(key=STOP_KEY, value="1"))
         if index == READY_TICK:
             values.append(KeyValue(key=SAME_TICK_KEY, value=",".join(sorted(self._same_tick))))
+            if self.step_every_ticks > 1:
+                values.append(KeyValue(key=EVERY_KEY, value=str(self.step_every_ticks)))
         if rebased is not None:
             values.append(KeyValue(key=REBASED_KEY, value=str(rebased)))
         values.append(KeyValue(key=INSTANCE_KEY, value=self._instance))
@@ -928,6 +940,16 @@ class LockstepParticipant:
             return
         if self._undecided:
             self._resolve_undecided()
+        if not tick.final and tick.index % self.step_every_ticks != 0:
+            # not a tick this participant steps at: its inputs wait in the inbox for the next
+            # one (the counts are cumulative), no step, no acknowledgement
+            self._pending = None
+            if tick.index == self.first_tick_index:
+                self.first_tick_index += 1  # the first step of an admission keeps dt = 0
+            self._last_index = tick.index
+            self._ticks_seen += 1
+            self._last_clock_wall = time.monotonic()
+            return
         expected = self._expected(tick)
         if not self._inbox.ready(expected):
             return

@@ -26,6 +26,7 @@ from soft_gripper_ros.nodes.convert import stamp_msg
 from soft_gripper_ros.nodes.lockstep_ros import (
     ACK_TOPIC,
     DROPPED_KIND,
+    EVERY_KEY,
     HEARTBEAT_KIND,
     INSTANCE_KEY,
     OWN_STALL_S,
@@ -241,6 +242,7 @@ class SimClockNode(Node):
         if msg.message:
             self._node_names[msg.name] = msg.message
         same_tick = msg_value(msg, SAME_TICK_KEY)
+        every = msg_value(msg, EVERY_KEY)
         rebased = msg_value(msg, REBASED_KEY)
         instance = msg_value(msg, INSTANCE_KEY)
         index = int(msg.hardware_id)
@@ -252,8 +254,9 @@ class SimClockNode(Node):
                 stop=ack_requests_stop(msg),
                 same_tick=None if same_tick is None else [t for t in same_tick.split(",") if t],
                 rebased=None if rebased is None else int(rebased),
+                every=None if every is None else int(every),
             )
-        except LockstepError as exc:
+        except (LockstepError, ValueError) as exc:
             self.get_logger().error(str(exc))
             return
         if instance:

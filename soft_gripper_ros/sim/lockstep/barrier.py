@@ -34,6 +34,11 @@ Dead, hung and restarted participants (``docs/RELIABILITY_NODES.md``):
   the rejoiner discards its transient-local history), the clock keeps the rejoiner's old
   counts as an offset so the expected counts stay cumulative, and the next tick goes to all.
 
+A participant may step at a lower rate, every n-th tick (``every`` in its ready ack; e.g. the
+3-D view at the 25 Hz of its output): it steps and acknowledges only the ticks k with
+k % n == 0 (and the final tick), and receives at those every counted message since its last
+step (the counts are cumulative). The coordinator waits for it at those ticks only.
+
 All stamps are integer nanoseconds of simulated time.
 """
 
@@ -98,6 +103,8 @@ class TickCoordinator:
         self._offsets: dict[str, dict[str, int]] = {p: {} for p in participants}
         """Counts of earlier lives of a participant (before it rejoined)."""
         self._same_tick: dict[str, frozenset[str]] = {p: frozenset() for p in participants}
+        self._every: dict[str, int] = dict.fromkeys(participants, 1)
+        """Step period of each participant in ticks (from its ready ack; 1 = every tick)."""
         self._own: dict[str, int] = {}  # the coordinator's own counted messages (diagnostics)
         self._candidates: list[str] = []  # dropped participants that acked 'ready' again
         self._rebase: Tick | None = None
@@ -238,6 +245,7 @@ class TickCoordinator:
         stop: bool = False,
         same_tick: Iterable[str] | None = None,
         rebased: int | None = None,
+        every: int | None = None,
     ) -> str | None:
         """Record an acknowledgement.
 
@@ -252,6 +260,7 @@ class TickCoordinator:
         :param same_tick: the participant's same-tick input topics (sent with its ready ack;
             :meth:`stalled_roots` uses them).
         :param rebased: the index of the rebase the participant applied (its rebase ack).
+        :param every: the participant's step period in ticks (sent with its ready ack).
         :returns: ``"restarted"`` when a participant that had stepped acks 'ready' again (it
             is dropped now and becomes a rejoin candidate), ``"rejoin"`` when a dropped
             participant acks 'ready' (a rejoin candidate), else None.
@@ -260,6 +269,10 @@ class TickCoordinator:
             return None
         if same_tick is not None:
             self._same_tick[participant] = frozenset(same_tick)
+        if every is not None:
+            if int(every) < 1:
+                raise LockstepError(f"{participant}: every={every} must be >= 1")
+            self._every[participant] = int(every)
         if rebased is not None:
             reb = self._rebase
             if reb is not None and rebased == reb.index:
@@ -312,12 +325,19 @@ class TickCoordinator:
         """True once the final tick was sent and every participant acknowledged it."""
         return self._final and self.ready_for_next()
 
+    def due(self, participant: str, index: int | None = None) -> bool:
+        """Whether ``participant`` steps (and acks) tick ``index`` (default the current one):
+        every ``every``-th tick, the ready round and the final tick."""
+        k = self._current if index is None else index
+        return k < 0 or k % self._every[participant] == 0 or (index is None and self._final)
+
     def missing(self) -> list[str]:
-        """Participants that have not acknowledged the current tick yet (dropped ones aside)."""
+        """Participants that have not acknowledged the current tick yet (dropped ones aside;
+        a participant with a step period waits for the ticks it steps at)."""
         return [
             p
             for p in self._participants
-            if self._acked[p] < self._current and p not in self._dropped
+            if self._acked[p] < self._current and p not in self._dropped and self.due(p)
         ]
 
     def ready_for_next(self) -> bool:

@@ -10,7 +10,10 @@ edges, receives
   republished them on their topic (the bag holds what was applied, stamped with the tick it
   takes effect from),
 
-steps, and publishes. This is the order the ROS lockstep (:mod:`soft_gripper_ros.nodes.lockstep_ros`)
+steps, and publishes. A participant with a step period n > 1
+(:attr:`~soft_gripper_ros.sim.participants.base.Participant.step_every_ticks`) steps only at
+the ticks k % n == 0 and receives there everything the ticks it passed over would have
+delivered, in order per topic. This is the order the ROS lockstep (:mod:`soft_gripper_ros.nodes.lockstep_ros`)
 guarantees across processes, so a graph run and a multi-process run give the same values;
 calibration, sweeps and the fast tests use it.
 """
@@ -21,7 +24,12 @@ from collections import defaultdict
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from soft_gripper_ros.sim.participants.base import Participant, ServiceReply, TickInfo
+from soft_gripper_ros.sim.participants.base import (
+    Participant,
+    ServiceReply,
+    TickInfo,
+    step_period,
+)
 from soft_gripper_ros.sim.participants.ports import (
     PortSpec,
     Published,
@@ -108,6 +116,14 @@ class Graph:
             raise GraphError(f"participant names {self.names} are not unique")
         self.tick_period_ns = int(tick_period_ns)
         self._order = _order(self.participants, self.names)
+        try:
+            self._every = [
+                step_period(p, n) for p, n in zip(self.participants, self.names, strict=True)
+            ]
+        except ValueError as exc:
+            raise GraphError(str(exc)) from None
+        self._backlog: list[dict[str, list[Any]]] = [{} for _ in self.participants]
+        """Per participant with a step period: the values of the ticks it passed over."""
         self._inputs: list[set[str]] = [{s.topic for s in p.inputs()} for p in self.participants]
         self._same_tick: list[set[str]] = [
             {s.topic for s in p.inputs() if s.timing is Timing.SAME_TICK} for p in self.participants
@@ -176,13 +192,29 @@ class Graph:
         produced: dict[str, list[Published]] = {}
         for i in self._order:
             part, same = self.participants[i], self._same_tick[i]
+            every = self._every[i]
+            if every > 1 and k % every:
+                back = self._backlog[i]  # passed over: keep what this tick would deliver
+                for topic in self._sorted_inputs[i]:
+                    got = (now if topic in same else previous).get(topic)
+                    if got:
+                        back.setdefault(topic, []).extend(got)
+                produced[self.names[i]] = []
+                continue
+            back = self._backlog[i] if every > 1 else None
             values: list[tuple[str, Any]] = []
             for topic in self._sorted_inputs[i]:
+                if back:
+                    for v in back.pop(topic, ()):
+                        values.append((topic, v))
                 src = now if topic in same else previous
                 for v in src.get(topic, ()):
                     values.append((topic, v))
+            at = tick
+            if every > 1 and k > 0:  # from its last step, as the ROS host computes it
+                at = TickInfo(k, tick.stamp_ns, every * self.tick_period_ns)
             outs = []
-            for o in part.step(tick, TickInputs(values)):
+            for o in part.step(at, TickInputs(values)):
                 w = wire(o.value)  # most values are already at wire precision (wire() is self)
                 outs.append(o if w is o.value else Published(o.topic, w))
             produced[self.names[i]] = outs

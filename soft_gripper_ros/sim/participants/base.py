@@ -55,6 +55,34 @@ class ServiceReply:
     inject: tuple[tuple[str, Any], ...] = ()
 
 
+def step_period(participant: Participant, name: str | None = None) -> int:
+    """A participant's :attr:`~Participant.step_every_ticks`, checked against its outputs.
+
+    :raises ValueError: naming the participant, when the period is not an integer >= 1, when
+        it has a same-tick output (published every tick by definition) or a periodic output
+        whose period is not a multiple of its step period.
+    """
+    who = name or participant.default_name
+    n = participant.step_every_ticks
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+        raise ValueError(f"{who}: step_every_ticks={n!r} must be an integer >= 1")
+    if n > 1:
+        from soft_gripper_ros.sim.participants.ports import Timing
+
+        for spec in participant.outputs():
+            if spec.timing is Timing.SAME_TICK:
+                raise ValueError(
+                    f"{who}: step_every_ticks={n} but {spec.topic} is a same-tick output "
+                    "(published every tick)"
+                )
+            if spec.every_ticks > 0 and spec.every_ticks % n:
+                raise ValueError(
+                    f"{who}: {spec.topic} every_ticks={spec.every_ticks} is not a multiple of "
+                    f"step_every_ticks={n}"
+                )
+    return n
+
+
 class Participant(ABC):
     """A bench participant (valve bank, plant, sensors, controller, ...).
 
@@ -90,6 +118,15 @@ class Participant(ABC):
         """The clock dropped these participants (they stopped acknowledging): go to the safe
         state a real device would (vent, 0 V, abort) and return what to publish now."""
         return []
+
+    @property
+    def step_every_ticks(self) -> int:
+        """Step only at the ticks k with k % n == 0 (and the final tick); 1 = every tick. A
+        participant with a lower rate (a view publishing at 25 Hz) receives at its step every
+        value published since the last one, in order per topic, and its periodic outputs must
+        fall on its steps. Across processes it then takes no part in the other ticks' barrier
+        (no acknowledgement), which is what makes a lower rate cheaper there."""
+        return 1
 
     @property
     def wants_stop(self) -> bool:

@@ -353,6 +353,11 @@ class ShapeView(Participant):
             )
         ]
 
+    @property
+    def step_every_ticks(self) -> int:
+        """The view steps at its output rate (``period_s``): it keeps only the newest values."""
+        return self.every
+
     def _source_topics(self) -> list[str]:
         out = []
         for c in self.centerlines:
