@@ -18,9 +18,9 @@ next-tick input and keep the last set they received (declared only when the benc
 injector, so a bench without one runs exactly as before): the valve bank, the E-Gripper plant,
 the bench sensors, the HV amplifier and the cameras (see :data:`FAULT_KINDS`). A scheduled fault
 therefore shows from the first tick at or after its ``start_s``, as a same-tick coupling would
-show it, at the cost of one message per change instead of one per tick (across processes a
-message per tick and device was ~6 % of the bench's CPU: ``docs/PERFORMANCE.md``). While a
-fault is active, and when one starts or ends, the injector names each on ``/diagnostics``
+show it, at the cost of one message per change instead of one per tick (across processes one
+message and three deliveries per tick, ~6 % of a tick's). While a fault is active, and when one
+starts or ends, the injector names each on ``/diagnostics``
 (key-values ``kind``, ``target``, ``params``, ``since_s``, ``until_s``, ``device``), in the
 tick before the devices show the change. Controllers never read it: a
 real controller cannot; they detect what their own sensors show (``control/supervision.py``).
