@@ -42,7 +42,6 @@ started from the old modules, 2026-12-15; every test below failed there and pass
 
 from __future__ import annotations
 
-import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -107,12 +106,15 @@ class Bench:
             for p in alive.values():
                 p.send_signal(signal.SIGTERM)
             self.stopped = {}
-            for n, p in alive.items():
-                try:
-                    code = p.wait(timeout=30)
-                except subprocess.TimeoutExpired:
-                    code = None  # the launcher's teardown kills it
-                self.stopped[n] = (code, time.monotonic() - start)
+            # poll them together: each one's own time to exit (a wait in turn gave every node
+            # after a slow one that one's time)
+            while len(self.stopped) < len(alive) and time.monotonic() - start < 30.0:
+                for n, p in alive.items():
+                    if n not in self.stopped and p.poll() is not None:
+                        self.stopped[n] = (p.returncode, time.monotonic() - start)
+                time.sleep(0.005)
+            for n in alive:
+                self.stopped.setdefault(n, (None, time.monotonic() - start))  # teardown kills
         return self.stopped
 
 
