@@ -59,11 +59,8 @@ def test_include_and_exclude_filters(tmp_path: Path) -> None:
 
 
 def test_every_topic_leaves_hidden_topics_out_unless_asked(tmp_path: Path) -> None:
-    from soft_gripper_ros.bag.recorder import is_hidden_topic
-
-    assert is_hidden_topic("/_bench/faults") and is_hidden_topic("/ns/_private")
-    assert not is_hidden_topic("/egripper/joint_states") and not is_hidden_topic("/a_b")
     every = RecorderCore.create(tmp_path / "all")
+    assert not every.wants("/ns/_private") and every.wants("/a_b")
     assert every.wants("/egripper/contact") and not every.wants("/_bench/valve_drive")
     assert every.add_topic("/_bench/valve_drive", "std_msgs/msg/Float64MultiArray") is False
     every.finish()

@@ -62,11 +62,6 @@ class RecorderStats:
         return self.end_time_ns - self.start_time_ns
 
 
-def is_hidden_topic(name: str) -> bool:
-    """A hidden ROS name: one of its tokens starts with ``_`` (``/_bench/faults``)."""
-    return any(token.startswith("_") for token in name.split("/"))
-
-
 class RecorderCore:
     """Topic registry + writer front end used by the recorder node.
 
@@ -170,7 +165,12 @@ class RecorderCore:
         if topic in self._exclude:
             return False
         if self._include is None:
-            return self._include_hidden or not is_hidden_topic(topic)
+            if self._include_hidden:
+                return True
+            # rclpy's rule: a name token starting with '_' (imported here: the core is pure)
+            from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
+
+            return not topic_or_service_is_hidden(topic)
         return topic in self._include
 
     def add_topic(

@@ -325,11 +325,11 @@ class TickCoordinator:
         """True once the final tick was sent and every participant acknowledged it."""
         return self._final and self.ready_for_next()
 
-    def due(self, participant: str, index: int | None = None) -> bool:
-        """Whether ``participant`` steps (and acks) tick ``index`` (default the current one):
-        every ``every``-th tick, the ready round and the final tick."""
-        k = self._current if index is None else index
-        return k < 0 or k % self._every[participant] == 0 or (index is None and self._final)
+    def due(self, participant: str) -> bool:
+        """Whether ``participant`` steps (and acks) the current tick: every ``every``-th tick,
+        the ready round and the final tick."""
+        k = self._current
+        return k < 0 or self._final or k % self._every[participant] == 0
 
     def missing(self) -> list[str]:
         """Participants that have not acknowledged the current tick yet (dropped ones aside;

@@ -13,7 +13,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from soft_gripper_ros.sim.participants.ports import PortSpec, Published, ServiceSpec, TickInputs
+from soft_gripper_ros.sim.participants.ports import (
+    PortSpec,
+    Published,
+    ServiceSpec,
+    TickInputs,
+    Timing,
+)
 
 
 @dataclass(frozen=True)
@@ -67,8 +73,6 @@ def step_period(participant: Participant, name: str | None = None) -> int:
     if not isinstance(n, int) or isinstance(n, bool) or n < 1:
         raise ValueError(f"{who}: step_every_ticks={n!r} must be an integer >= 1")
     if n > 1:
-        from soft_gripper_ros.sim.participants.ports import Timing
-
         for spec in participant.outputs():
             if spec.timing is Timing.SAME_TICK:
                 raise ValueError(
