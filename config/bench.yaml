@@ -62,4 +62,9 @@ camera_config: egripper_camera.yaml  # the E-Gripper camera (001 Sec. 4.1: 15 ma
 disabled_roles: [camera]           # the E-Gripper camera is off by default (one more process and 25 fps images in every run); [] turns it on
 fault_injection: true             # false = no injector, no device reads /_bench/faults
 fault_seed: 0                     # seed of the faults' random parts (start windows, drops)
+# The injector steps every 100 ms: a user's /bench/fault command takes effect at its next step
+# (<= 100 ms later, one tick later before); scheduled faults still show from their first tick
+# (the injector sends each fault with its start and end, the devices read them by time). Across
+# processes it then wakes once in 10 ticks, not every tick (docs/PERFORMANCE.md, session 12).
+fault_period_s: 0.1
 faults: []                        # scheduled faults, e.g. {kind: chamber_leak, target: f0_s1, start_s: 2.0, params: {area_mm2: 0.5}}

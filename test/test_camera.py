@@ -415,10 +415,11 @@ def _dea_frames(camera, faults=None, ticks: int = 500):
     return out
 
 
-def _drop(p: float, seed: int = 11, target: str = "bench_camera"):
+def _drop(p: float, seed: int = 11, target: str = "bench_camera", start_s: float = 1.0):
     from soft_gripper_ros.sim.participants.faults import Fault, FaultSet
 
-    return FaultSet((Fault("camera_frame_drop", target, 1.0, None, (("probability", p),), seed),))
+    drop = Fault("camera_frame_drop", target, start_s, None, (("probability", p),), seed)
+    return FaultSet((drop,))
 
 
 def test_camera_frame_drop_fault_drops_frames_by_the_faults_seed() -> None:
@@ -457,7 +458,8 @@ def test_camera_frame_drop_fault_drops_frames_by_the_faults_seed() -> None:
     # another seed, other frames; p = 1: nothing while it lasts
     other_seed = _dea_frames(_dea_camera(True), faults=lambda k: _drop(0.5, seed=12))
     assert other_seed["/camera/markers"] != kept
-    gone = _dea_frames(_dea_camera(True), faults=lambda k: _drop(1.0), ticks=50)
+    # (a device reads a fault by its own start: one from 0 s)
+    gone = _dea_frames(_dea_camera(True), faults=lambda k: _drop(1.0, start_s=0.0), ticks=50)
     assert "/camera/markers" not in gone
 
 

@@ -49,9 +49,11 @@ def _tick(k: int) -> TickInfo:
     return TickInfo(k, k * TICK_NS, TICK_NS if k else 0)
 
 
-def _hardware(faults=(), injector: bool = True, seed: int = 0):
+def _hardware(faults=(), injector: bool = True, seed: int = 0, fault_period_s=None):
     """Injector (optional) + valve bank + plant + sensors of the E-Gripper bench."""
     cfg = {**CFG, "faults": list(faults), "fault_seed": seed}
+    if fault_period_s is not None:
+        cfg["fault_period_s"] = fault_period_s
     parts = []
     if injector:
         parts.append(build_fault_injector(cfg))
@@ -594,11 +596,11 @@ def test_applied_fault_commands_are_republished_and_a_replay_reproduces_them() -
         graph.step()
         _charge(graph, ("p1", "p2"))
         applied = []
-        for k in range(1, 50):
-            if replay_records is None and k in (10, 25):
+        for k in range(1, 60):
+            if replay_records is None and k in (1, 25):
                 graph.inject(
                     FAULT_COMMAND_TOPIC,
-                    "valve_stuck target=p1 state=closed" if k == 10 else "clear all",
+                    "valve_stuck target=p1 state=closed" if k == 1 else "clear all",
                 )
                 graph.inject(FAULT_COMMAND_TOPIC, "valve_stuck target=p1 state=sideways")
             graph.step()
@@ -609,17 +611,29 @@ def test_applied_fault_commands_are_republished_and_a_replay_reproduces_them() -
 
     applied, original, inj = run()
     assert [(t // TICK_NS, v) for t, _, v in applied] == [
-        (10, "valve_stuck target=p1 state=closed"),  # republished at the next tick
-        (10, "valve_stuck target=p1 state=sideways"),  # invalid: recorded, rejected when applied
+        (1, "valve_stuck target=p1 state=closed"),  # republished at the next tick
+        (1, "valve_stuck target=p1 state=sideways"),  # invalid: recorded, rejected when applied
         (25, "clear all"),
         (25, "valve_stuck target=p1 state=sideways"),
     ]
-    # taken by the injector at the tick after the republication, shown from the tick after that
-    assert [(round(t, 6), what) for t, what, _ in inj.history] == [(0.12, "start"), (0.27, "clear")]
+    # taken by the injector at its first step after the republication (every tick with
+    # fault_period_s = one tick; config/bench.yaml's 0.1 s: every 10th), shown from the tick
+    # after that
+    n = inj.step_every_ticks
+
+    def shown_s(k: int) -> float:
+        return round((-(-(k + 1) // n) * n + 1) * TICK_NS * 1e-9, 6)
+
+    assert [(round(t, 6), what) for t, what, _ in inj.history] == [
+        (shown_s(1), "start"),
+        (shown_s(25), "clear"),
+    ]
     assert inj.reporter.total == {"command.state": 2}
     i = CHAMBER_NAMES.index("f0_s1")
-    assert abs(original[25][i] - original[13][i]) < 300.0  # blocked from tick 12 to 27
-    assert original[45][i] > original[24][i] + 5e3  # filling again after 'clear all'
+    k_start, k_clear = (round(shown_s(k) / (TICK_NS * 1e-9)) for k in (1, 25))
+    blocked = abs(original[k_clear - 2][i] - original[k_start + 1][i])
+    assert blocked < 300.0  # blocked from k_start to k_clear
+    assert original[k_clear + 18][i] > original[k_clear - 1][i] + 5e3  # filling again after 'clear all'
     _, replayed, inj2 = run(applied)
     assert inj2.history == inj.history
     assert replayed == original
@@ -636,3 +650,56 @@ def test_controller_names_a_silent_clock_at_once() -> None:
     assert pub.topic == STATUS_TOPIC and pub.value.level == 2
     assert "sim_clock silent" in pub.value.message
     assert dict(pub.value.values)["outcome"] == "error"
+
+
+def test_an_injector_stepping_every_n_ticks_shows_scheduled_faults_at_the_same_ticks() -> None:
+    """The injector's step period (``fault_period_s``) changes when it runs, not what the
+    devices show: each fault goes out with its own start and end, the devices read them by
+    time (``FaultSet.at``), so starts and ends between the injector's steps, a fault replaced by
+    a later one on the same target, and random per-sample decisions (a dropout with a
+    probability) come out tick for tick as with an injector stepping every tick."""
+    faults = [
+        {"kind": "valve_stuck", "target": "p1", "start_s": 0.137, "duration_s": 0.3,
+         "params": {"state": "closed"}},
+        {"kind": "valve_stuck", "target": "p1", "start_s": 0.254, "params": {"state": "open"}},
+        {"kind": "chamber_leak", "target": "f0_s2", "start_s": 0.043, "duration_s": 0.111,
+         "params": {"area_mm2": 0.5}},
+        {"kind": "pressure_dropout", "target": "p2", "start_s": 0.071, "duration_s": 0.2,
+         "params": {"mode": "nan", "probability": 0.5}},
+    ]  # fmt: skip
+
+    def run(period_s):
+        parts = _hardware(faults, fault_period_s=period_s)
+        graph, rec = _recording_graph(parts)
+        graph.step()
+        _charge(graph, ("p1", "p2"))
+        for _ in range(60):
+            graph.step()
+        return parts[0], rec
+
+    inj1, rec1 = run(TICK_NS * 1e-9)
+    inj10, rec10 = run(0.1)
+    assert (inj1.step_every_ticks, inj10.step_every_ticks) == (1, 10)
+    assert inj10.history == inj1.history
+    assert len(inj10.history) >= 5  # the starts, the replacement, the ends
+    keep = ("/egripper/chamber_pressure", "/sensors/pressure/p1", "/sensors/pressure/p2")
+    for topic in keep:
+        a = [(k, repr(v)) for k, v in rec1[topic]]
+        b = [(k, repr(v)) for k, v in rec10[topic]]
+        assert a == b, topic
+    # the injector published far fewer sets when stepping every 10th tick
+    assert len(rec10[FAULTS_TOPIC]) < len(rec1[FAULTS_TOPIC])
+
+
+def test_fault_set_at_reads_a_window_by_time() -> None:
+    """``FaultSet.at``: per target the fault with the latest start at or before t, if not ended."""
+    a = Fault("valve_stuck", "p1", 0.1, 0.5, (("state", "closed"),), 1)
+    b = Fault("valve_stuck", "p1", 0.2, None, (("state", "open"),), 2)
+    c = Fault("chamber_leak", "f0_s1", 0.15, 0.01, (("area_mm2", 0.5),), 3)
+    window = FaultSet((c, a, b))
+    assert window.at(0.05).faults == ()
+    assert window.at(0.1).faults == (a,)
+    assert window.at(0.155).faults == (c, a)
+    assert window.at(0.16).faults == (a,)  # c ended at 0.16
+    assert window.at(0.2).faults == (b,)  # b replaces a from its start
+    assert window.at(1.0).faults == (b,)  # and a does not come back after its end

@@ -109,6 +109,20 @@ SYNC_QOS = QoSProfile(
 """/sim/tick and /sim/ack."""
 
 
+def tick_topic(step_every_ticks: int = 1) -> str:
+    """The clock's topic for participants with a step period of ``step_every_ticks`` ticks.
+
+    ``/sim/tick`` (every tick) for 1; ``/sim/tick/every_<n>`` for n > 1, which carries only the
+    ticks such a participant steps (k % n == 0 and the final tick) and every other message of
+    the clock (rebase, dropped, heartbeat): a participant that steps one tick in n is not woken
+    by the n - 1 it passes over (a wake-up of a process costs about as much CPU as a small
+    step: docs/PERFORMANCE.md, session 12)."""
+    n = int(step_every_ticks)
+    if n < 1:
+        raise ValueError(f"step_every_ticks={step_every_ticks} must be >= 1")
+    return TICK_TOPIC if n == 1 else f"{TICK_TOPIC}/every_{n}"
+
+
 def no_pub_events() -> PublisherEventCallbacks:
     """``event_callbacks`` of the bench's own publishers: no QoS event handlers. rclpy's default
     ones (incompatible QoS, matched) are a waitable each that every executor turn adds to its
@@ -428,8 +442,9 @@ class LockstepParticipant:
     :param clock_timeout_s: the watchdog's time; None = the node's ``clock_timeout_s``
         parameter (declared here when the node has none), 0 = no watchdog.
     :param step_every_ticks: step (and acknowledge) only the ticks k with k % n == 0 and the
-        final tick (:mod:`soft_gripper_ros.sim.lockstep.barrier`); the other ticks are taken
-        and passed over, their messages delivered at the next step.
+        final tick (:mod:`soft_gripper_ros.sim.lockstep.barrier`); the clock sends only those on
+        this participant's tick topic (:func:`tick_topic`), and the messages of the ticks
+        between are delivered at the next step.
     """
 
     def __init__(
@@ -493,9 +508,11 @@ class LockstepParticipant:
         self._ack_pub = node.create_publisher(
             DiagnosticStatus, ACK_TOPIC, SYNC_QOS, event_callbacks=no_pub_events()
         )
+        self.tick_topic = tick_topic(self.step_every_ticks)
+        """The clock's topic this participant takes (:func:`tick_topic`)."""
         node.create_subscription(
             DiagnosticStatus,
-            TICK_TOPIC,
+            self.tick_topic,
             self._on_tick_msg,
             SYNC_QOS,
             event_callbacks=no_sub_events(),
@@ -941,8 +958,9 @@ class LockstepParticipant:
         if self._undecided:
             self._resolve_undecided()
         if not tick.final and tick.index % self.step_every_ticks != 0:
-            # not a tick this participant steps at: its inputs wait in the inbox for the next
-            # one (the counts are cumulative), no step, no acknowledgement
+            # not a tick this participant steps at (a clock that sends every tick on this
+            # topic): its inputs wait in the inbox for the next one (the counts are
+            # cumulative), no step, no acknowledgement
             self._pending = None
             if tick.index == self.first_tick_index:
                 self.first_tick_index += 1  # the first step of an admission keeps dt = 0
@@ -950,6 +968,10 @@ class LockstepParticipant:
             self._ticks_seen += 1
             self._last_clock_wall = time.monotonic()
             return
+        if self._last_index < self.first_tick_index < tick.index:
+            # admitted at a tick it does not step (a rebase between its steps), whose tick
+            # topic skipped the ticks up to this one: this is the admission's first step (dt 0)
+            self.first_tick_index = tick.index
         expected = self._expected(tick)
         if not self._inbox.ready(expected):
             return

@@ -29,7 +29,12 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from soft_gripper_ros.bag.qos import make_qos_profile
 from soft_gripper_ros.bag.recorder import RecorderCore
-from soft_gripper_ros.nodes.lockstep_ros import EXTERNAL_SUFFIX, LOCKSTEP_QOS, LockstepParticipant
+from soft_gripper_ros.nodes.lockstep_ros import (
+    EXTERNAL_SUFFIX,
+    LOCKSTEP_QOS,
+    TICK_TOPIC,
+    LockstepParticipant,
+)
 from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read, participant_param
 from soft_gripper_ros.nodes.runner import run_node
 
@@ -170,6 +175,12 @@ class RecorderNode(Node):
         for name, types in self.get_topic_names_and_types():
             if name in self._subs or not self.core.wants(name) or not types:
                 continue
+            if (
+                name.startswith(TICK_TOPIC + "/")
+                and name not in self._explicit
+                and not self.core.wants(TICK_TOPIC)
+            ):
+                continue  # /sim/tick/every_<n> (the clock's per-period ticks) as /sim/tick
             infos = self.get_publishers_info_by_topic(name)
             if not infos:
                 continue

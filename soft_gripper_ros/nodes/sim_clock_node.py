@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import sys
 import time
+from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
@@ -41,6 +42,7 @@ from soft_gripper_ros.nodes.lockstep_ros import (
     no_sub_events,
     notice_msg,
     tick_to_msg,
+    tick_topic,
 )
 from soft_gripper_ros.nodes.params import ParamSpec, declare_and_read
 from soft_gripper_ros.nodes.runner import run_node
@@ -194,6 +196,10 @@ class SimClockNode(Node):
         self._tick_pub = self.create_publisher(
             DiagnosticStatus, TICK_TOPIC, SYNC_QOS, event_callbacks=no_pub_events()
         )
+        self._period_pubs: dict[int, Any] = {}
+        """Step period n > 1 -> the publisher of ``/sim/tick/every_<n>`` (created when a
+        participant's ready ack names that period), with the wall time of its last message."""
+        self._period_sent: dict[int, float] = {}
         self.create_subscription(
             DiagnosticStatus, ACK_TOPIC, self._on_ack, SYNC_QOS, event_callbacks=no_sub_events()
         )
@@ -302,16 +308,16 @@ class SimClockNode(Node):
     def _announce_dropped(self) -> None:
         """Tell the participants now (not with the next tick): consumers blocked on a dropped
         participant's same-tick output are released and finish the current tick."""
-        self._tick_pub.publish(
+        self._send_all(
             notice_msg(
                 DROPPED_KIND,
                 self._coord.current_index,
                 self._dropped_nodes(),
                 f"dropped {sorted(self._coord.dropped)}",
                 self._out(),
-            )
+            ),
+            time.monotonic(),
         )
-        self._last_sent_wall = time.monotonic()
 
     def _drop_stalled(self, now: float) -> None:
         """Drop the participants that kept the current tick waiting over the timeout
@@ -386,16 +392,16 @@ class SimClockNode(Node):
         reb = self._coord.begin_rebase(ready)
         self._rebase_wall = now
         self._last_progress_wall = now
-        self._tick_pub.publish(
+        self._send_all(
             tick_to_msg(
                 reb,
                 self._node_names.values(),
                 self._dropped_nodes(),
                 self._instances,
                 self._out(),
-            )
+            ),
+            now,
         )
-        self._last_sent_wall = now
         self.get_logger().info(f"rebase before tick {reb.index}: re-admitting {ready}")
         return True
 
@@ -459,19 +465,24 @@ class SimClockNode(Node):
         self._maybe_advance()
         now = time.monotonic()
         self._drop_stalled(now)
-        if now - self._last_sent_wall >= self._heartbeat_s and not self._coord.finished:
+        self._ensure_period_pubs()
+        quiet = [n for n, t in self._period_sent.items() if now - t >= self._heartbeat_s]
+        if now - self._last_sent_wall >= self._heartbeat_s:
+            quiet.append(1)
+        if quiet and not self._coord.finished:
+            # on every tick topic the clock has not used for heartbeat_period_s (a topic of a
+            # step period n hears it only every n-th tick)
             missing = self._coord.missing() or self._coord.rebase_missing()
             state = "paused" if self._paused else f"waiting for {missing}"
-            self._tick_pub.publish(
-                notice_msg(
-                    HEARTBEAT_KIND,
-                    self._coord.current_index,
-                    self._dropped_nodes(),
-                    state,
-                    self._out(),
-                )
+            msg = notice_msg(
+                HEARTBEAT_KIND,
+                self._coord.current_index,
+                self._dropped_nodes(),
+                state,
+                self._out(),
             )
-            self._last_sent_wall = now
+            for n in quiet:
+                self._send_on(n, msg, now)
         if now - self._last_progress_wall > self._stall_warn_s and now - self._warned_at > 5.0:
             self._warned_at = now
             missing = self._coord.missing()
@@ -540,16 +551,46 @@ class SimClockNode(Node):
             self._tick0_wall = now
         self._last_progress_wall = now
         self._clock_pub.publish(ClockMsg(clock=stamp_msg(tick.stamp_ns)))
-        self._tick_pub.publish(
-            tick_to_msg(
-                tick,
-                self._node_names.values(),
-                self._dropped_nodes(),
-                self._instances if tick.index == 0 else None,
-                self._out(),
-            )
+        msg = tick_to_msg(
+            tick,
+            self._node_names.values(),
+            self._dropped_nodes(),
+            self._instances if tick.index == 0 else None,
+            self._out(),
         )
-        self._last_sent_wall = now
+        self._send_on(1, msg, now)
+        if tick.index == 0:
+            self._ensure_period_pubs()
+        for n in self._period_pubs:
+            if tick.final or tick.index % n == 0:
+                self._send_on(n, msg, now)
+
+    def _ensure_period_pubs(self) -> None:
+        """A publisher of ``/sim/tick/every_<n>`` for each step period n > 1 the participants
+        named in their ready acks (TRANSIENT_LOCAL: a subscription matched after a message was
+        sent still gets it)."""
+        for n in self._coord.step_periods():
+            if n > 1 and n not in self._period_pubs:
+                self._period_pubs[n] = self.create_publisher(
+                    DiagnosticStatus, tick_topic(n), SYNC_QOS, event_callbacks=no_pub_events()
+                )
+                self._period_sent[n] = time.monotonic()
+
+    def _send_on(self, period: int, msg: DiagnosticStatus, now: float) -> None:
+        """Publish a message of the clock on the tick topic of step period ``period``."""
+        if period == 1:
+            self._tick_pub.publish(msg)
+            self._last_sent_wall = now
+        else:
+            self._period_pubs[period].publish(msg)
+            self._period_sent[period] = now
+
+    def _send_all(self, msg: DiagnosticStatus, now: float) -> None:
+        """Publish a message of the clock that is not a tick (rebase, dropped) on every tick
+        topic."""
+        self._ensure_period_pubs()
+        for n in (1, *self._period_pubs):
+            self._send_on(n, msg, now)
 
     def _on_finished(self) -> None:
         if self._finish_reported:

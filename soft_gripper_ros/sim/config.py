@@ -101,6 +101,17 @@ BENCH_FIELDS: tuple[Field, ...] = (
 COMMON_BENCH_FIELDS: tuple[Field, ...] = (
     Field("fault_injection", True, "run the fault injector (faults role)", type=bool),
     Field("fault_seed", 0, "seed of the faults' random parts", type=int, low=0, high=2**62),
+    Field(
+        "fault_period_s",
+        None,
+        "the fault injector's step period (default one tick): users' fault commands take "
+        "effect at its next step; scheduled faults show from their start in any case",
+        type=float,
+        unit="s",
+        low=1e-5,
+        high=3600.0,
+        optional=True,
+    ),
     Field("faults", [], "scheduled faults (sim/participants/faults.py)", type=list),
     Field(
         "disabled_roles",

@@ -325,6 +325,10 @@ class TickCoordinator:
         """True once the final tick was sent and every participant acknowledged it."""
         return self._final and self.ready_for_next()
 
+    def step_periods(self) -> list[int]:
+        """The participants' step periods in ticks (as their ready acks named them), sorted."""
+        return sorted(set(self._every.values()))
+
     def due(self, participant: str) -> bool:
         """Whether ``participant`` steps (and acks) the current tick: every ``every``-th tick,
         the ready round and the final tick."""

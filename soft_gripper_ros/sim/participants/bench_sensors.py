@@ -34,9 +34,9 @@ from soft_gripper_ros.sim.participants.base import Participant, TickInfo
 from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, diagnostics
 from soft_gripper_ros.sim.participants.egripper_plant import TRUTH_TOPIC, PlantTruth
 from soft_gripper_ros.sim.participants.faults import (
-    FAULTS_TOPIC,
     NO_FAULTS,
     Fault,
+    FaultFeed,
     FaultSet,
     fault_input,
 )
@@ -88,6 +88,7 @@ class BenchSensors(Participant):
         self._diag_every = int(diagnostics_every_ticks)
         self._fault_input = bool(fault_input)
         self._faults: FaultSet = NO_FAULTS
+        self._fault_feed = FaultFeed()
         self._fault_rng: dict[Fault, np.random.Generator] = {}
         self._fault_status: dict[str, DeviceStatus] = {}
         # per sample key, what its message needs and never changes (the devices' configs are
@@ -173,7 +174,7 @@ class BenchSensors(Participant):
         force_diag = False
         truth = inputs.latest(TRUTH_TOPIC)
         if self._fault_input:
-            faults = inputs.latest(FAULTS_TOPIC, self._faults)
+            faults = self._fault_feed.at_tick(tick, inputs)
             if faults != self._faults:
                 self._faults = faults
                 self._fault_rng = {f: r for f, r in self._fault_rng.items() if f in faults.faults}

@@ -68,7 +68,12 @@ from soft_gripper_ros.devices.camera import (
 from soft_gripper_ros.fields import Field, validate_section
 from soft_gripper_ros.sim.participants.base import Participant, TickInfo
 from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, diagnostics
-from soft_gripper_ros.sim.participants.faults import FAULTS_TOPIC, Fault, FaultSet, fault_input
+from soft_gripper_ros.sim.participants.faults import (
+    Fault,
+    FaultFeed,
+    FaultSet,
+    fault_input,
+)
 from soft_gripper_ros.sim.participants.ports import (
     ImageFrame,
     LabelledArray,
@@ -190,6 +195,7 @@ class BenchCamera(Participant):
         self._device_ns = 0  # next-tick markers: the stamp the device clock has reached
         self._fault_input = bool(fault_input)
         self._drop_faults: tuple[Fault, ...] = ()
+        self._fault_feed = FaultFeed()
         self._fault_rng: dict[Fault, np.random.Generator] = {}
         self.dropped = 0
         image = dict(config.get("image", {}))
@@ -324,20 +330,18 @@ class BenchCamera(Participant):
         self.dropped += int(lost)
         return lost
 
-    def _read_faults(self, inputs: TickInputs) -> None:
+    def _read_faults(self, tick: TickInfo, inputs: TickInputs) -> None:
         if not self._fault_input:
             return
-        value = inputs.latest(FAULTS_TOPIC)
-        if value is None:
-            return  # the injector publishes on change: the last set holds
-        faults = camera_drop_faults(value)
+        # the injector publishes on change: the last set holds, read at each tick by time
+        faults = camera_drop_faults(self._fault_feed.at_tick(tick, inputs))
         if faults != self._drop_faults:
             self._force_diag = True
             self._fault_rng = {f: r for f, r in self._fault_rng.items() if f in faults}
         self._drop_faults = faults
 
     def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
-        self._read_faults(inputs)
+        self._read_faults(tick, inputs)
         stamp = self._advance(tick, inputs)
         frame = self.dev.read()
         out: list[Published] = []

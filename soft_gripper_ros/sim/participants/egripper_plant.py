@@ -33,7 +33,13 @@ import numpy as np
 
 from soft_gripper_ros.models.egripper import CHAMBER_NAMES, EGripperParams, PlantOutputs
 from soft_gripper_ros.sim.participants.base import Participant, TickInfo
-from soft_gripper_ros.sim.participants.faults import FAULTS_TOPIC, NO_FAULTS, FaultSet, fault_input
+from soft_gripper_ros.sim.participants.faults import (
+    FAULTS_TOPIC,
+    NO_FAULTS,
+    FaultFeed,
+    FaultSet,
+    fault_input,
+)
 from soft_gripper_ros.sim.participants.ports import (
     ForceSample,
     Joints,
@@ -138,6 +144,7 @@ class EGripperPlantParticipant(Participant):
         self._last_drives: dict | None = None
         self._fault_input = bool(fault_input)
         self._faults: FaultSet = NO_FAULTS
+        self._fault_feed = FaultFeed()
         self.log: list[tuple[str, str]] = []
         """(level, line) for the host to log."""
         # per channel, the chamber indices whose mean is its line pressure (PlantParticipant)
@@ -225,12 +232,15 @@ class EGripperPlantParticipant(Participant):
 
     def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
         schedule = []
+        if self._fault_input:
+            faults = self._fault_feed.at_tick(tick, inputs)
+            if faults != self._faults:
+                self._apply_faults(faults)
         for topic, value in inputs.values:
             if topic == RIG_TOPIC:
                 self.core.plant.set_object_mounted(bool(value))
             elif topic == FAULTS_TOPIC:
-                if value != self._faults:
-                    self._apply_faults(value)
+                pass
             else:
                 schedule = value.segments
         core = self.core

@@ -351,6 +351,23 @@ class FaultSet:
                 return f
         return None
 
+    def at(self, time_s: float) -> FaultSet:
+        """The faults of this set active at ``time_s``, by their own times: per ``(kind,
+        target)`` the one with the latest start at or before ``time_s`` (a later fault on the
+        same key replaces an earlier one, as the injector applies them), if it has not ended.
+
+        The injector's set covers the ticks up to its next step (:class:`FaultInjector`,
+        ``step_every_ticks``); for the ticks of one step period it is the set itself.
+        """
+        latest: dict[tuple[str, str], Fault] = {}
+        for f in self.faults:
+            if f.start_s <= time_s + _EPS_S:
+                cur = latest.get(f.key)
+                if cur is None or f.start_s >= cur.start_s:
+                    latest[f.key] = f
+        active = tuple(latest[k] for k in sorted(latest) if latest[k].end_s > time_s + _EPS_S)
+        return self if active == self.faults else FaultSet(active)
+
     def to_array(self) -> LabelledArray:
         names: list[str] = []
         values: list[float] = []
@@ -402,6 +419,23 @@ class FaultSet:
 
 
 NO_FAULTS = FaultSet()
+
+
+class FaultFeed:
+    """What a device keeps of ``/_bench/faults``: the last set received (the injector
+    publishes on change), read at each tick by time (:meth:`FaultSet.at`)."""
+
+    def __init__(self) -> None:
+        self.window: FaultSet = NO_FAULTS
+
+    def at_tick(self, tick: TickInfo, inputs: TickInputs) -> FaultSet:
+        """The faults active at ``tick``, after taking a new set from ``inputs`` if one came."""
+        value = inputs.latest(FAULTS_TOPIC)
+        if value is not None:
+            self.window = value
+        if not self.window:
+            return NO_FAULTS
+        return self.window.at(tick.stamp_ns * 1e-9)
 
 
 def fault_input() -> PortSpec:
@@ -650,6 +684,12 @@ class FaultInjector(Participant):
         rate limit, and of the repeated ``/_bench/faults``) [ticks].
     :param file: where the config came from (for error messages).
     :param tick_period_s: the bench's tick [s]: the injector works one tick ahead (module doc).
+    :param step_every_ticks: the injector's step period n [ticks]: at each step it applies the
+        commands delivered since the last one (effective from the next tick) and publishes the
+        faults active at any tick up to its next step, each with its own start and end; the
+        devices read them by time (:meth:`FaultSet.at`), so a scheduled fault still shows from
+        the first tick at or after its start. Across processes it then takes part in one tick
+        in n.
     :raises FaultSpecError: an invalid config fault (field, value, allowed range).
     """
 
@@ -663,6 +703,7 @@ class FaultInjector(Participant):
         diagnostics_every_ticks: int = 100,
         file: str = "bench config",
         tick_period_s: float = 0.01,
+        step_every_ticks: int = 1,
     ) -> None:
         if isinstance(faults, Mapping) or not isinstance(faults, Sequence):
             raise _error(file, "faults", faults, "must be a list of faults", "a list")
@@ -672,6 +713,16 @@ class FaultInjector(Participant):
         if not tick_period_s > 0:
             raise _error(file, "tick_period_s", tick_period_s, "must be > 0", "(0, inf) s")
         self._tick_period_ns = round(float(tick_period_s) * 1e9)
+        if isinstance(step_every_ticks, bool) or not isinstance(step_every_ticks, int):
+            raise _error(file, "fault_period_s", step_every_ticks, "must be whole ticks", ">= 1")
+        if step_every_ticks < 1 or self._diag_every % step_every_ticks:
+            raise _error(
+                file, "fault_period_s", step_every_ticks * float(tick_period_s),
+                f"must be a whole number of ticks dividing diagnostics_period_s "
+                f"({self._diag_every} ticks)",
+                f"k * {float(tick_period_s):g} s dividing the diagnostics period",
+            )  # fmt: skip
+        self._every = int(step_every_ticks)
         self._scheduled: list[Fault] = []
         for i, data in enumerate(faults):
             fault = fault_from_dict(
@@ -698,6 +749,10 @@ class FaultInjector(Participant):
 
     def _new_seed(self) -> int:
         return int(self._rng.integers(0, 2**31 - 1))
+
+    @property
+    def step_every_ticks(self) -> int:
+        return self._every
 
     # -- ports --------------------------------------------------------------------------
     def inputs(self) -> list[PortSpec]:
@@ -809,13 +864,8 @@ class FaultInjector(Participant):
         self._scheduled.sort(key=lambda f: f.start_s)
         self.log.append(("info", f"tick {tick.index}: fault {fault.command()} scheduled"))
 
-    def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
-        # one tick ahead: what this tick publishes is what the devices show from t_{k+1}
-        t = (tick.stamp_ns + self._tick_period_ns) * 1e-9
-        n_changes = len(self.history)
-        for topic, value in inputs.values:
-            if topic == FAULT_COMMAND_TOPIC:
-                self._command(tick, value, t)
+    def _advance_to(self, tick: TickInfo, t: float) -> None:
+        """Apply the scheduled ends and starts up to ``t``."""
         for f in sorted(self._active.values(), key=lambda f: f.key):
             if f.end_s <= t + _EPS_S:
                 self._end(f, t, "end")
@@ -830,9 +880,26 @@ class FaultInjector(Participant):
             self._active[f.key] = f
             self.history.append((t, "start", f.command()))
             self.log.append(("warn", f"tick {tick.index}: fault active: {f.command()}"))
+
+    def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
+        # ahead: what this step publishes is what the devices show from t_{k+1} to t_{k+n}
+        period = self._tick_period_ns
+        t = (tick.stamp_ns + period) * 1e-9
+        n_changes = len(self.history)
+        for topic, value in inputs.values:
+            if topic == FAULT_COMMAND_TOPIC:
+                self._command(tick, value, t)
+        window: dict[tuple[str, str, float, int], Fault] = {}
+        for j in range(1, self._every + 1):
+            self._advance_to(tick, (tick.stamp_ns + j * period) * 1e-9)
+            for k in sorted(self._active):
+                f = self._active[k]
+                window.setdefault((f.kind, f.target, f.start_s, f.seed), f)
         changed = len(self.history) != n_changes
-        if changed:
-            self.current = FaultSet(tuple(self._active[k] for k in sorted(self._active)))
+        faults = tuple(window[k] for k in sorted(window))
+        if faults != self.current.faults:
+            self.current = FaultSet(faults)
+            changed = True
         out = []
         if changed or tick.index % self._diag_every == 0:
             out.append(Published(FAULTS_TOPIC, self.current))
@@ -901,6 +968,9 @@ def build_fault_injector(bench_config: Mapping[str, Any], options: Any = None) -
         fault_targets(bench_config),
         diag_every,
         tick_period_s=tick_s,
+        step_every_ticks=period_ticks(
+            float(bench_config.get("fault_period_s", tick_s)), tick_s, "fault_period_s"
+        ),
     )
 
 
@@ -912,6 +982,7 @@ __all__ = [
     "NO_FAULTS",
     "Clear",
     "Fault",
+    "FaultFeed",
     "FaultInjector",
     "FaultKind",
     "FaultSet",

@@ -52,7 +52,13 @@ import numpy as np
 from soft_gripper_ros.devices.hv_amplifier import HighVoltageAmplifier, HighVoltageAmplifierConfig
 from soft_gripper_ros.sim.participants.base import Participant, ServiceReply, TickInfo
 from soft_gripper_ros.sim.participants.common import DIAGNOSTICS_TOPIC, RejectionReporter
-from soft_gripper_ros.sim.participants.faults import FAULTS_TOPIC, NO_FAULTS, FaultSet, fault_input
+from soft_gripper_ros.sim.participants.faults import (
+    FAULTS_TOPIC,
+    NO_FAULTS,
+    FaultFeed,
+    FaultSet,
+    fault_input,
+)
 from soft_gripper_ros.sim.participants.ports import (
     Diagnostics,
     LabelledArray,
@@ -231,6 +237,7 @@ class HVAmplifier(Participant):
         self._breakdown_time = dict.fromkeys(self.fingers, math.nan)
         self._fault_input = bool(fault_input)
         self._faults: FaultSet = NO_FAULTS
+        self._fault_feed = FaultFeed()
         self._short_s = dict.fromkeys(self.channel_names, 0.0)
         self.reporter = RejectionReporter(self.default_name, self._diag_every)
         self.rejections: list[tuple[int, str, str]] = []
@@ -470,8 +477,10 @@ class HVAmplifier(Participant):
         for topic, value in inputs.values:
             if topic == LOAD_TOPIC:
                 self._apply_load(tick, value)
-            elif topic == FAULTS_TOPIC and value != self._faults:
-                self._apply_faults(tick, value)
+        if self._fault_input:
+            faults = self._fault_feed.at_tick(tick, inputs)
+            if faults != self._faults:
+                self._apply_faults(tick, faults)
         for topic, value in inputs.values:
             if topic == ARM_TOPIC:
                 self._arm(tick, bool(value))

@@ -27,7 +27,13 @@ from soft_gripper_ros.sim.participants.common import (
     RejectionReporter,
     diagnostics,
 )
-from soft_gripper_ros.sim.participants.faults import FAULTS_TOPIC, NO_FAULTS, FaultSet, fault_input
+from soft_gripper_ros.sim.participants.faults import (
+    FAULTS_TOPIC,
+    NO_FAULTS,
+    FaultFeed,
+    FaultSet,
+    fault_input,
+)
 from soft_gripper_ros.sim.participants.ports import (
     Diagnostics,
     LabelledArray,
@@ -161,6 +167,7 @@ class ValveBank(Participant):
         self._diag_every = int(diagnostics_every_ticks)
         self._fault_input = bool(fault_input)
         self._faults: FaultSet = NO_FAULTS
+        self._fault_feed = FaultFeed()
         self.reporter = RejectionReporter(self.default_name, self._diag_every)
         self._force_diag = False
         self._drive_cache: dict[str, tuple[tuple[float, bool], ValveDrive]] = {}
@@ -301,10 +308,12 @@ class ValveBank(Participant):
         self._force_diag = True
 
     def step(self, tick: TickInfo, inputs: TickInputs) -> list[Published]:
+        if self._fault_input:
+            faults = self._fault_feed.at_tick(tick, inputs)
+            if faults != self._faults:
+                self._apply_faults(faults)
         for topic, value in inputs.values:
             if topic == FAULTS_TOPIC:
-                if value != self._faults:
-                    self._apply_faults(value)
                 continue
             err = self._handlers[topic](value)
             if err is not None:
