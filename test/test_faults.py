@@ -633,7 +633,9 @@ def test_applied_fault_commands_are_republished_and_a_replay_reproduces_them() -
     k_start, k_clear = (round(shown_s(k) / (TICK_NS * 1e-9)) for k in (1, 25))
     blocked = abs(original[k_clear - 2][i] - original[k_start + 1][i])
     assert blocked < 300.0  # blocked from k_start to k_clear
-    assert original[k_clear + 18][i] > original[k_clear - 1][i] + 5e3  # filling again after 'clear all'
+    assert (
+        original[k_clear + 18][i] > original[k_clear - 1][i] + 5e3
+    )  # filling again after 'clear all'
     _, replayed, inj2 = run(applied)
     assert inj2.history == inj.history
     assert replayed == original
