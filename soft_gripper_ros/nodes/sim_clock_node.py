@@ -20,6 +20,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import SetBool
 
@@ -36,6 +37,7 @@ from soft_gripper_ros.nodes.lockstep_ros import (
     SYNC_QOS,
     TICK_TOPIC,
     ack_requests_stop,
+    adopt_clock,
     decode_counts,
     msg_value,
     no_pub_events,
@@ -193,6 +195,9 @@ class SimClockNode(Node):
         self._clock_pub = self.create_publisher(
             ClockMsg, "/clock", CLOCK_QOS, event_callbacks=no_pub_events()
         )
+        # its own ROS time (use_sim_time, the default of every node here) is set as it issues a
+        # tick, not by taking back its own /clock message (a delivery per tick to itself)
+        self._ros_clock = adopt_clock(self)
         self._tick_pub = self.create_publisher(
             DiagnosticStatus, TICK_TOPIC, SYNC_QOS, event_callbacks=no_pub_events()
         )
@@ -551,6 +556,10 @@ class SimClockNode(Node):
             self._tick0_wall = now
         self._last_progress_wall = now
         self._clock_pub.publish(ClockMsg(clock=stamp_msg(tick.stamp_ns)))
+        if self._ros_clock is not None:
+            self._ros_clock.set_ros_time_override(
+                Time(nanoseconds=tick.stamp_ns, clock_type=ClockType.ROS_TIME)
+            )
         msg = tick_to_msg(
             tick,
             self._node_names.values(),
