@@ -72,4 +72,5 @@ controller:
 disabled_roles: []
 fault_injection: true             # false = no injector, no device reads /_bench/faults
 fault_seed: 0                     # seed of the faults' random parts (start windows, drops)
+fault_period_s: 0.1               # the injector's step (config/bench.yaml): users' commands take effect at its next step
 faults: []                        # scheduled faults, e.g. {kind: chamber_leak, target: f0_s1, start_s: 2.0, params: {area_mm2: 0.5}}
