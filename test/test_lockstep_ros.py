@@ -133,3 +133,47 @@ def test_counts_travel_as_one_entry_and_round_trip() -> None:
         counts,
         True,
     )
+
+
+def test_a_polled_input_late_for_its_tick_is_taken_when_it_comes(rclpy_context) -> None:
+    """poll_inputs (the default): a next-tick input lives on the side node no executor spins;
+    the tick takes what is there, and an input its counts say is still missing is looked for
+    again (every POLL_RETRY_S of wall time) until it arrives: the step waits for it, never
+    goes without it."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    from soft_gripper_ros.nodes.lockstep_ros import LOCKSTEP_QOS, tick_to_msg
+    from soft_gripper_ros.sim.lockstep.barrier import Tick
+
+    ctx = rclpy_context
+    node = Node("poll_probe", context=ctx)
+    source = Node("poll_source", context=ctx)
+    steps: list[tuple[int, list[int]]] = []
+    lock = LockstepParticipant(
+        node, "probe", lambda tick, d: steps.append((tick.index, [m.data for _, m in d]))
+    )
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    try:
+        topic = lock.subscribe(Int64, "/toy/polled")
+        assert not any(s.topic_name == topic for s in node.subscriptions)  # on the side node
+        pub = source.create_publisher(Int64, topic, LOCKSTEP_QOS)
+        deadline = time.monotonic() + 20.0
+        while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+        assert pub.get_subscription_count() == 1
+        lock._on_tick_msg(tick_to_msg(Tick(0, 0, {}), ["poll_probe"]))
+        assert steps == [(0, [])]
+        lock._on_tick_msg(tick_to_msg(Tick(1, 10_000_000, {topic: 1}), ["poll_probe"]))
+        for _ in range(5):
+            ex.spin_once(timeout_sec=0.01)
+        assert steps == [(0, [])]  # the message the counts name has not been published
+        pub.publish(Int64(data=7))
+        while len(steps) < 2 and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+        assert steps == [(0, []), (1, [7])]
+    finally:
+        ex.shutdown()
+        lock.destroy()
+        node.destroy_node()
+        source.destroy_node()

@@ -139,6 +139,7 @@ class ParticipantNode(Node):
     def destroy_node(self) -> None:
         for n in self.message_info_nodes:
             n.destroy_node()
+        self.lock.destroy()
         super().destroy_node()
 
     def _make_service(self, name: str, kind: str) -> None:

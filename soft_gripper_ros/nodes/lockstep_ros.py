@@ -76,6 +76,8 @@ of the others, whose messages may sit unread in this process's queue."""
 
 TICK_TOPIC = "/sim/tick"
 ACK_TOPIC = "/sim/ack"
+POLL_RETRY_S = 0.001
+"""Wall time between two looks for a polled input still missing when its tick came [s]."""
 
 LOCKSTEP_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
@@ -182,16 +184,28 @@ def drain_users(subscriptions: Sequence[Any]) -> int:
     return taken
 
 
+def inputs_node(owner: Node) -> Node:
+    """The ``<name>_inputs`` node beside ``owner`` that carries a participant's polled input
+    subscriptions (:class:`LockstepParticipant`, ``poll_inputs``): no executor spins it, so a
+    message arriving on them wakes no thread of the process but Fast DDS's own; the participant
+    takes them when a tick arrives. No ``/clock`` time source, services or rosout."""
+    return _side_node(owner, "inputs")
+
+
 def users_node(owner: Node) -> Node:
     """The ``<name>_users`` node beside ``owner`` that carries its users' command subscriptions
     (callbacks with MessageInfo). No executor spins it (:func:`drain_users` takes its messages
     directly: rclpy 9.1's EventsExecutor rejects MessageInfo callbacks, and in a
     SingleThreadedExecutor each message is a full turn), so nothing on it needs one: no
     ``/clock`` time source, no parameter or type-description services, no rosout."""
+    return _side_node(owner, "users")
+
+
+def _side_node(owner: Node, suffix: str) -> Node:
     from rclpy.parameter import Parameter
 
     return Node(
-        f"{owner.get_name()}_users",
+        f"{owner.get_name()}_{suffix}",
         namespace=owner.get_namespace(),
         context=owner.context,
         start_parameter_services=False,
@@ -441,6 +455,14 @@ class LockstepParticipant:
         messages come back.
     :param clock_timeout_s: the watchdog's time; None = the node's ``clock_timeout_s``
         parameter (declared here when the node has none), 0 = no watchdog.
+    :param poll_inputs: the next-tick inputs (every counted input but the same-tick ones and
+        the external ones) are subscribed on a side node no executor spins
+        (:func:`inputs_node`) and taken when a tick arrives, instead of waking the process at
+        each message: a process woken per arriving message cost more CPU than the messages
+        themselves with every node its own process (docs/PERFORMANCE.md, session 12). Their
+        producers published them before they acknowledged the previous tick, so they are
+        normally in the reader's queue when the tick comes; one still missing is looked for
+        again every :data:`POLL_RETRY_S` until it is there (the counts decide, never a time).
     :param step_every_ticks: step (and acknowledge) only the ticks k with k % n == 0 and the
         final tick (:mod:`soft_gripper_ros.sim.lockstep.barrier`); the clock sends only those on
         this participant's tick topic (:func:`tick_topic`), and the messages of the ticks
@@ -460,10 +482,14 @@ class LockstepParticipant:
         on_clock_back: Callable[[], None] | None = None,
         clock_timeout_s: float | None = None,
         step_every_ticks: int = 1,
+        poll_inputs: bool = True,
     ) -> None:
         if int(step_every_ticks) < 1:
             raise ValueError(f"step_every_ticks={step_every_ticks} must be >= 1")
         self.step_every_ticks = int(step_every_ticks)
+        self.poll_inputs = bool(poll_inputs)
+        self._poll_node: Node | None = None
+        self._polled: list[tuple[str, Any]] = []  # (inbox topic, subscription) taken per tick
         self._node = node
         self._stop_check = stop_check
         self._on_lost = on_lost
@@ -529,6 +555,8 @@ class LockstepParticipant:
         self._wait_report_timer = node.create_timer(5.0, self._report_waiting, clock=steady)
         self._last_watchdog_wall = time.monotonic()
         self._watchdog_timer = node.create_timer(0.1, self._watchdog, clock=steady)
+        self._retry_timer = node.create_timer(POLL_RETRY_S, self._on_retry, clock=steady)
+        self._retry_timer.cancel()
         self._ticks_seen = 0
         self._finished = False
         self._gid_is_participant: dict[bytes, bool] = {}
@@ -620,6 +648,15 @@ class LockstepParticipant:
             node.create_subscription(
                 msg_type, topic, external_with_info, qos, raw=raw, event_callbacks=no_sub_events()
             )
+        elif self.poll_inputs and not same_tick:
+            if self._poll_node is None:
+                self._poll_node = inputs_node(self._node)
+            # the owner's resolution of the name (a relative name in its namespace)
+            resolved = self._node.resolve_topic_name(topic)
+            sub = self._poll_node.create_subscription(
+                msg_type, resolved, callback, qos, raw=raw, event_callbacks=no_sub_events()
+            )
+            self._polled.append((sub.topic_name, sub))
         else:
             sub = self._node.create_subscription(
                 msg_type, topic, callback, qos, raw=raw, event_callbacks=no_sub_events()
@@ -924,7 +961,10 @@ class LockstepParticipant:
     def _apply_rebase(self, tick: Tick, force: bool = False) -> None:
         """Rebase the inbox on the counts through ``tick.index - 1`` once every message they
         count arrived (``force``: after ``REBASE_WAIT_S``, without the missing ones)."""
+        if self._polled:
+            self._drain_polled()
         if not force and not self._inbox.ready(tick.expected_counts):
+            self._not_ready(dict(tick.expected_counts))
             return
         self._pending_rebase = None
         changes = self._inbox.rebase(tick.expected_counts)
@@ -948,7 +988,50 @@ class LockstepParticipant:
                 self._inbox.push(name + EXTERNAL_SUFFIX, msg)
         self._undecided = keep
 
+    def destroy(self) -> None:
+        """Destroy the side node of the polled inputs (the owner destroys its own node)."""
+        if self._poll_node is not None:
+            self._poll_node.destroy_node()
+            self._poll_node = None
+            self._polled = []
+
+    def drain_inputs(self) -> None:
+        """Take every message waiting on the polled input subscriptions into the inbox (the
+        recorder's flush at shutdown)."""
+        if self._polled:
+            self._drain_polled()
+
+    def _drain_polled(self) -> None:
+        """Take every message waiting on the polled input subscriptions into the inbox."""
+        from rclpy.exceptions import InvalidHandle
+
+        push = self._inbox.push
+        for name, sub in self._polled:
+            while True:
+                try:
+                    with sub.handle:
+                        got = sub.handle.take_message(sub.msg_type, sub.raw)
+                except InvalidHandle:
+                    break  # destroyed while stopping
+                if got is None:
+                    break
+                push(name, got[0])
+
+    def _on_retry(self) -> None:
+        self._retry_timer.cancel()
+        self._try_run()
+
+    def _not_ready(self, expected: dict[str, int]) -> None:
+        """Inputs missing: look at the polled subscriptions again soon if one of them is
+        behind (the others wake the executor when they come)."""
+        if self._polled and any(
+            self._inbox.received(name) < expected.get(name, 0) for name, _ in self._polled
+        ):
+            self._retry_timer.reset()
+
     def _try_run(self) -> None:
+        if self._polled:
+            self._drain_polled()
         if self._pending_rebase is not None:
             self._apply_rebase(self._pending_rebase)
             return
@@ -974,6 +1057,7 @@ class LockstepParticipant:
             self.first_tick_index = tick.index
         expected = self._expected(tick)
         if not self._inbox.ready(expected):
+            self._not_ready(expected)
             return
         self._pending = None
         delivered = self._inbox.take(expected)
@@ -992,6 +1076,8 @@ class LockstepParticipant:
         self._send_ack(tick.index)
 
     def _report_waiting(self) -> None:
+        if self._polled:
+            self._drain_polled()
         tick = self._pending
         if tick is None:
             if self._last_index == READY_TICK and not self._inputs_matched():

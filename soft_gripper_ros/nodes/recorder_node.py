@@ -275,6 +275,11 @@ class RecorderNode(Node):
         if not self._in_write:
             raise KeyboardInterrupt
 
+    def destroy_node(self) -> None:
+        if self.lock is not None:
+            self.lock.destroy()
+        super().destroy_node()
+
     def close(self) -> None:
         """Write what is buffered (published in the last tick) and finish the bag.
 
@@ -285,6 +290,7 @@ class RecorderNode(Node):
             return
         try:
             if self.lock is not None:
+                self.lock.drain_inputs()
                 inbox = self.lock._inbox  # noqa: SLF001 - flush of the last tick at shutdown
                 self._stop_requested = False
                 known = self.core.topics
