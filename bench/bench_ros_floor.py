@@ -32,12 +32,15 @@ reach with rclpy on this machine.
    ``RecorderCore.record_many`` in process, no DDS but ``/clock``).
 3. **Multi-process**: every participant its own process (this script with ``--role``),
    lockstep over DDS as the bench does it: the clock sends ``/clock`` + ``/sim/tick`` (the
-   expected cumulative counts, the sum of the acks); each participant waits for its next-tick
-   inputs of the previous tick and its same-tick inputs of this one (faults -> valve bank ->
-   plant -> sensors), publishes, acknowledges; the recorder acknowledges once it holds every
-   message through the previous tick; the clock issues the next tick when every ack is in.
-   QoS as the bench: ``LOCKSTEP_QOS`` for data, ``SYNC_QOS`` for tick/ack, ``CLOCK_QOS`` for
-   ``/clock`` (subscribed by every node, as their ``use_sim_time`` time source does). Run as
+   expected cumulative counts, the sum of the acks; a participant with a step period n takes
+   ``/sim/tick/every_<n>``, which carries only its ticks); each participant waits for its
+   next-tick inputs of the previous tick (subscribed on a side node no executor spins and taken
+   when the tick comes, as the bench's ``poll_inputs``) and its same-tick inputs of this one
+   (valve bank -> plant -> sensors), publishes, acknowledges; the recorder acknowledges once it
+   holds every message through the previous tick; the clock issues the next tick when every
+   ack is in. QoS as the bench: ``LOCKSTEP_QOS`` for data, ``SYNC_QOS`` for tick/ack,
+   ``CLOCK_QOS`` for ``/clock`` (no subscriber, as in the bench: every node takes its time from
+   the tick; ``--clock-subscribers``: every node takes it too). Run as
    fast as possible and paced at real time (``--paced-s``): CPU of every process over the
    measured ticks (``time.process_time`` in each child: every thread, Fast DDS' included).
 
@@ -763,17 +766,23 @@ class ParticipantChild(Child):
             ACK_TOPIC,
             LOCKSTEP_QOS,
             SYNC_QOS,
-            TICK_TOPIC,
+            inputs_node,
             no_pub_events,
             no_sub_events,
+            tick_topic,
         )
         from soft_gripper_ros.nodes.sim_clock_node import CLOCK_QOS
 
         node = self.node
+        # as the bench's participants (LockstepParticipant, poll_inputs): the next-tick inputs on
+        # a side node no executor spins, taken when the tick comes; the same-tick ones wake it
+        self.side = inputs_node(node)
+        self.polled: list[tuple[str, Any]] = []
         self.is_recorder = role == RECORDER_NODE
         self.core = None
         self.tmp = None
         self.inbox: dict[str, int] = {}
+        self._takers: dict[str, Any] = {}
         self.by_topic = {t.topic: t for t in self.topics}
         self.batch: list[tuple[str, bytes]] = []
         self.recorded_total = 0
@@ -789,16 +798,17 @@ class ParticipantChild(Child):
             if takes:
                 self.inbox[t.topic] = 0
                 (self.same if t.same_tick else self.inputs).append(t.topic)
-                self.subs.append(
-                    node.create_subscription(
-                        cls,
-                        t.topic,
-                        self._taker(t.topic),
-                        LOCKSTEP_QOS,
-                        raw=self.is_recorder or self.lean,
-                        event_callbacks=no_sub_events(),
-                    )
+                sub = (node if t.same_tick else self.side).create_subscription(
+                    cls,
+                    t.topic,
+                    self._taker(t.topic),
+                    LOCKSTEP_QOS,
+                    raw=self.is_recorder or self.lean,
+                    event_callbacks=no_sub_events(),
                 )
+                self.subs.append(sub)
+                if not t.same_tick:
+                    self.polled.append((t.topic, sub))
             if role in t.publishers:
                 pub = node.create_publisher(
                     cls, t.topic, LOCKSTEP_QOS, event_callbacks=no_pub_events()
@@ -814,9 +824,16 @@ class ParticipantChild(Child):
         self.ack_pub = node.create_publisher(
             DiagnosticStatus, ACK_TOPIC, SYNC_QOS, event_callbacks=no_pub_events()
         )
+        # the clock's topic of its step period (/sim/tick/every_<n>): no wake-up at the others
         self.tick_sub = node.create_subscription(
-            DiagnosticStatus, TICK_TOPIC, self._on_tick, SYNC_QOS, event_callbacks=no_sub_events()
+            DiagnosticStatus,
+            tick_topic(self.every),
+            self._on_tick,
+            SYNC_QOS,
+            event_callbacks=no_sub_events(),
         )
+        self.retry = node.create_timer(0.001, self._retry)
+        self.retry.cancel()
         self.clock_sub = None
         if plan["clock_subscribers"]:
             self.clock_sub = node.create_subscription(
@@ -826,6 +843,11 @@ class ParticipantChild(Child):
         self.ready_timer = node.create_timer(0.05, self._check_ready)
 
     def _taker(self, topic: str) -> Any:
+        fn = self._make_taker(topic)
+        self._takers[topic] = fn
+        return fn
+
+    def _make_taker(self, topic: str) -> Any:
         inbox = self.inbox
         if self.is_recorder:
             batch = self.batch
@@ -875,20 +897,41 @@ class ParticipantChild(Child):
         self.pending = (index, None if self.lean else decode_counts(msg.values), final)
         self._try_run()
 
+    def _drain(self) -> None:
+        for topic, sub in self.polled:
+            taker = self._takers[topic]
+            while True:
+                with sub.handle:
+                    got = sub.handle.take_message(sub.msg_type, sub.raw)
+                if got is None:
+                    break
+                taker(got[0])
+
+    def _retry(self) -> None:
+        self.retry.cancel()
+        if self.pending is not None:
+            self._try_run()
+
     def _try_run(self) -> None:
         index, expected, final = self.pending
         if not final and index % self.every:
             self.pending = None  # not a tick it steps at (the bench's step_every_ticks)
             return
+        if self.polled:
+            pending, self.pending = self.pending, None  # the takers do not re-enter
+            self._drain()
+            self.pending = pending
         inbox = self.inbox
         if expected is None:  # lean: the counts through the previous tick from the schedule
             by_topic = self.by_topic
             for t in self.inputs:
                 if inbox[t] < by_topic[t].index_range(index)[0]:
+                    self.retry.reset()
                     return
         else:
             for t in self.inputs:
                 if inbox[t] < expected.get(t, 0):
+                    self.retry.reset()
                     return
         if not final:
             for t in self.same:
@@ -955,6 +998,16 @@ class ClockChild(Child):
         self.tick_pub = self.node.create_publisher(
             DiagnosticStatus, TICK_TOPIC, SYNC_QOS, event_callbacks=no_pub_events()
         )
+        from soft_gripper_ros.nodes.lockstep_ros import tick_topic
+
+        # one topic per step period n > 1 with only the ticks those participants step at
+        self.period_pubs = {
+            n: self.node.create_publisher(
+                DiagnosticStatus, tick_topic(n), SYNC_QOS, event_callbacks=no_pub_events()
+            )
+            for n in sorted(set(self.periods.values()))
+            if n > 1
+        }
         self.node.create_subscription(
             DiagnosticStatus, ACK_TOPIC, self._on_ack, SYNC_QOS, event_callbacks=no_sub_events()
         )
@@ -995,19 +1048,21 @@ class ClockChild(Child):
         self.index = index
         self.n_due = sum(1 for p in self.everyone if final or index % self.periods.get(p, 1) == 0)
         self.clock_pub.publish(Clock(clock=_time(sec, nsec)))
-        self.tick_pub.publish(
-            DiagnosticStatus(
-                name=FINAL_KIND if final else "tick",
-                hardware_id=str(index),
-                message=str(stamp),
-                values=[]
-                if self.lean
-                else [
-                    *encode_counts(expected),
-                    KeyValue(key=NODES_KEY, value=",".join(sorted(self.everyone))),
-                ],
-            )
+        msg = DiagnosticStatus(
+            name=FINAL_KIND if final else "tick",
+            hardware_id=str(index),
+            message=str(stamp),
+            values=[]
+            if self.lean
+            else [
+                *encode_counts(expected),
+                KeyValue(key=NODES_KEY, value=",".join(sorted(self.everyone))),
+            ],
         )
+        self.tick_pub.publish(msg)
+        for n, pub in self.period_pubs.items():
+            if final or index % n == 0:
+                pub.publish(msg)
 
     def spin(self) -> None:
         self.executor.add_node(self.node)
@@ -1103,7 +1158,7 @@ def run_multi_process(
     ticks: int,
     warmup: int,
     rtf: float,
-    clock_subscribers: bool = True,
+    clock_subscribers: bool = False,
     py_spy: tuple[str, Path, float] | None = None,
     lean: bool = False,
     every: dict[str, int] | None = None,
@@ -1319,7 +1374,12 @@ def main(argv: list[str] | None = None) -> int:
         "commands and couplings only)",
     )
     ap.add_argument("--variants", default="objects,bytes,graph", help="one-process variants")
-    ap.add_argument("--no-clock-subscribers", action="store_true")
+    ap.add_argument(
+        "--clock-subscribers",
+        action="store_true",
+        help="every node takes /clock (a use_sim_time time source); the bench's do not",
+    )
+    ap.add_argument("--no-clock-subscribers", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--tiny", action="store_true", help="a few ticks: a smoke test")
     ap.add_argument("--py-spy", default=None, help="role to profile in the multi-process run")
@@ -1404,7 +1464,7 @@ def main(argv: list[str] | None = None) -> int:
             n,
             a.warmup,
             rtf,
-            not a.no_clock_subscribers,
+            a.clock_subscribers and not a.no_clock_subscribers,
             spy,
             lean,
             ms.get("every"),
