@@ -69,7 +69,14 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-TICK_NS = 10_000_000
+
+def _tick_ns() -> int:
+    from soft_gripper_ros.sim.config import load_bench_config
+
+    return round(float(load_bench_config()["tick_period_s"]) * 1e9)
+
+
+TICK_NS = _tick_ns()
 """The bench's control period [ns] (``config/bench.yaml`` ``tick_period_s``)."""
 DEFAULT_BAG = ROOT / "bags" / "sphere_grasp_load_test"
 CLOCK_NODE = "sim_clock"
@@ -312,15 +319,15 @@ def message_set(bag_dir: Path) -> dict[str, Any]:
     )
     for name, payload in _couplings(channels).items():
         t = topo[name]
-        # the fault injector's set goes out on change and once per diagnostics period (1 s:
-        # 100 ticks), for the next tick; the drive and the truth every tick, in the same tick
+        # the fault injector's set goes out on change and once per diagnostics period (1 s),
+        # for the next tick; the drive and the truth every tick, in the same tick
         faults = name == FAULTS_COUPLING
         topics.append(
             TopicTraffic(
                 name,
                 "std_msgs/msg/Float64MultiArray",
                 _b64(payload),
-                span // 100 if faults else span,
+                span // round(1e9 / TICK_NS) if faults else span,
                 span,
                 list(t["publishers"]),
                 list(t["subscribers"]),

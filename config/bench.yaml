@@ -4,8 +4,12 @@
 gripper: egripper                 # which gripper's participants (soft_gripper_ros.sim.participants.grippers)
 # Control period [s]: one lockstep tick. Couplings inside the bench hardware (valves -> plant ->
 # instruments) are same-tick; controller <-> bench hops cost one period each way, as in a
-# sampled-data controller (100 Hz, a usual rate for pneumatic grasp control).
-tick_period_s: 0.01
+# sampled-data controller: 50 Hz, a usual rate for pneumatic grasp control, ~10x the bandwidth
+# of the fastest response here (Table 2's 66 ms rise, ~5 Hz). The plant integrates with its own
+# step inside a tick (model.integrator), so the period sets only the sampling: Table 2's
+# response times at 100 Hz and 50 Hz differ by <= 0.9 ms (docs/PERFORMANCE.md, session 12),
+# while every node its own process costs per tick, not per message: 0.01 halves the speed.
+tick_period_s: 0.02
 diagnostics_period_s: 1.0         # /diagnostics of the device participants [s simulated]
 channels: [p1, p2, p3, load]      # valve channels (proportional + directional valve each)
 model: egripper.yaml              # plant physics + valves (valves: section)
@@ -13,20 +17,20 @@ calibration: egripper_calibration.yaml   # fitted parameters merged on top (soft
 # valve channel of each chamber, in the plant's chamber order f0_s1, f0_s2, f0_s3, f1_s1, ...
 chamber_channels: [p1, p2, p3, p1, p2, p3, p1, p2, p3, load]
 plant:
-  state_period_s: 0.01            # /egripper/chamber_pressure at 100 Hz (the response and hold-ripple figures)
+  state_period_s: 0.02            # /egripper/chamber_pressure at the control rate (the response and hold-ripple figures)
   # The mechanics' ground truth no instrument of the real bench measures (/egripper/contact,
   # /fingertips, /object_pose, /load_line) at 25 Hz, the camera's frame rate (001 Sec. 4.1); the
   # instruments (/sensors/*) and /egripper/joint_states (the controller reads it) go out at the
-  # control rate. 0.01 publishes it every tick (more messages per tick with every node its own
+  # control rate. 0.02 publishes it every tick (more messages per tick with every node its own
   # process: docs/PERFORMANCE.md).
   truth_period_s: 0.04
   markers_period_s: 0.04          # /egripper/markers at 25 Hz (the camera's frame rate)
 sensors:
   seed: 1
-  # Instruments sample at the control rate (100 Hz): the DAQ of the bench reads every
+  # Instruments sample at the control rate (50 Hz): the DAQ of the bench reads every
   # transducer, both lasers and the tension cell once per control period (the lasers' heads
   # sample faster internally; the DAQ takes one reading per period).
-  pressure: {rate_hz: 100.0}      # PressureTransducerConfig (0-1 MPa abs)
+  pressure: {rate_hz: 50.0}      # PressureTransducerConfig (0-1 MPa abs)
   laser_fingertip:
     # Looks at finger 0's fingertip horizontally from outside, towards the palm axis (-x);
     # long-range triangulation head (50-350 mm). Reading = 0.25 m - x_tip: the free fingertip's
@@ -37,7 +41,7 @@ sensors:
     beam_direction: [-1.0, 0.0, 0.0]
     min_range_m: 0.05
     max_range_m: 0.35
-    rate_hz: 100.0
+    rate_hz: 50.0
     noise_sigma_m: 2.0e-5
     resolution_m: 1.0e-5
   laser_object:
@@ -47,10 +51,10 @@ sensors:
     beam_direction: [0.0, 0.0, 1.0]
     min_range_m: 0.03
     max_range_m: 0.20
-    rate_hz: 100.0
+    rate_hz: 50.0
     noise_sigma_m: 2.0e-5
     resolution_m: 1.0e-5
-  tension: {rate_hz: 100.0}       # JHBM-10 kg (98 N capacity)
+  tension: {rate_hz: 50.0}       # JHBM-10 kg (98 N capacity)
 controller:
   sequences: sequences.yaml
   cancel_action: hold

@@ -4,7 +4,7 @@
   ros__parameters:
     participants: [fault_injector, valve_bank, egripper_plant, bench_sensors, egripper_shape_view,
                    grasp_controller, recorder]
-    tick_period_s: 0.01             # must equal bench.yaml tick_period_s
+    tick_period_s: 0.02             # must equal bench.yaml tick_period_s
     real_time_factor: 0.0           # 0 = as fast as possible (lockstep), 1.0 = wall-clock pace
     start_paused: false
     max_sim_time_s: 0.0

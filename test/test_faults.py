@@ -40,7 +40,20 @@ from soft_gripper_ros.sim.participants.ports import PortKind, TickInputs
 from soft_gripper_ros.sim.participants.valve_bank import ValveBank
 
 TICK_NS = 10_000_000
-CFG = load_bench_config()
+"""The tick of these tests (written in ticks of 10 ms; the fault mechanics do not depend on it)."""
+
+
+def _at_test_tick(cfg: dict) -> dict:
+    """The bench config with its tick, state period and instrument rates at the tests' tick."""
+    sensors = {
+        k: ({**v, "rate_hz": 1e9 / TICK_NS} if isinstance(v, dict) and "rate_hz" in v else v)
+        for k, v in cfg["sensors"].items()
+    }
+    plant = {**cfg["plant"], "state_period_s": TICK_NS * 1e-9}
+    return {**cfg, "tick_period_s": TICK_NS * 1e-9, "sensors": sensors, "plant": plant}
+
+
+CFG = _at_test_tick(load_bench_config())
 CHANNELS = tuple(CFG["channels"])
 TARGETS = fault_targets(CFG)
 
@@ -681,7 +694,7 @@ def test_an_injector_stepping_every_n_ticks_shows_scheduled_faults_at_the_same_t
 
     inj1, rec1 = run(TICK_NS * 1e-9)
     inj10, rec10 = run(0.1)
-    assert (inj1.step_every_ticks, inj10.step_every_ticks) == (1, 10)
+    assert (inj1.step_every_ticks, inj10.step_every_ticks) == (1, round(0.1e9 / TICK_NS))
     assert inj10.history == inj1.history
     assert len(inj10.history) >= 5  # the starts, the replacement, the ends
     keep = ("/egripper/chamber_pressure", "/sensors/pressure/p1", "/sensors/pressure/p2")

@@ -49,6 +49,7 @@ import numpy as np
 import pytest
 
 from soft_gripper_ros.demo import bench_processes
+from soft_gripper_ros.sim.config import load_bench_config
 from soft_gripper_ros.sim.launcher import Launcher
 
 pytestmark = pytest.mark.multiprocess
@@ -67,7 +68,8 @@ ACK_TIMEOUT_S = 8.0
 the stalls of a loaded CI machine (the clock does not count its own)."""
 TERM_WITHIN_S = 2.0
 """SIGTERM of the whole running graph: every node exits 0 within this (issue 8)."""
-TICK_NS = 10_000_000
+TICK_NS = round(float(load_bench_config()["tick_period_s"]) * 1e9)
+"""The bench's tick (config/bench.yaml)."""
 BURST = 100
 """Setpoints per burst (defect 1)."""
 SETPOINT0_PA = 20_000.0

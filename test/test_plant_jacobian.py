@@ -30,6 +30,9 @@ def replay():  # noqa: ANN201
     return sch, t, EGripperPlant(sch["params"]).kernel_model()
 
 
+BRISTLES = frozenset(BLOCKS["bristles"].tolist())
+
+
 def _rhs(x, km, drive):  # noqa: ANN001, ANN202
     out = np.empty(x.size)
     K.rhs(x, out, km.fp, drive, *km.args())
@@ -39,7 +42,9 @@ def _rhs(x, km, drive):  # noqa: ANN001, ANN202
 def _differences(x, km, drive):  # noqa: ANN001, ANN202
     jac = np.empty((x.size, x.size))
     for i in range(x.size):
-        e = max(abs(x[i]), 1.0) * 1e-7
+        # the bristles (~10 um) by a step to their scale: 1e-7 m crossed a bristle's slip
+        # limit in the load test (a kink, where central differences average the two sides)
+        e = max(abs(x[i]), 1e-3 if i in BRISTLES else 1.0) * 1e-7
         up, down = x.copy(), x.copy()
         up[i] += e
         down[i] -= e
@@ -47,7 +52,7 @@ def _differences(x, km, drive):  # noqa: ANN001, ANN202
     return jac
 
 
-@pytest.mark.parametrize("t_s", [0.5, 2.5, 3.5, 11.0, 15.5])
+@pytest.mark.parametrize("t_s", [0.5, 2.5, 3.5, 11.0, 15.3, 15.4, 15.5, 15.6, 15.7, 15.8])
 def test_jacobian_equals_central_differences(replay, t_s: float) -> None:  # noqa: ANN001
     sch, t, km = replay
     k = int(np.searchsorted(t, t_s))
@@ -61,6 +66,9 @@ def test_jacobian_equals_central_differences(replay, t_s: float) -> None:  # noq
     # central differences average the two)
     x = x.copy()
     x[PRESSURES] += np.random.default_rng(int(t_s * 10)).uniform(50.0, 200.0, PRESSURES.size)
+    # and inside the bristles' slip limit: a slipping bristle is held exactly at it (a kink of
+    # the same kind; the load test's 50 Hz run has slipping bristles at 15.5 and 15.6 s)
+    x[BLOCKS["bristles"]] *= 1.0 - 1e-6
     off = JM.layout(km.pt_link.shape[0], x.size)
     flat = np.empty(off[-1])
     JM.jacobian(x, flat, off, km.fp, drive, *km.args())
@@ -115,6 +123,9 @@ def test_hose_stiffness_is_the_jacobians_hose_diagonal(replay, t_s: float) -> No
     K.apply_drive(drive, km.chamber)
     x = x.copy()
     x[PRESSURES] += np.random.default_rng(int(t_s * 10)).uniform(50.0, 200.0, PRESSURES.size)
+    # and inside the bristles' slip limit: a slipping bristle is held exactly at it (a kink of
+    # the same kind; the load test's 50 Hz run has slipping bristles at 15.5 and 15.6 s)
+    x[BLOCKS["bristles"]] *= 1.0 - 1e-6
     rate = np.empty(4)
     K.hose_stiffness(x, km.fp, drive, km.chamber, rate, 0)
     off = JM.layout(km.pt_link.shape[0], x.size)

@@ -168,5 +168,5 @@ def test_response_bag_holds_are_still() -> None:
         v = np.array([s[1] for s in series[key]])
         for end in ends:
             window = v[(t > end - 0.1 - 1e-9) & (t <= end + 1e-9)]
-            assert len(window) >= 10
+            assert len(window) >= round(0.1 / TICK_S)  # every sample of the window
             assert (window.max(0) - window.min(0)).max() <= limit, (key, end)

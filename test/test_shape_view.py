@@ -194,7 +194,7 @@ def egripper_run():
     view = build_shape_view("egripper", cfg)
     graph = Graph(
         [build_participant("valve_bank", cfg), build_participant("plant", cfg), view],
-        10 * MS,
+        round(float(cfg["tick_period_s"]) * 1e9),
         names=["valve_bank", "egripper_plant", "shape_view"],
     )
     for ch in ("p1", "p2", "p3"):
@@ -220,9 +220,11 @@ def test_egripper_shape_is_the_plants_chain_and_sphere(egripper_run) -> None:
     tips = {t.stamp_ns: t for t in got["/egripper/fingertips"]}
     spheres = {o.stamp_ns: o for o in got["/egripper/object_pose"]}
     arrays = got["/egripper/shape"]
-    assert len(arrays) == 10  # every 4 ticks (plant.markers_period_s = 0.04 s)
+    every = view.step_every_ticks  # plant.markers_period_s = 0.04 s in ticks
+    assert every == round(0.04 / float(load_bench_config("bench.yaml")["tick_period_s"]))
+    assert len(arrays) == 40 // every  # 40 ticks
     drawn = [a for a in arrays if a.shapes]
-    assert len(drawn) == 9  # tick 0: nothing delivered yet
+    assert len(drawn) == 40 // every - 1  # tick 0: nothing delivered yet
     bent = drawn[-1]
     m = np.asarray(markers[bent.stamp_ns].xyz_m).reshape(3, 15, 3)
     by_ns = {s.ns: s for s in bent.shapes}
