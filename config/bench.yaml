@@ -58,7 +58,9 @@ sensors:
 controller:
   sequences: sequences.yaml
   cancel_action: hold
-  supervision: {}                 # bench-fault detection thresholds (control/supervision.py defaults)
+  # bench-fault detection thresholds (control/supervision.py defaults but this one): a lost
+  # sensor is 5 periods of the 50 Hz DAQ without a valid sample (the default 0.05 s is 5 at 100 Hz)
+  supervision: {sensor_timeout_s: 0.1}
 camera_config: egripper_camera.yaml  # the E-Gripper camera (001 Sec. 4.1: 15 marks along finger 0)
 # Optional participants (sim/participants/grippers.py OPTIONAL_ROLES): the fault injector (faults
 # by config below or at run time on /bench/fault, docs/SAFETY.md), the camera and the 3-D view

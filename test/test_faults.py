@@ -50,7 +50,14 @@ def _at_test_tick(cfg: dict) -> dict:
         for k, v in cfg["sensors"].items()
     }
     plant = {**cfg["plant"], "state_period_s": TICK_NS * 1e-9}
-    return {**cfg, "tick_period_s": TICK_NS * 1e-9, "sensors": sensors, "plant": plant}
+    controller = {**cfg["controller"], "supervision": {}}  # the defaults: 5 samples of 100 Hz
+    return {
+        **cfg,
+        "tick_period_s": TICK_NS * 1e-9,
+        "sensors": sensors,
+        "plant": plant,
+        "controller": controller,
+    }
 
 
 CFG = _at_test_tick(load_bench_config())
