@@ -61,7 +61,7 @@ def test_force_grows_with_pressure_once_enveloped(rows) -> None:
     strict=True,
     reason="known miss (docs/ARCHITECTURE.md, 'Why the grip onset misses'): no seat height in its "
     "physical range (-2.9 to ~85 mm, friction refitted) gives 43 kPa +-10 % with R^2 >= 0.98; "
-    "the nominal seat gives 77 kPa; strict: passes again -> this marker and "
+    "the nominal seat gives 74 kPa (77 at 100 Hz); strict: passes again -> this marker and "
     "validate.KNOWN_MISSES['grip onset'] must go",
 )
 def test_grip_onset_within_10_percent_of_43_kpa(rows) -> None:
