@@ -905,13 +905,11 @@ class ParticipantChild(Child):
         self._try_run()
 
     def _drain(self) -> None:
+        from soft_gripper_ros.nodes.lockstep_ros import take_direct
+
         for topic, sub in self.polled:
             taker = self._takers[topic]
-            while True:
-                with sub.handle:
-                    got = sub.handle.take_message(sub.msg_type, sub.raw)
-                if got is None:
-                    break
+            while (got := take_direct(sub)) is not None:
                 taker(got[0])
 
     def _retry(self) -> None:

@@ -148,6 +148,18 @@ SIDE_BATCH = 200
 """At most this many users' messages taken per :func:`drain_users` (every 10 ms or tick)."""
 
 
+def take_direct(subscription: Any) -> tuple[Any, Any] | None:
+    """One message of a subscription no executor spins, ``(message, info)``, or None when it has
+    none (or was destroyed while stopping): a direct take, a few microseconds when empty."""
+    from rclpy.exceptions import InvalidHandle
+
+    try:
+        with subscription.handle:
+            return subscription.handle.take_message(subscription.msg_type, subscription.raw)
+    except InvalidHandle:
+        return None
+
+
 def drain_users(subscriptions: Sequence[Any]) -> int:
     """Take the messages of users' command subscriptions (on :func:`users_node` nodes, callbacks
     with MessageInfo) until none is left, at most :data:`SIDE_BATCH`, and run their callbacks: a flood is taken as
@@ -160,7 +172,6 @@ def drain_users(subscriptions: Sequence[Any]) -> int:
 
     :returns: the number of messages taken.
     """
-    from rclpy.exceptions import InvalidHandle
     from rclpy.subscription import Subscription
 
     taken = 0
@@ -168,11 +179,7 @@ def drain_users(subscriptions: Sequence[Any]) -> int:
     while progress and taken < SIDE_BATCH:
         progress = False
         for sub in subscriptions:
-            try:
-                with sub.handle:
-                    got = sub.handle.take_message(sub.msg_type, sub.raw)
-            except InvalidHandle:
-                continue  # destroyed while stopping
+            got = take_direct(sub)
             if got is None:
                 continue
             progress = True
@@ -1003,18 +1010,9 @@ class LockstepParticipant:
 
     def _drain_polled(self) -> None:
         """Take every message waiting on the polled input subscriptions into the inbox."""
-        from rclpy.exceptions import InvalidHandle
-
         push = self._inbox.push
         for name, sub in self._polled:
-            while True:
-                try:
-                    with sub.handle:
-                        got = sub.handle.take_message(sub.msg_type, sub.raw)
-                except InvalidHandle:
-                    break  # destroyed while stopping
-                if got is None:
-                    break
+            while (got := take_direct(sub)) is not None:
                 push(name, got[0])
 
     def _on_retry(self) -> None:
