@@ -177,3 +177,46 @@ def test_a_polled_input_late_for_its_tick_is_taken_when_it_comes(rclpy_context) 
         lock.destroy()
         node.destroy_node()
         source.destroy_node()
+
+
+def test_a_rejoining_participant_discards_the_polled_history(rclpy_context) -> None:
+    """A restarted participant's transient-local history replay (the messages before its rejoin)
+    is discarded at the rebase also when it still waits on the polled subscriptions: the first
+    tick after the rejoin delivers only what was published after it."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    from soft_gripper_ros.nodes.lockstep_ros import LOCKSTEP_QOS, tick_to_msg
+    from soft_gripper_ros.sim.lockstep.barrier import Tick
+
+    ctx = rclpy_context
+    node = Node("rejoin_probe", context=ctx)
+    source = Node("rejoin_source", context=ctx)
+    steps: list[tuple[int, list[int]]] = []
+    lock = LockstepParticipant(
+        node, "probe", lambda tick, d: steps.append((tick.index, [m.data for _, m in d]))
+    )
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    try:
+        topic = lock.subscribe(Int64, "/toy/history")
+        pub = source.create_publisher(Int64, topic, LOCKSTEP_QOS)
+        for value in (1, 2, 3):  # the run before the rejoin
+            pub.publish(Int64(data=value))
+        deadline = time.monotonic() + 20.0
+        while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+        for _ in range(10):  # the history reaches the reader's queue (nobody takes it)
+            ex.spin_once(timeout_sec=0.02)
+        instance = {"probe": lock._instance}  # noqa: SLF001 - the rejoin names this process
+        rebase = Tick(5, 50_000_000, {topic: 3}, rebase=("probe",))
+        lock._on_tick_msg(tick_to_msg(rebase, ["rejoin_probe"], instances=instance))
+        pub.publish(Int64(data=4))
+        lock._on_tick_msg(tick_to_msg(Tick(5, 50_000_000, {topic: 4}), ["rejoin_probe"]))
+        while not steps and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+        assert steps == [(5, [4])]
+    finally:
+        ex.shutdown()
+        lock.destroy()
+        node.destroy_node()
+        source.destroy_node()

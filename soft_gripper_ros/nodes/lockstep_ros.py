@@ -76,6 +76,9 @@ of the others, whose messages may sit unread in this process's queue."""
 
 TICK_TOPIC = "/sim/tick"
 ACK_TOPIC = "/sim/ack"
+WAIT_REPORT_AFTER_S = 1.0
+"""A tick pending this long (wall) is named in the 5-s waiting report; a shorter wait is an input
+in flight (the same-tick chain takes milliseconds every tick), not worth a warning."""
 POLL_RETRY_S = 0.001
 """Wall time between two looks for a polled input still missing when its tick came [s]."""
 
@@ -536,6 +539,7 @@ class LockstepParticipant:
         self._inbox = LockstepInbox()
         self._counter = PublishCounter()
         self._pending: Tick | None = None
+        self._pending_since = 0.0  # wall time the pending tick arrived
         self._last_index = READY_TICK
         self._ros_clock = adopt_clock(node)
         self._ack_pub = node.create_publisher(
@@ -912,6 +916,7 @@ class LockstepParticipant:
                 Time(nanoseconds=tick.stamp_ns, clock_type=ClockType.ROS_TIME)
             )
         self._pending = tick
+        self._pending_since = time.monotonic()
         self._try_run()
 
     def _dropped_while_hung(self, msg: DiagnosticStatus) -> None:
@@ -945,6 +950,10 @@ class LockstepParticipant:
         if not self._admitted:
             if me not in (tick.rebase or ()):
                 return  # not this process's rejoin (an old one replayed from the history)
+            if self._polled:
+                # the transient-local history replay waiting on the polled subscriptions is
+                # discarded with the rest of the inbox, not counted after the reset
+                self._drain_polled()
             changes = self._inbox.rebase(tick.expected_counts, reset=True)
             self._admitted = True
             if self._clock_dropped != self._dropped_nodes:
@@ -1085,7 +1094,10 @@ class LockstepParticipant:
                     "them, e.g. `ros2 run soft_gripper_ros <executable>`; same ROS_DOMAIN_ID?)"
                 )
             return
+        waited = time.monotonic() - self._pending_since
+        if waited < WAIT_REPORT_AFTER_S:
+            return  # an input in flight, as at every tick: nothing to report
         self._node.get_logger().warn(
             f"tick {tick.index} waiting for inputs {self._inbox.waiting_for(self._expected(tick))}"
-            " (received, expected)"
+            f" (received, expected) for {waited:.1f} s"
         )
