@@ -112,19 +112,18 @@ integration:
   # -3.0e3 1/s: RK4 alone is stable below ~0.93 ms for them) take exponential time differencing
   # within each substep (ETDRK4, Cox and Matthews 2002: integrators.etdrk4_step), so the
   # substep is bound by the contact mechanics (RK4 stable to 1.59-1.73 ms there) and the tip
-  # chambers (EGripperPlant constructor check: 1.51 of the 1.6 accepted at 10/7 ms). 1.25 ms:
-  # sixteen substeps per 20 ms tick (session 12; 10/7 ms, seven per 10 ms tick, in session 10;
-  # 1 ms with RK4 on the hoses before). Error bound, against the same model at step / 10 (itself
-  # within 7.6e-6 rad of step / 40) over the demo's sphere grasp and load test (soft-gripper
-  # benchmark, plant_angle_error_rad): 2.3e-4 rad on every joint angle. At the 50 Hz control
-  # period the load test's pull slips at 16.5 s, which 10/7 ms resolved to 1.14e-3 rad and 20/15
-  # ms to 1.09e-3 (the slip's onset falls on another substep: the error jumps, it does not fall
-  # as h^4); at 10 ms ticks 10/7 ms gave 3.5e-4 (10/6 ms: 2.5e-2 rad, the load test's contact
-  # past its stability). On the stiffest case, a 150 kPa step grasp stepped at the control
-  # period, against a 4x finer step: segment angles 0.21 %, grip capacity 1.5 % (a snapshot of
-  # a stick-slip contact, not smooth in the step: 0.6 % at 10/7 ms, 0.08 % at 1 ms, which costs
-  # 1.3x; test_egripper_plant.py). The calibrated quantities are claimed to 10 %.
-  substep_s: 1.25e-3  # 20 ms / 16
+  # chambers (EGripperPlant constructor check: 1.51 of the 1.6 accepted at this step). 10/7 ms:
+  # seven substeps per 10 ms tick (session 10; 1 ms with RK4 on the hoses before). Error bound,
+  # against the same model at step / 10 over the demo's sphere grasp and load test
+  # (soft-gripper benchmark, plant_angle_error_rad): 3.5e-4 rad on every joint angle at 10 ms
+  # ticks, 1.14e-3 rad at the 50 Hz control period (session 12: the load test's pull slips at
+  # 16.5 s and the slip's onset falls on another substep; 1.25 ms gives 2.3e-4 there but costs
+  # ~12 % of the plant's speed and misses the 0.3 % below on grip capacity, 1.5 %; 1 ms meets
+  # both at ~1.5x the cost). 1 ms with RK4 on the hoses: 1.7e-4 rad; 10/6 ms: 2.5e-2 rad, the
+  # load test's contact past its stability. On the stiffest case, a 150 kPa step grasp, grip
+  # capacity and segment angles against a 4x finer step: test_egripper_plant.py asserts 0.3 %.
+  # The calibrated quantities are claimed to 10 %.
+  substep_s: 1.4285714285714286e-3  # 10 ms / 7
   hose_exponential: true
   contact_margin_m: 0.005
 

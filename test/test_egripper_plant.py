@@ -365,16 +365,8 @@ def test_a_finger_stopped_by_the_sphere_keeps_bending_distal_joints() -> None:
 
 def test_default_substep_is_converged_in_contact() -> None:
     """The default substeps against a 4x finer fixed one on a 150 kPa step grasp of the sphere
-    (the stiffest contact case), stepped at the bench's control period as the bench steps it:
-    segment angles within 0.3 %, grip capacity within 2 % (measured: 0.21 % and 1.5 % at the
-    20 ms / 16 default). The grip capacity is a snapshot of a stick-slip contact that is not
-    smooth in the substep (0.6 % at 10/7 ms, 1.5 % at 1.25 ms, 0.08 % at 1 ms: each against
-    the same 4x finer step), so it gets the bound it meets, not the angles' (session 12: this
-    test stepped 2 ms before, which no bench does; 0.3 % held there at 10/7 ms by the same
-    chance). 2e-3 s is rejected by the constructor."""
-    from soft_gripper_ros.sim.config import load_bench_config
-
-    tick_s = float(load_bench_config()["tick_period_s"])
+    (the stiffest contact case): grip capacity and segment angles within 0.3 % (measured at the
+    1 ms default: 0.03 % and 0.006 %; 2e-3 s is rejected by the constructor)."""
     results = []
     default = EGripperParams.from_yaml(CONFIG)
     fine = (default.contact_substep_s or default.substep_s) / 4
@@ -382,13 +374,13 @@ def test_default_substep_is_converged_in_contact() -> None:
         params = EGripperParams.from_yaml(CONFIG, overrides={"integration": integration})
         plant = EGripperPlant(params)
         plant.set_ports(source_ports([150e3] * 9 + [0.0]))
-        for _ in range(round(0.6 / tick_s)):
-            plant.step(tick_s)
+        for _ in range(300):
+            plant.step(0.002)
         out = plant.outputs()
         assert out.in_contact[:, :2].all()  # tip and middle segments press on the sphere
         results.append(out)
     coarse, fine_out = results
-    assert coarse.grip_capacity_n == pytest.approx(fine_out.grip_capacity_n, rel=2e-2)
+    assert coarse.grip_capacity_n == pytest.approx(fine_out.grip_capacity_n, rel=3e-3)
     np.testing.assert_allclose(coarse.segment_angle_rad, fine_out.segment_angle_rad, rtol=3e-3)
 
 

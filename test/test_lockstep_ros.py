@@ -135,88 +135,90 @@ def test_counts_travel_as_one_entry_and_round_trip() -> None:
     )
 
 
+class _PolledProbe:
+    """A participant ``probe`` with one polled Int64 input, the executor of its node, and a
+    second node publishing that input as a participant does (LOCKSTEP_QOS)."""
+
+    def __init__(self, ctx, name: str, topic: str, history: tuple[int, ...] = ()) -> None:
+        from rclpy.executors import SingleThreadedExecutor
+
+        from soft_gripper_ros.nodes.lockstep_ros import LOCKSTEP_QOS
+
+        self.name = name
+        self.node = Node(name, context=ctx)
+        self.source = Node(f"{name}_source", context=ctx)
+        self.steps: list[tuple[int, list[int]]] = []
+        self.lock = LockstepParticipant(
+            self.node,
+            "probe",
+            lambda tick, d: self.steps.append((tick.index, [m.data for _, m in d])),
+        )
+        self.ex = SingleThreadedExecutor(context=ctx)
+        self.ex.add_node(self.node)
+        self.topic = self.lock.subscribe(Int64, topic)
+        self.pub = self.source.create_publisher(Int64, self.topic, LOCKSTEP_QOS)
+        for value in history:  # published before the probe matched (transient local)
+            self.pub.publish(Int64(data=value))
+        self.deadline = time.monotonic() + 20.0
+        self.spin_until(lambda: self.pub.get_subscription_count() >= 1)
+
+    def spin_until(self, done) -> None:  # noqa: ANN001
+        while not done() and time.monotonic() < self.deadline:
+            self.ex.spin_once(timeout_sec=0.05)
+
+    def tick(self, tick, **kw) -> None:  # noqa: ANN001
+        from soft_gripper_ros.nodes.lockstep_ros import tick_to_msg
+
+        self.lock._on_tick_msg(tick_to_msg(tick, [self.name], **kw))  # noqa: SLF001
+
+    def close(self) -> None:
+        self.ex.shutdown()
+        self.lock.destroy()
+        self.node.destroy_node()
+        self.source.destroy_node()
+
+
 def test_a_polled_input_late_for_its_tick_is_taken_when_it_comes(rclpy_context) -> None:
     """poll_inputs (the default): a next-tick input lives on the side node no executor spins;
     the tick takes what is there, and an input its counts say is still missing is looked for
     again (every POLL_RETRY_S of wall time) until it arrives: the step waits for it, never
     goes without it."""
-    from rclpy.executors import SingleThreadedExecutor
-
-    from soft_gripper_ros.nodes.lockstep_ros import LOCKSTEP_QOS, tick_to_msg
     from soft_gripper_ros.sim.lockstep.barrier import Tick
 
-    ctx = rclpy_context
-    node = Node("poll_probe", context=ctx)
-    source = Node("poll_source", context=ctx)
-    steps: list[tuple[int, list[int]]] = []
-    lock = LockstepParticipant(
-        node, "probe", lambda tick, d: steps.append((tick.index, [m.data for _, m in d]))
-    )
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
+    probe = _PolledProbe(rclpy_context, "poll_probe", "/toy/polled")
     try:
-        topic = lock.subscribe(Int64, "/toy/polled")
-        assert not any(s.topic_name == topic for s in node.subscriptions)  # on the side node
-        pub = source.create_publisher(Int64, topic, LOCKSTEP_QOS)
-        deadline = time.monotonic() + 20.0
-        while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.05)
-        assert pub.get_subscription_count() == 1
-        lock._on_tick_msg(tick_to_msg(Tick(0, 0, {}), ["poll_probe"]))
-        assert steps == [(0, [])]
-        lock._on_tick_msg(tick_to_msg(Tick(1, 10_000_000, {topic: 1}), ["poll_probe"]))
+        topic = probe.topic
+        assert not any(s.topic_name == topic for s in probe.node.subscriptions)  # side node
+        assert probe.pub.get_subscription_count() == 1
+        probe.tick(Tick(0, 0, {}))
+        assert probe.steps == [(0, [])]
+        probe.tick(Tick(1, 10_000_000, {topic: 1}))
         for _ in range(5):
-            ex.spin_once(timeout_sec=0.01)
-        assert steps == [(0, [])]  # the message the counts name has not been published
-        pub.publish(Int64(data=7))
-        while len(steps) < 2 and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.05)
-        assert steps == [(0, []), (1, [7])]
+            probe.ex.spin_once(timeout_sec=0.01)
+        assert probe.steps == [(0, [])]  # the message the counts name has not been published
+        probe.pub.publish(Int64(data=7))
+        probe.spin_until(lambda: len(probe.steps) >= 2)
+        assert probe.steps == [(0, []), (1, [7])]
     finally:
-        ex.shutdown()
-        lock.destroy()
-        node.destroy_node()
-        source.destroy_node()
+        probe.close()
 
 
 def test_a_rejoining_participant_discards_the_polled_history(rclpy_context) -> None:
     """A restarted participant's transient-local history replay (the messages before its rejoin)
     is discarded at the rebase also when it still waits on the polled subscriptions: the first
     tick after the rejoin delivers only what was published after it."""
-    from rclpy.executors import SingleThreadedExecutor
-
-    from soft_gripper_ros.nodes.lockstep_ros import LOCKSTEP_QOS, tick_to_msg
     from soft_gripper_ros.sim.lockstep.barrier import Tick
 
-    ctx = rclpy_context
-    node = Node("rejoin_probe", context=ctx)
-    source = Node("rejoin_source", context=ctx)
-    steps: list[tuple[int, list[int]]] = []
-    lock = LockstepParticipant(
-        node, "probe", lambda tick, d: steps.append((tick.index, [m.data for _, m in d]))
-    )
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
+    probe = _PolledProbe(rclpy_context, "rejoin_probe", "/toy/history", history=(1, 2, 3))
     try:
-        topic = lock.subscribe(Int64, "/toy/history")
-        pub = source.create_publisher(Int64, topic, LOCKSTEP_QOS)
-        for value in (1, 2, 3):  # the run before the rejoin
-            pub.publish(Int64(data=value))
-        deadline = time.monotonic() + 20.0
-        while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.05)
+        topic = probe.topic
         for _ in range(10):  # the history reaches the reader's queue (nobody takes it)
-            ex.spin_once(timeout_sec=0.02)
-        instance = {"probe": lock._instance}  # noqa: SLF001 - the rejoin names this process
-        rebase = Tick(5, 50_000_000, {topic: 3}, rebase=("probe",))
-        lock._on_tick_msg(tick_to_msg(rebase, ["rejoin_probe"], instances=instance))
-        pub.publish(Int64(data=4))
-        lock._on_tick_msg(tick_to_msg(Tick(5, 50_000_000, {topic: 4}), ["rejoin_probe"]))
-        while not steps and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.05)
-        assert steps == [(5, [4])]
+            probe.ex.spin_once(timeout_sec=0.02)
+        instance = {"probe": probe.lock._instance}  # noqa: SLF001 - the rejoin names it
+        probe.tick(Tick(5, 50_000_000, {topic: 3}, rebase=("probe",)), instances=instance)
+        probe.pub.publish(Int64(data=4))
+        probe.tick(Tick(5, 50_000_000, {topic: 4}))
+        probe.spin_until(lambda: bool(probe.steps))
+        assert probe.steps == [(5, [4])]
     finally:
-        ex.shutdown()
-        lock.destroy()
-        node.destroy_node()
-        source.destroy_node()
+        probe.close()

@@ -494,8 +494,8 @@ class LockstepParticipant:
         step_every_ticks: int = 1,
         poll_inputs: bool = True,
     ) -> None:
-        if int(step_every_ticks) < 1:
-            raise ValueError(f"step_every_ticks={step_every_ticks} must be >= 1")
+        self.tick_topic = tick_topic(step_every_ticks)  # raises for a period < 1
+        """The clock's topic this participant takes (:func:`tick_topic`)."""
         self.step_every_ticks = int(step_every_ticks)
         self.poll_inputs = bool(poll_inputs)
         self._poll_node: Node | None = None
@@ -545,8 +545,6 @@ class LockstepParticipant:
         self._ack_pub = node.create_publisher(
             DiagnosticStatus, ACK_TOPIC, SYNC_QOS, event_callbacks=no_pub_events()
         )
-        self.tick_topic = tick_topic(self.step_every_ticks)
-        """The clock's topic this participant takes (:func:`tick_topic`)."""
         node.create_subscription(
             DiagnosticStatus,
             self.tick_topic,
@@ -950,10 +948,9 @@ class LockstepParticipant:
         if not self._admitted:
             if me not in (tick.rebase or ()):
                 return  # not this process's rejoin (an old one replayed from the history)
-            if self._polled:
-                # the transient-local history replay waiting on the polled subscriptions is
-                # discarded with the rest of the inbox, not counted after the reset
-                self._drain_polled()
+            # the transient-local history replay waiting on the polled subscriptions is
+            # discarded with the rest of the inbox, not counted after the reset
+            self.drain_inputs()
             changes = self._inbox.rebase(tick.expected_counts, reset=True)
             self._admitted = True
             if self._clock_dropped != self._dropped_nodes:
@@ -977,8 +974,7 @@ class LockstepParticipant:
     def _apply_rebase(self, tick: Tick, force: bool = False) -> None:
         """Rebase the inbox on the counts through ``tick.index - 1`` once every message they
         count arrived (``force``: after ``REBASE_WAIT_S``, without the missing ones)."""
-        if self._polled:
-            self._drain_polled()
+        self.drain_inputs()
         if not force and not self._inbox.ready(tick.expected_counts):
             self._not_ready(dict(tick.expected_counts))
             return
@@ -1012,13 +1008,8 @@ class LockstepParticipant:
             self._polled = []
 
     def drain_inputs(self) -> None:
-        """Take every message waiting on the polled input subscriptions into the inbox (the
-        recorder's flush at shutdown)."""
-        if self._polled:
-            self._drain_polled()
-
-    def _drain_polled(self) -> None:
-        """Take every message waiting on the polled input subscriptions into the inbox."""
+        """Take every message waiting on the polled input subscriptions into the inbox (at a
+        tick, a rebase, the waiting report and the recorder's flush at shutdown)."""
         push = self._inbox.push
         for name, sub in self._polled:
             while (got := take_direct(sub)) is not None:
@@ -1037,27 +1028,15 @@ class LockstepParticipant:
             self._retry_timer.reset()
 
     def _try_run(self) -> None:
-        if self._polled:
-            self._drain_polled()
         if self._pending_rebase is not None:
             self._apply_rebase(self._pending_rebase)
             return
         tick = self._pending
         if tick is None:
             return
+        self.drain_inputs()
         if self._undecided:
             self._resolve_undecided()
-        if not tick.final and tick.index % self.step_every_ticks != 0:
-            # not a tick this participant steps at (a clock that sends every tick on this
-            # topic): its inputs wait in the inbox for the next one (the counts are
-            # cumulative), no step, no acknowledgement
-            self._pending = None
-            if tick.index == self.first_tick_index:
-                self.first_tick_index += 1  # the first step of an admission keeps dt = 0
-            self._last_index = tick.index
-            self._ticks_seen += 1
-            self._last_clock_wall = time.monotonic()
-            return
         if self._last_index < self.first_tick_index < tick.index:
             # admitted at a tick it does not step (a rebase between its steps), whose tick
             # topic skipped the ticks up to this one: this is the admission's first step (dt 0)
@@ -1083,8 +1062,7 @@ class LockstepParticipant:
         self._send_ack(tick.index)
 
     def _report_waiting(self) -> None:
-        if self._polled:
-            self._drain_polled()
+        self.drain_inputs()
         tick = self._pending
         if tick is None:
             if self._last_index == READY_TICK and not self._inputs_matched():

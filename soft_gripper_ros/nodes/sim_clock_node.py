@@ -203,8 +203,9 @@ class SimClockNode(Node):
         )
         self._period_pubs: dict[int, Any] = {}
         """Step period n > 1 -> the publisher of ``/sim/tick/every_<n>`` (created when a
-        participant's ready ack names that period), with the wall time of its last message."""
+        participant's ready ack names that period)."""
         self._period_sent: dict[int, float] = {}
+        """Step period n > 1 -> wall time of the clock's last message on its topic."""
         self.create_subscription(
             DiagnosticStatus, ACK_TOPIC, self._on_ack, SYNC_QOS, event_callbacks=no_sub_events()
         )
