@@ -115,16 +115,24 @@ integration:
   # chambers (EGripperPlant constructor check: 1.51 of the 1.6 accepted at this step). 10/7 ms:
   # seven substeps per 10 ms tick (session 10; 1 ms with RK4 on the hoses before). Error bound,
   # against the same model at step / 10 over the demo's sphere grasp and load test
-  # (soft-gripper benchmark, plant_angle_error_rad): 3.5e-4 rad on every joint angle at 10 ms
-  # ticks, 1.14e-3 rad at the 50 Hz control period (session 12: the load test's pull slips at
-  # 16.5 s and the slip's onset falls on another substep; 1.25 ms gives 2.3e-4 there but costs
-  # ~12 % of the plant's speed and misses the 0.3 % below on grip capacity, 1.5 %; 1 ms meets
-  # both at ~1.5x the cost). 1 ms with RK4 on the hoses: 1.7e-4 rad; 10/6 ms: 2.5e-2 rad, the
-  # load test's contact past its stability. On the stiffest case, a 150 kPa step grasp, grip
+  # (soft-gripper benchmark, plant_angle_error_rad): 3.5e-4 rad on every joint angle at the
+  # 50 Hz control period, with start_substeps 2 below and the bristles' 2 ms relaxation
+  # (config/egripper_mechanics.yaml), and so at all 21 friction coefficients within +-0.5 % of
+  # the calibrated one (session 13: without them the load test's breakaway at 16.5 s started
+  # early, 1.05-1.14e-3 rad at 13 of 21; the largest error left is the grasp's valve switch at
+  # 3.98 s, first order in the step). 1 ms with RK4 on the hoses: 1.7e-4 rad at 10 ms ticks;
+  # 10/6 ms: 2.5e-2 rad, the load test's contact past its stability. On the stiffest case, a 150 kPa step grasp, grip
   # capacity and segment angles against a 4x finer step: test_egripper_plant.py asserts 0.3 %.
   # The calibrated quantities are claimed to 10 %.
   substep_s: 1.4285714285714286e-3  # 10 ms / 7
   hose_exponential: true
+  # The first substep of every plant step (a drive segment: the valves' set points change at its
+  # start, at nearly every 20 ms tick) in this many equal parts. A set-point change opens or
+  # closes a regulator's main stage within that substep; ETDRK4 takes the hose's linear part
+  # exactly but not the opening's change inside the substep: ~1 kPa of hose error in the first
+  # substep, ~0.13 N on the loading cylinder, which started the load test's breakaway at 16.5 s
+  # early (1.14e-3 rad; split in 2: 3.5e-4, +7 % RK4 steps; session 13, docs/PERFORMANCE.md).
+  start_substeps: 2
   contact_margin_m: 0.005
 
 # Contact/object/rig parameters: keys and provenance owned by models/contact.py

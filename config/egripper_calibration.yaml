@@ -13,24 +13,24 @@ segments:
 valves:
   p1:
     proportional:
-      sonic_conductance_m3_s_pa: 1.21262349e-09
+      sonic_conductance_m3_s_pa: 1.21154228e-09
   p2:
     proportional:
-      sonic_conductance_m3_s_pa: 1.21262349e-09
+      sonic_conductance_m3_s_pa: 1.21154228e-09
   p3:
     proportional:
-      sonic_conductance_m3_s_pa: 1.21262349e-09
+      sonic_conductance_m3_s_pa: 1.21154228e-09
 mechanics:
-  mu_static: 0.722525362
-  mu_kinetic: 0.541894021
+  mu_static: 0.715946467
+  mu_kinetic: 0.536959851
   palm_pad_offset_m: 0.005
 fit:
   paper: 001_48d883bd2c40a80c.txt
   command: soft-gripper calibrate
   date: '2026-12-25'
   bench: soft_gripper_ros.sim.bench.Bench (valves -> plant -> sensors -> controller)
-  runs: 25
-  wall_s: 8.1
+  runs: 24
+  wall_s: 7.6
   response_time:
     fitted:
     - valves.p1/p2/p3.proportional.sonic_conductance_m3_s_pa = conductance_scale x config/egripper.yaml
@@ -40,7 +40,7 @@ fit:
       not fitted: calibration.egripper.DAMPING_RATIO)'
     target: 001 Sec. 4.2, Table 2, E-Gripper row
     sequence: 'response_time_test (mechanics.object_mounted: false, 001 Fig. 11)'
-    conductance_scale: 1.212623
+    conductance_scale: 1.211542
     damping_scale: 0.3
     pressures_kpa:
     - 30.0
@@ -55,44 +55,44 @@ fit:
     - 0.277
     - 0.321
     model_s:
-    - 0.07217
-    - 0.14375
+    - 0.0721
+    - 0.14376
     - 0.19781
-    - 0.25526
-    - 0.30437
+    - 0.25537
+    - 0.30446
     relative_residuals:
-    - 0.0935
-    - 0.0417
+    - 0.0924
+    - 0.0418
     - 0.0303
-    - -0.0785
-    - -0.0518
+    - -0.0781
+    - -0.0515
     tolerance: 0.1
     optimizer: scipy.optimize.least_squares (trf, log-scaled conductance factor, bounds [0.05, 20.0],
       forward-difference Jacobian, step 0.05 in log; residual t_model/t_paper - 1)
     at_bound: []
-    nfev: 7
+    nfev: 5
     status: '`xtol` termination condition is satisfied.'
     segment_response_s:
       30 kPa:
       - 0.0355
-      - 0.049
-      - 0.0722
+      - 0.0489
+      - 0.0721
       60 kPa:
       - 0.0662
       - 0.0974
       - 0.1438
       90 kPa:
-      - 0.0952
+      - 0.0951
       - 0.1425
       - 0.1978
       120 kPa:
       - 0.1227
-      - 0.1807
-      - 0.2553
+      - 0.1808
+      - 0.2554
       150 kPa:
-      - 0.1482
+      - 0.1481
       - 0.2179
-      - 0.3044
+      - 0.3045
     segment_order_tip_middle_root:
       30 kPa: true
       60 kPa: true
@@ -107,16 +107,16 @@ fit:
     sequence: load_test_150
     pressure_kpa: 150.0
     paper_n: 35.0
-    model_n: 35.28
-    residual_n: 0.28
+    model_n: 35.24
+    residual_n: 0.24
     tolerance: 0.1
-    mu_static: 0.72253
+    mu_static: 0.71595
     mu_bounds:
     - 0.2
     - 1.0
     optimizer: scipy.optimize.brentq on F(mu_static) - 35 N, then the better of root -/+ xtol
-    evaluations: 9
-    status: brentq root 0.7200; F = 33.94 / 35.28 N at mu -/+ 0.0025; the closer one is kept
+    evaluations: 11
+    status: brentq root 0.7134; F = 33.89 / 35.24 N at mu -/+ 0.0025; the closer one is kept
   not_fitted: first-contact pressure, all-segments contact, the force at the other pressures (linearity
     from the grip onset) and the response-time shape are predictions of config/egripper.yaml
   workspace_height:
@@ -127,7 +127,7 @@ fit:
       straight line through the held load-test points, 001 Fig. 14)'
     sequence: sphere_grasp_load_test
     paper_kpa: 43.0
-    model_kpa: 74.15
+    model_kpa: 74.38
     tolerance: 0.1
     seat_offset_m: 0.005
     bounds_m:
@@ -135,5 +135,5 @@ fit:
     - 0.045
     optimizer: scipy.optimize.brentq on onset(seat) - 43 kPa
     evaluations: 3
-    status: target 43 kPa not reached by the seat in [0, 45] mm (onset 76.5 / 61.3 kPa there); the nominal
-      5 mm is kept; with the fitted mu_static the onset is 74.2 kPa
+    status: target 43 kPa not reached by the seat in [0, 45] mm (onset 76.5 / 68.2 kPa there); the nominal
+      5 mm is kept; with the fitted mu_static the onset is 74.4 kPa

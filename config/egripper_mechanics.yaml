@@ -70,8 +70,15 @@ mechanics:
   # Bristle damping: friction = N (z / stick + this * dz/dt); ~2 ms relative time constant.
   friction_damping_s_m: 2.0
   # Bristle reset time constant out of contact, and of the relaxation of a deflection beyond the
-  # Coulomb limit (numerical: fast vs the ~3 ms tip contact oscillation, >= 4 RK4 substeps).
-  bristle_relax_time_s: 0.001
+  # Coulomb limit (numerical: a regularisation of that limit, fast vs the ~3 ms tip contact
+  # oscillation). 2 ms (session 13; 1 ms before): with the plant's 10/7 ms RK4 substep
+  # (config/egripper.yaml integration) a 1 ms relaxation is shorter than one substep (h/tau =
+  # 1.43: RK4's factor 0.27 per substep against the exact 0.24), and that error in the bristles
+  # beyond the limit moved the load test's breakaway at 16.5 s: 1.05-1.10e-3 rad against step / 10
+  # at 13 of 21 friction coefficients within +-0.5 % of the calibrated one; at 2 ms (h/tau 0.71)
+  # with the split first substep (integration.start_substeps) 3.5e-4 at all 21
+  # (soft-gripper benchmark plant_angle_error_rad; docs/PERFORMANCE.md, session 13).
+  bristle_relax_time_s: 0.002
   # --- loading rig (001 Fig. 13: tension sensor + cylinder below the sphere) ------------------
   # Below this pull the rig holds the sphere at the seat (or brings it back); above it, the
   # sphere is free. 2 N: above the tension-sensor noise of a JHBM 10 kg cell, well below the

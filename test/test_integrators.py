@@ -76,6 +76,24 @@ def test_substeps_whole_and_shortened() -> None:
     assert substeps(1e-4, 2.5e-4) == pytest.approx([1e-4])
 
 
+def test_substeps_first_split() -> None:
+    """The first substep (or all of a shorter dt) in first_split equal parts, the rest as
+    before; the steps still sum to dt."""
+    h = 0.01 / 7
+    steps = substeps(0.02, h, 2)
+    assert steps[:2] == [h / 2, h / 2]
+    assert steps[2:] == substeps(0.02 - h, h)
+    assert len(steps) == len(substeps(0.02, h)) + 1
+    assert math.fsum(steps) == pytest.approx(0.02, abs=1e-17)
+    assert substeps(0.003, 0.01, 3) == [0.001, 0.001, 0.001]  # dt below one substep: all of it
+    assert substeps(h, h, 2) == [h / 2, h / 2]  # exactly one substep: no empty rest
+    assert substeps(0.0, h, 2) == []
+    assert substeps(0.02, h, 1) == substeps(0.02, h)
+    for bad in (0, -1, True, 1.5):
+        with pytest.raises(ModelError, match="first_split"):
+            substeps(0.02, h, bad)  # type: ignore[arg-type]
+
+
 def test_substeps_sum_exact_for_many_ticks() -> None:
     assert math.fsum(substeps(0.002, 2.5e-4)) == pytest.approx(0.002, abs=1e-18)
 

@@ -183,7 +183,9 @@ def test_kernel_rk4_first_order_lag_closed_form(params) -> None:  # noqa: ANN001
     tau = params.mechanics.bristle_relax_time_s
     x = plant.state()
     x[103:196] = 1e-4
-    hs = substeps(TICK_S, params.substep_s) * 5  # (the tick's substeps, its last shortened)
+    # the tick's substeps: its first split in start_substeps parts (config: 2), its last shortened
+    assert params.start_substeps > 1
+    hs = substeps(TICK_S, params.substep_s, params.start_substeps) * 5
     steps = 0
     for _ in range(5):
         steps += integrate(x, TICK_S, km.fp, plant.drive_matrix, *km.args())
@@ -194,6 +196,27 @@ def test_kernel_rk4_first_order_lag_closed_form(params) -> None:  # noqa: ANN001
     bound = 1e-4 * abs(factor - math.exp(-5 * TICK_S / tau))
     assert abs(x[103] - exact) <= bound * (1 + 1e-9)
     assert bound <= 0.01 * 1e-4  # the stated bound: < 1 % of the initial value
+
+
+@pytest.mark.parametrize("split", [1, 2, 3])
+@pytest.mark.parametrize("dt", [0.02, 0.017, 0.003, 0.01 / 7, 2e-4])
+def test_kernel_cuts_a_step_as_integrators_substeps(params, split: int, dt: float) -> None:  # noqa: ANN001
+    """The compiled loop takes exactly the substeps integrators.substeps(dt, h, start_substeps)
+    lists (the first split, the rest, the last shortened): the bristle lag's RK4 recurrence
+    over those sizes to 1e-12, and their number."""
+    from soft_gripper_ros.models.egripper_kernel import F_START_SPLIT
+
+    plant = EGripperPlant(params)
+    plant.set_object_mounted(False)
+    km = plant.kernel_model()
+    km.fp[F_START_SPLIT] = float(split)
+    tau = params.mechanics.bristle_relax_time_s
+    x = plant.state()
+    x[103:196] = 1e-4
+    hs = substeps(dt, params.substep_s, split)
+    assert integrate(x, dt, km.fp, plant.drive_matrix, *km.args()) == len(hs)
+    factor = math.prod(rk4_factor(-h / tau) for h in hs)
+    np.testing.assert_allclose(x[103:196], 1e-4 * factor, rtol=1e-12)
 
 
 def test_kernel_rk4_damped_oscillator_closed_form(params) -> None:  # noqa: ANN001
@@ -216,7 +239,7 @@ def test_kernel_rk4_damped_oscillator_closed_form(params) -> None:  # noqa: ANN0
     x = plant.state()
     s0 = np.array([0.5 * mp.seat_tolerance_m, 0.0])
     x[100:102] = s0
-    hs = substeps(TICK_S, params.substep_s) * 10
+    hs = substeps(TICK_S, params.substep_s, params.start_substeps) * 10
     steps = 0
     for _ in range(10):
         steps += integrate(x, TICK_S, km.fp, plant.drive_matrix, *km.args())

@@ -159,7 +159,7 @@ _FIELDS: dict[str, tuple[float, float, float, bool, bool]] = {
     "stick_displacement_m": (1.0e-3, 0.0, 0.01, False, True),
     "breakaway_ratio": (0.8, 0.0, 1.0, False, False),
     "friction_damping_s_m": (2.0, 0.0, 100.0, True, True),
-    "bristle_relax_time_s": (0.001, 0.0, 1.0, False, True),
+    "bristle_relax_time_s": (0.002, 0.0, 1.0, False, True),
     "rig_release_force_n": (2.0, 0.0, 1000.0, True, True),
     "rig_damping_n_s_m": (300.0, 0.0, 1.0e4, True, True),
     "release_slip_m": (0.02, 0.0, 0.5, False, True),

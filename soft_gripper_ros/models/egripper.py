@@ -48,9 +48,12 @@ pressures take ETDRK4 inside each substep (``integration.hose_exponential``, def
 :func:`soft_gripper_ros.models.egripper_kernel.hose_stiffness`), so their stiff modes do not
 bound the substep. The constructor rejects a substep too coarse for the fastest chamber pressure
 mode (:meth:`EGripperPlant.pressure_stiffness_per_s`), and one above 1 ms with the hoses on
-plain RK4. Error bound at 10/7 ms (config/egripper.yaml): 3.5e-4 rad on the joint angles over
-the benchmark's sphere grasp and load test against step / 10; grip capacity and segment angles
-of a 150 kPa step grasp against a 4x finer step tested to 0.3 %.
+plain RK4. The first substep of every ``step`` (a drive segment: the valves' set points change
+at its start) is split in ``integration.start_substeps`` equal parts (config: 2; the regulator
+outlets' transient after a set-point change, config/egripper.yaml). Error bound at 10/7 ms
+(config/egripper.yaml): 3.5e-4 rad on the joint angles over the benchmark's sphere grasp and
+load test at the 50 Hz control period against step / 10; grip capacity and segment angles of a
+150 kPa step grasp against a 4x finer step tested to 0.3 %.
 The derivative uses the mechanics model's output-free hot path
 (``torques_and_rates``) when it has one; ``outputs()`` evaluates the full result once per tick.
 """
@@ -301,6 +304,9 @@ class EGripperParams:
     :param hose_exponential: the four hoses' pressures (regulator outlet volumes, the plant's
         stiffest modes) take exponential time differencing within each RK4 substep
         (:func:`integrators.etdrk4_step`), so they do not bound the substep; False = plain RK4.
+    :param start_substeps: the first substep of every :meth:`EGripperPlant.step` (a drive
+        segment: the valves' set points and solenoids change at its start) is taken as this
+        many equal substeps, [1, 8] (1: no split; :func:`integrators.substeps`).
     :param mechanics: ``contact.MechanicsParams`` (or the raw mapping if that module is absent).
     """
 
@@ -313,6 +319,7 @@ class EGripperParams:
     contact_substep_s: float | None = None
     contact_margin_m: float = 0.005
     hose_exponential: bool = True
+    start_substeps: int = 1
 
     def __post_init__(self) -> None:
         if len(self.segments) != N_SEGMENTS:
@@ -331,6 +338,9 @@ class EGripperParams:
             raise ModelError(
                 f"integration.hose_exponential={self.hose_exponential!r} must be true or false"
             )
+        split = self.start_substeps
+        if isinstance(split, bool) or not isinstance(split, int) or not 1 <= split <= 8:
+            raise ModelError(f"integration.start_substeps={split!r} must be an integer in [1, 8]")
 
     @property
     def segment_length_m(self) -> tuple[float, float, float]:
@@ -444,7 +454,13 @@ class EGripperParams:
         _check_keys(
             "integration",
             integ,
-            ("substep_s", "contact_substep_s", "contact_margin_m", "hose_exponential"),
+            (
+                "substep_s",
+                "contact_substep_s",
+                "contact_margin_m",
+                "hose_exponential",
+                "start_substeps",
+            ),
         )
         substep = _number("integration.substep_s", integ.get("substep_s", 1.0e-3), 0.0, 0.01, True)
         contact_substep = integ.get("contact_substep_s")
@@ -467,6 +483,7 @@ class EGripperParams:
             contact_substep_s=contact_substep,
             contact_margin_m=margin,
             hose_exponential=integ.get("hose_exponential", True),
+            start_substeps=integ.get("start_substeps", 1),
         )
 
     @classmethod
@@ -1137,7 +1154,7 @@ class EGripperPlant:
             finite = all_finite(x)
         else:
             x = self._x
-            for h in substeps(dt_s, self.substep_now_s()):
+            for h in substeps(dt_s, self.substep_now_s(), self.params.start_substeps):
                 x = self._rk4_substep(t, x, h)
                 t += h
             finite = bool(np.all(np.isfinite(x)))

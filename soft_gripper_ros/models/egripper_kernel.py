@@ -16,9 +16,10 @@ computed in O(P + J) instead of the masked (P, 15) product).
 
 Integration: :func:`integrate` advances one ``plant.step(dt)`` in one compiled call: it chooses
 the substep from the state (contact margin, as ``EGripperPlant.substep_now_s``), splits ``dt``
-exactly as :func:`soft_gripper_ros.models.integrators.substeps` and runs classical RK4 with the
-drives held. No Python runs per substep; the same inputs give bit-identical outputs (no parallel
-reductions, no fastmath). Compiled with ``error_model="numpy"``: no Python division-by-zero checks
+exactly as :func:`soft_gripper_ros.models.integrators.substeps` (its first substep split in
+``integration.start_substeps`` parts) and runs classical RK4 with the drives held. No Python
+runs per substep; the same inputs give bit-identical outputs (no parallel reductions, no
+fastmath). Compiled with ``error_model="numpy"``: no Python division-by-zero checks
 in the loops (a division by zero gives inf/nan as in numpy, which ``EGripperPlant.step`` reports
 as a non-finite state); the arithmetic, and so every number, is unchanged. :func:`integrate_batch` does the same for N independent grippers
 (cost linear in N).
@@ -36,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from soft_gripper_ros.models.compiled_steps import kernel_fn, substep_plan
+from soft_gripper_ros.models.compiled_steps import SUBSTEP_TOLERANCE, kernel_fn, substep_plan
 from soft_gripper_ros.models.constants import KAPPA_AIR, KAPPA_CRITICAL_PRESSURE_RATIO, P_ATM_PA
 from soft_gripper_ros.models.integrators import etdrk4_weights
 from soft_gripper_ros.models.pneumatics import _EXP_A, _EXP_B, _MASS_FLOW_COEFF
@@ -88,7 +89,8 @@ F_TAB_LO = 41  # resistance-moment table: first joint angle [rad]
 F_TAB_W = 42  # piece width [rad]
 F_TAB_N = 43  # number of pieces
 F_HOSE_ETD = 44  # 1: the hoses' pressures take ETDRK4 in the RK4 step (integrate)
-N_FP = 45
+F_START_SPLIT = 45  # integration.start_substeps: the first substep of a step in this many parts
+N_FP = 46
 
 TABLE_DEGREE: int = 8
 """Chebyshev degree of each piece of the resistance-moment table (session 10: 14 on 0.05 rad
@@ -1050,16 +1052,28 @@ def integrate(
     tab: NDArray[np.float64],
     joint_type: NDArray[np.int64],
 ) -> int:
-    """Advance ``x`` in place by ``dt`` with fixed RK4 substeps (last one shortened, as
-    ``integrators.substeps``), substep chosen from the state at the start. Returns the number
-    of RK4 steps taken."""
+    """Advance ``x`` in place by ``dt`` with fixed RK4 substeps, cut as
+    ``integrators.substeps(dt, h, start_substeps)`` (the first substep in ``fp[F_START_SPLIT]``
+    equal parts, the last one shortened), substep ``h`` chosen from the state at the start.
+    Returns the number of RK4 steps taken."""
     n = x.shape[0]
     if fp[F_MODE_PORTS] < 0.5:
         apply_drive(drive, chamber)
     h = fp[F_H_FREE]
     if fp[F_H_CONTACT] < h and near_contact(x, fp, link_len, pt_link, pt_local, work):
         h = fp[F_H_CONTACT]
-    steps, last = substep_plan(dt, h)
+    # integrators.substeps(dt, h, start_substeps): the first substep (or all of a shorter dt)
+    # in n_head equal parts, then the rest in substeps of h (the last one shortened)
+    n_head = int(fp[F_START_SPLIT])
+    h_head = h
+    if n_head > 1 and dt > 0.0:
+        first = h if dt > h * (1.0 + SUBSTEP_TOLERANCE) else dt
+        h_head = first / n_head
+        n_rest, last = substep_plan(dt - first, h)
+    else:
+        n_head = 0
+        n_rest, last = substep_plan(dt, h)
+    steps = n_head + n_rest
     k1 = work[W_RK : W_RK + n]  # the stages in the scratch array (no allocation)
     k2 = work[W_RK + n : W_RK + 2 * n]
     k3 = work[W_RK + 2 * n : W_RK + 3 * n]
@@ -1069,7 +1083,10 @@ def integrate(
     ih = n - N_HOSE  # the hoses are the last states: RK4 updates the rest, ETDRK4 them
     n_rk4 = ih if etd else n
     for s in range(steps):
-        hs = last if s == steps - 1 else h
+        if s < n_head:
+            hs = h_head
+        else:
+            hs = last if s == steps - 1 else h
         rhs(x, k1, fp, drive, ports, chamber, joint, joint_chamber, quad_yl, quad_wy,
             link_len, pt_link, pt_local, work, tab, joint_type)  # fmt: skip
         half = 0.5 * hs
@@ -1300,6 +1317,7 @@ class KernelModel:
         fp[F_H_CONTACT] = params.substep_s if fine is None else fine
         fp[F_MARGIN] = params.contact_margin_m
         fp[F_HOSE_ETD] = 1.0 if params.hose_exponential else 0.0
+        fp[F_START_SPLIT] = float(params.start_substeps)
         chamber = chamber_array(plant)
         joint = np.stack([plant._inertia, plant._damping, plant._joint_first_moment_m3], axis=1)
         local = mech._local_pt

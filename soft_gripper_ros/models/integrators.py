@@ -133,19 +133,29 @@ def etdrk4_step(
     return out
 
 
-def substeps(dt_s: float, substep_s: float) -> list[float]:
+def substeps(dt_s: float, substep_s: float, first_split: int = 1) -> list[float]:
     """Split dt_s into steps of substep_s; the last one shortened if dt_s is not a multiple.
 
     :param dt_s: interval [s], >= 0.
     :param substep_s: nominal substep [s], > 0.
+    :param first_split: the first substep (or all of dt_s, when it is not longer than one
+        substep) is taken as this many equal steps, >= 1 (1: no split). Where the inputs
+        change at the start of dt_s this resolves the fast transient they start (the
+        E-Gripper's regulator outlets: models/egripper.py, ``integration.start_substeps``).
     :returns: step sizes summing to dt_s (empty for dt_s = 0).
     """
     if not (math.isfinite(dt_s) and dt_s >= 0.0):
         raise ModelError(f"dt_s={dt_s} must be in [0, inf)")
     if not (math.isfinite(substep_s) and substep_s > 0.0):
         raise ModelError(f"substep_s={substep_s} must be in (0, inf)")
+    if isinstance(first_split, bool) or not isinstance(first_split, int) or first_split < 1:
+        raise ModelError(f"first_split={first_split!r} must be an integer >= 1")
     if dt_s == 0.0:
         return []
+    if first_split > 1:
+        first = substep_s if dt_s > substep_s * (1.0 + _SUBSTEP_TOLERANCE) else dt_s
+        head = [first / first_split] * first_split
+        return head + substeps(dt_s - first, substep_s) if first < dt_s else head
     ratio = dt_s / substep_s
     n_full = math.floor(ratio + _SUBSTEP_TOLERANCE)
     steps = [substep_s] * n_full
