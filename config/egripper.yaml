@@ -117,12 +117,13 @@ integration:
   # against the same model at step / 10 over the demo's sphere grasp and load test
   # (soft-gripper benchmark, plant_angle_error_rad): 3.5e-4 rad on every joint angle at the
   # 50 Hz control period, with start_substeps 2 below and the bristles' 2 ms relaxation
-  # (config/egripper_mechanics.yaml), and so at all 21 friction coefficients within +-0.5 % of
-  # the calibrated one (session 13: without them the load test's breakaway at 16.5 s started
-  # early, 1.05-1.14e-3 rad at 13 of 21; the largest error left is the grasp's valve switch at
-  # 3.98 s, first order in the step). 1 ms with RK4 on the hoses: 1.7e-4 rad at 10 ms ticks;
-  # 10/6 ms: 2.5e-2 rad, the load test's contact past its stability. On the stiffest case, a 150 kPa step grasp, grip
-  # capacity and segment angles against a 4x finer step: test_egripper_plant.py asserts 0.3 %.
+  # (config/egripper_mechanics.yaml), at all 21 friction coefficients within +-0.5 % of the
+  # calibrated one (session 13; without them the load test's breakaway at 16.5 s started early:
+  # 1.03-1.15e-3 rad at 10 of 21 on session 12's calibration, bench/plant_accuracy_scan.py).
+  # The largest error left is the grasp's valve switch at 3.98 s, first order in the step.
+  # 1 ms with RK4 on the hoses: 1.7e-4 rad at 10 ms ticks; 10/6 ms: 2.5e-2 rad, the load test's
+  # contact past its stability. On the stiffest case, a 150 kPa step grasp, grip capacity and
+  # segment angles against a 4x finer step: test_egripper_plant.py asserts 0.3 %.
   # The calibrated quantities are claimed to 10 %.
   substep_s: 1.4285714285714286e-3  # 10 ms / 7
   hose_exponential: true

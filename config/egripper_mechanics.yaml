@@ -74,10 +74,12 @@ mechanics:
   # oscillation). 2 ms (session 13; 1 ms before): with the plant's 10/7 ms RK4 substep
   # (config/egripper.yaml integration) a 1 ms relaxation is shorter than one substep (h/tau =
   # 1.43: RK4's factor 0.27 per substep against the exact 0.24), and that error in the bristles
-  # beyond the limit moved the load test's breakaway at 16.5 s: 1.05-1.10e-3 rad against step / 10
-  # at 13 of 21 friction coefficients within +-0.5 % of the calibrated one; at 2 ms (h/tau 0.71)
-  # with the split first substep (integration.start_substeps) 3.5e-4 at all 21
-  # (soft-gripper benchmark plant_angle_error_rad; docs/PERFORMANCE.md, session 13).
+  # beyond the limit, with the first substep's hose error (integration.start_substeps), moved the
+  # load test's breakaway at 16.5 s: 1.03-1.15e-3 rad against step / 10 at 10 of 21 friction
+  # coefficients within +-0.5 % of session 12's calibrated one; at 2 ms (h/tau 0.71) with the
+  # split first substep 3.5e-4 at all 21 (bench/plant_accuracy_scan.py). It lowers the grip
+  # capacity of a 150 kPa step grasp by ~6 % (32.9 -> 31.0 N), which the friction fit takes up
+  # (mu_static 0.7225 -> 0.7159 for the paper's 35 N; docs/PERFORMANCE.md, session 13).
   bristle_relax_time_s: 0.002
   # --- loading rig (001 Fig. 13: tension sensor + cylinder below the sphere) ------------------
   # Below this pull the rig holds the sphere at the seat (or brings it back); above it, the

@@ -366,7 +366,9 @@ def test_a_finger_stopped_by_the_sphere_keeps_bending_distal_joints() -> None:
 def test_default_substep_is_converged_in_contact() -> None:
     """The default substeps against a 4x finer fixed one on a 150 kPa step grasp of the sphere
     (the stiffest contact case): grip capacity and segment angles within 0.3 % (measured at the
-    1 ms default: 0.03 % and 0.006 %; 2e-3 s is rejected by the constructor)."""
+    10/7 ms default with its split first substep, session 13: 0.19 % and 0.02 %; the capacity
+    is path-dependent, sticking bristles keep the transient's trace, and wanders by +-0.1-0.4 %
+    down to h / 16 rather than converging as h^4; 2e-3 s is rejected by the constructor)."""
     results = []
     default = EGripperParams.from_yaml(CONFIG)
     fine = (default.contact_substep_s or default.substep_s) / 4
