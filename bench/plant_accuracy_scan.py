@@ -65,9 +65,7 @@ def scan(cap: dict, points: int, span: float, compare: bool) -> None:
     t = np.cumsum(cap["dts"])
     ref0, _ = replay(cap, 1.0, 10, False)
     ref1, _ = replay(cap, 1.0 + 1e-3, 10, False)
-    print(
-        f"model sensitivity: reference at mu x1.001 vs x1: {np.abs(ref1 - ref0).max():.2e} rad"
-    )
+    print(f"model sensitivity: reference at mu x1.001 vs x1: {np.abs(ref1 - ref0).max():.2e} rad")
     variants = [("configured", False)] + ([("before session 13", True)] if compare else [])
     worst = {name: [] for name, _ in variants}
     for scale in np.linspace(1.0 - span, 1.0 + span, points):

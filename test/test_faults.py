@@ -553,6 +553,51 @@ def test_controller_aborts_on_a_lost_sensor_and_a_supply_drop() -> None:
     assert measured_kpa <= 30.5  # capped by the dropped supply
 
 
+def test_supervision_follows_a_users_valve_commands() -> None:
+    """A user charging valves by hand (the controller idle) is what the valves were told, not a
+    bench fault; a setpoint the valve rejects changes nothing; and a stuck valve under a user's
+    command is still found, against that command."""
+    from soft_gripper_ros.devices.valves import load_valve_channels
+
+    limits = {
+        ch: p.proportional.max_setpoint_gauge_pa
+        for ch, p in load_valve_channels(model_config(CFG)["valves"], CHANNELS).items()
+    }
+
+    def idle(faults=()):
+        parts = _hardware(faults)
+        ctl = GraspController(
+            load_sequences(config_path(CFG["controller"]["sequences"])), "hold", (), 0.5,
+            False, CHANNELS, supervision={"rise_time_s": 0.3}, valve_max_setpoint_pa=limits,
+        )  # fmt: skip
+        graph, rec = _recording_graph([*parts, ctl])
+        return graph, ctl, parts[2]
+
+    graph, ctl, plant = idle()
+    graph.step()
+    _charge(graph, ("p1", "p3"), 80.0)
+    graph.inject("/valves/p2/set_pressure", 10 * limits["p2"])  # rejected by the valve
+    graph.inject("/valves/p2/directional", True)
+    for _ in range(100):  # 2 s: the supervision's 0.3 s several times over
+        graph.step()
+    assert ctl.fault_cause == ""
+    assert _gauge_kpa(plant, "f0_s1") > 70.0  # charged, as the user asked
+    assert _gauge_kpa(plant, "f0_s2") < 1.0  # the valve refused 10x its range: nothing charged
+    graph.inject("/valves/p1/set_pressure", 0.0)  # and back
+    for _ in range(50):
+        graph.step()
+    assert ctl.fault_cause == ""
+
+    graph, ctl, _ = idle(
+        [{"kind": "valve_stuck", "target": "p3", "start_s": 0.0, "params": {"state": "closed"}}]
+    )
+    graph.step()
+    _charge(graph, ("p3",), 80.0)
+    _run_until_fault(graph, ctl, 60)
+    assert ctl.fault_cause.startswith("no pressure rise on p3"), ctl.fault_cause
+    assert "80.0 kPa commanded" in ctl.fault_cause
+
+
 def test_dea_controller_aborts_on_a_tripped_amplifier() -> None:
     from soft_gripper_ros.sim.participants.grippers import BuildOptions, build_bench, gripper
 

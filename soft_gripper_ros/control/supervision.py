@@ -1,7 +1,9 @@
 """Fault detection a bench controller can do from its own commands and sensors (pure).
 
 A real controller cannot see an injected fault; it sees what its transducers read after what
-it commanded. :class:`PressureSupervisor` watches every valve channel the controller commands:
+was commanded. :class:`PressureSupervisor` watches every valve channel the controller commands,
+against the last command the valve accepted from anyone (the controller's own, or a user's
+command on the valve's topic: :meth:`PressureSupervisor.observed`):
 
 * **no pressure rise**: the channel charges to a setpoint of at least ``min_setpoint_kpa`` and
   the measured gauge pressure stays below ``rise_fraction`` x the setpoint for ``rise_time_s``
@@ -22,6 +24,7 @@ The thresholds live in the bench config, ``controller.supervision`` (:class:`Sup
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -109,9 +112,16 @@ class PressureSupervisor:
     :param channels: the valve channels (each has a transducer ``/sensors/pressure/<ch>``).
     """
 
-    def __init__(self, params: SupervisionParams, channels: Sequence[str]) -> None:
+    def __init__(
+        self,
+        params: SupervisionParams,
+        channels: Sequence[str],
+        max_setpoint_pa: Mapping[str, float] | None = None,
+    ) -> None:
         self.params = params
         self._ch = {ch: _Channel() for ch in channels}
+        self._max_setpoint_pa = dict(max_setpoint_pa or {})
+        """Per channel: the largest setpoint its valve accepts [Pa gauge] (absent: no bound)."""
 
     def command(
         self, channel: str, setpoint_gauge_pa: float | None = None, charge: bool | None = None
@@ -124,6 +134,26 @@ class PressureSupervisor:
             c.setpoint_pa = float(setpoint_gauge_pa)
         if charge is not None:
             c.charge = bool(charge)
+
+    def observed(self, channel: str, setpoint_gauge_pa: Any = None, charge: Any = None) -> None:
+        """A command seen on the channel's valve topic, from any publisher: the controller's
+        own, or a user's (``ros2 topic pub /valves/p1/set_pressure ...`` while no sequence
+        runs). The valve applies it, so the checks follow it as they follow the controller's
+        own; a value the valve rejects (a setpoint that is not a number in [0, its
+        ``max_setpoint_gauge_pa``], a directional value that is not a bool) changes nothing,
+        as it changes nothing at the valve."""
+        if setpoint_gauge_pa is not None:
+            v = setpoint_gauge_pa
+            high = self._max_setpoint_pa.get(channel, math.inf)
+            if (
+                not isinstance(v, bool)
+                and isinstance(v, numbers.Real)
+                and math.isfinite(float(v))
+                and 0.0 <= float(v) <= high
+            ):
+                self.command(channel, setpoint_gauge_pa=float(v))
+        if isinstance(charge, bool):
+            self.command(channel, charge=charge)
 
     def reset(self, vented: bool = False) -> None:
         """Forget the running timers (a ``reset``: the checks start afresh); ``vented``: every

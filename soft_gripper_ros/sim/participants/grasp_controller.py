@@ -148,11 +148,15 @@ class GraspController(Participant):
     :param supervision: bench-fault checks (``controller.supervision`` of the bench config,
         :class:`~soft_gripper_ros.control.supervision.SupervisionParams`; None = none). On a
         fault (no pressure rise, pressure above the command, lost sensor) the controller
-        aborts: the running sequence is cancelled, every channel vented (setpoint 0,
+        aborts (the expected pressure is the last command each valve accepted, the
+        controller's own or a user's on the valve's topic): the running sequence is cancelled, every channel vented (setpoint 0,
         directional vent), ``/grasp/status`` reports FAILED/ERROR with the cause, and the
         fault latches (new sequences refused) until ``reset`` on ``/grasp/command``.
     :param diagnostics_every_ticks: rate limit of the rejected-command statuses on
         ``/diagnostics`` (at most one per period, with the count of the burst) [ticks].
+    :param valve_max_setpoint_pa: per channel, the largest setpoint its valve accepts [Pa
+        gauge] (the bench config's valves; a user's setpoint above it is rejected by the valve
+        and ignored by the supervision); None = no bound.
     """
 
     default_name = "grasp_controller"
@@ -167,11 +171,16 @@ class GraspController(Participant):
         channels: Sequence[str] = CHANNELS,
         supervision: SupervisionParams | Mapping[str, Any] | None = None,
         diagnostics_every_ticks: int = 100,
+        valve_max_setpoint_pa: Mapping[str, float] | None = None,
     ) -> None:
         self.core = ControllerParticipant(sequences, cancel_action, autostart, status_period_s)
         self.channels = tuple(channels)
         params = supervision_params(supervision)
-        self.supervisor = None if params is None else PressureSupervisor(params, self.channels)
+        self.supervisor = (
+            None
+            if params is None
+            else PressureSupervisor(params, self.channels, valve_max_setpoint_pa)
+        )
         self.fault_cause = ""
         """The latched bench fault ('' = none)."""
         self._now_s = 0.0
@@ -195,6 +204,13 @@ class GraspController(Participant):
         self._handlers[TENSION_TOPIC] = lambda m: self.core.on_tension(m.force_z_n)
         self._handlers[JOINT_STATES_TOPIC] = self._on_joint_state
         self._handlers[COMMAND_TOPIC] = self._on_command
+        sup = self.supervisor
+        if sup is not None:  # what the valves were told, by anyone (supervision.observed)
+            for ch in self.channels:
+                self._handlers[setpoint_topic(ch)] = lambda v, ch=ch: sup.observed(
+                    ch, setpoint_gauge_pa=v
+                )
+                self._handlers[directional_topic(ch)] = lambda v, ch=ch: sup.observed(ch, charge=v)
 
     # -- ports ------------------------------------------------------------------------------
     def inputs(self) -> list[PortSpec]:
@@ -203,6 +219,12 @@ class GraspController(Participant):
         out.append(PortSpec(TENSION_TOPIC, PortKind.FORCE, "N", required=True))
         out.append(PortSpec(JOINT_STATES_TOPIC, PortKind.JOINTS, "rad", required=True))
         out.append(command_input())
+        if self.supervisor is not None:
+            # the valves' commands as the valve bank receives them: this controller's own and
+            # the users' it republishes (not external here: one participant republishes them)
+            for ch in self.channels:
+                out.append(PortSpec(setpoint_topic(ch), PortKind.SCALAR, "Pa gauge", every_ticks=0))
+                out.append(PortSpec(directional_topic(ch), PortKind.FLAG, every_ticks=0))
         return out
 
     def outputs(self) -> list[PortSpec]:

@@ -144,11 +144,18 @@ def _egripper(role: str, cfg: Mapping[str, Any], opt: BuildOptions) -> Participa
         return BenchSensors(sensors_cfg, channels, diag_every, fault_input=fi)
     if role == "controller":
         from soft_gripper_ros.control.sequences import load_sequences
+        from soft_gripper_ros.devices.valves import load_valve_channels
         from soft_gripper_ros.paths import config_path
         from soft_gripper_ros.sim.participants.grasp_controller import GraspController
 
         ctl = cfg["controller"]
         sequences = load_sequences(config_path(opt.sequences_file or ctl["sequences"]))
+        model = model_config(cfg)
+        if opt.model_overrides:
+            from soft_gripper_ros.models.egripper import deep_merge
+
+            model = deep_merge(model, opt.model_overrides)
+        valves = load_valve_channels(model["valves"], channels)
         return GraspController(
             sequences,
             opt.cancel_action or ctl.get("cancel_action", "hold"),
@@ -158,6 +165,9 @@ def _egripper(role: str, cfg: Mapping[str, Any], opt: BuildOptions) -> Participa
             channels,
             supervision=ctl.get("supervision"),
             diagnostics_every_ticks=diag_every,
+            valve_max_setpoint_pa={
+                ch: p.proportional.max_setpoint_gauge_pa for ch, p in valves.items()
+            },
         )
     raise ValueError(f"role={role!r} must be one of {ROLES}")
 
