@@ -371,8 +371,13 @@ def _hose_rate(
     band = drive[k, D_BAND]
     u_s = min(max(err / band, 0.0), 1.0)
     u_r = min(max((-err - drive[k, D_OFFSET]) / band, 0.0), 1.0)
-    main = u_s * _iso6358(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)
-    relief = u_r * _iso6358(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)
+    # a closed stage's flow is not evaluated (0 x its flow: the same number, session 13)
+    main = 0.0
+    if u_s > 0.0:
+        main = u_s * _iso6358(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)
+    relief = 0.0
+    if u_r > 0.0:
+        relief = u_r * _iso6358(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)
     return krt * (main - relief - to_chambers) / drive[k, D_VOL]
 
 
@@ -388,11 +393,17 @@ def _hose_regulator_d(k: int, ph: float, drive: NDArray[np.float64], lam: float)
     ur_raw = (-err - drive[k, D_OFFSET]) / band
     u_r = min(max(ur_raw, 0.0), 1.0)
     du_r = 1.0 / band if 0.0 < ur_raw < 1.0 else 0.0
-    main = _iso6358(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)
-    dmain = _iso6358_d(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)[1]
-    rel = _iso6358(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)
-    drel = _iso6358_d(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)[0]
-    return du_s * main + u_s * dmain - (du_r * rel + u_r * drel)
+    main_part = 0.0  # (a closed stage with a zero slope: not evaluated, the same number)
+    if du_s != 0.0 or u_s != 0.0:
+        main = _iso6358(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)
+        dmain = _iso6358_d(drive[k, D_SUPPLY], ph, drive[k, D_CMAIN], drive[k, D_B], lam)[1]
+        main_part = du_s * main + u_s * dmain
+    rel_part = 0.0
+    if du_r != 0.0 or u_r != 0.0:
+        rel = _iso6358(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)
+        drel = _iso6358_d(ph, _PATM, drive[k, D_CREL], drive[k, D_B], lam)[0]
+        rel_part = du_r * rel + u_r * drel
+    return main_part - rel_part
 
 
 @kernel_fn()
@@ -738,9 +749,13 @@ def _mechanics(
             bb = pt_local[n_pt + i]
             ox = work[W_Q_RE + i] - cen_re
             oy = work[w_qim + i] - cen_im
-            dist = math.sqrt(ox * ox + oy * oy)
-            pen = radius - dist
+            d2 = ox * ox + oy * oy
             z = x[brow + i]
+            if not d2 < r2:  # (outside: no square root; ~3.5 % of the replay, session 13)
+                out[brow + i] = -z * inv_relax
+                continue
+            dist = math.sqrt(d2)
+            pen = radius - dist
             if not pen > 0.0:
                 out[brow + i] = -z * inv_relax
                 continue
