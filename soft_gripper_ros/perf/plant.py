@@ -198,6 +198,14 @@ def measure_plant(tiny: bool = False, repeat: int = 3) -> dict[str, Any]:
     wall = walls[(len(walls) - 1) // 2]
     theta_ref, wall_ref, _, _ = _replay(params, x0, schedule, refine=10)
     api_wall = _replay_api(params, x0, schedule)
+    # the batch before LSODA: scipy's LSODA runs numpy's multithreaded BLAS, whose idle threads
+    # keep spinning on the other core for a while after it (CPU 25.5 s in 13.4 s of wall, and
+    # 0.27 s in the next 0.17 s replay, session 13), so a replay just after it competes for the
+    # core (the low plant_batch_cost_ratio of session 12's run 5: 0.61)
+    batch_n = min(n, 50 if tiny else 500)
+    part = _cut(schedule, slice(0, batch_n))
+    b1 = sorted(_batch(params, x0, part, 1)[0] for _ in range(max(1, repeat)))
+    b10 = sorted(_batch(params, x0, part, 10)[0] for _ in range(max(1, repeat)))
     # LSODA over a span of the schedule in contact (grip and pulls); the compiled replay over it
     lsoda_n = min(n, 20 if tiny else 100)
     mounted_at = int(np.argmax(schedule[2] > 0.5))
@@ -205,12 +213,8 @@ def measure_plant(tiny: bool = False, repeat: int = 3) -> dict[str, Any]:
     head = _cut(schedule, slice(0, first))
     x_seg = _replay(params, x0, head)[3] if first > 0 else x0.copy()
     seg = _cut(schedule, slice(first, first + lsoda_n))
+    seg_wall = _replay(params, x_seg, seg)[1]  # (before LSODA too, for the same reason)
     lsoda_wall = _lsoda(params, x_seg, seg)
-    seg_wall = _replay(params, x_seg, seg)[1]
-    batch_n = min(n, 50 if tiny else 500)
-    part = _cut(schedule, slice(0, batch_n))
-    b1 = sorted(_batch(params, x0, part, 1)[0] for _ in range(max(1, repeat)))
-    b10 = sorted(_batch(params, x0, part, 10)[0] for _ in range(max(1, repeat)))
     b10_runs = [float(part[0].sum()) / w for w in b10]
     b1, b10 = b1[(len(b1) - 1) // 2], b10[(len(b10) - 1) // 2]
     batch_span = float(part[0].sum())
