@@ -24,39 +24,27 @@ N = 3000
 
 
 def qos(name):
+    """The profiles compared: the bench's own two (soft_gripper_ros.nodes.lockstep_ros) and
+    variations of one policy each."""
     from rclpy.qos import DurabilityPolicy as D
-    from rclpy.qos import HistoryPolicy as H
     from rclpy.qos import LivelinessPolicy as L
     from rclpy.qos import QoSProfile
     from rclpy.qos import ReliabilityPolicy as R
 
+    from soft_gripper_ros.nodes.lockstep_ros import COMMAND_QOS, LOCKSTEP_QOS
+
+    def profile(depth, reliability, durability, liveliness=L.AUTOMATIC):
+        return QoSProfile(
+            depth=depth, reliability=reliability, durability=durability, liveliness=liveliness
+        )
+
     return {
-        "sync": QoSProfile(
-            history=H.KEEP_LAST,
-            depth=1000,
-            reliability=R.RELIABLE,
-            durability=D.TRANSIENT_LOCAL,
-            liveliness=L.MANUAL_BY_TOPIC,
-        ),
-        "tl1000_auto": QoSProfile(
-            history=H.KEEP_LAST, depth=1000, reliability=R.RELIABLE, durability=D.TRANSIENT_LOCAL
-        ),
-        "vol1000": QoSProfile(
-            history=H.KEEP_LAST, depth=1000, reliability=R.RELIABLE, durability=D.VOLATILE
-        ),
-        "vol100": QoSProfile(
-            history=H.KEEP_LAST, depth=100, reliability=R.RELIABLE, durability=D.VOLATILE
-        ),
-        "tl100_manual": QoSProfile(
-            history=H.KEEP_LAST,
-            depth=100,
-            reliability=R.RELIABLE,
-            durability=D.TRANSIENT_LOCAL,
-            liveliness=L.MANUAL_BY_TOPIC,
-        ),
-        "be10": QoSProfile(
-            history=H.KEEP_LAST, depth=10, reliability=R.BEST_EFFORT, durability=D.VOLATILE
-        ),
+        "sync": LOCKSTEP_QOS,  # depth 1000, reliable, transient local, manual by topic
+        "tl1000_auto": profile(1000, R.RELIABLE, D.TRANSIENT_LOCAL),
+        "vol1000": profile(1000, R.RELIABLE, D.VOLATILE),
+        "vol100": COMMAND_QOS,  # depth 100, reliable, volatile
+        "tl100_manual": profile(100, R.RELIABLE, D.TRANSIENT_LOCAL, L.MANUAL_BY_TOPIC),
+        "be10": profile(10, R.BEST_EFFORT, D.VOLATILE),
     }[name]
 
 
@@ -77,11 +65,7 @@ def main():
         back = node.create_subscription(
             Empty, "/q/back", lambda m: got.__setitem__(0, got[0] + 1), qos("vol100")
         )
-        while (
-            pub.get_subscription_count() == 0 or back.get_publisher_count() == 0
-            if hasattr(back, "get_publisher_count")
-            else pub.get_subscription_count() == 0
-        ):
+        while pub.get_subscription_count() == 0 or back.get_publisher_count() == 0:
             ex.spin_once(timeout_sec=0.05)
         time.sleep(0.5)
         msg = DiagnosticStatus(
@@ -128,7 +112,15 @@ if __name__ == "__main__" and len(sys.argv) > 2:
 elif __name__ == "__main__":
     env = {**ros_env().env, "PYTHONPATH": str(ROOT)}
     for name in ["sync", "tl1000_auto", "vol1000", "vol100", "tl100_manual", "be10", "sync"]:
-        s = subprocess.Popen([sys.executable, __file__, "sub", name], env=env)
-        p = subprocess.Popen([sys.executable, __file__, "pub", name], env=env)
-        p.wait(120)
-        s.wait(120)
+        procs = [
+            subprocess.Popen([sys.executable, __file__, role, name], env=env)
+            for role in ("sub", "pub")
+        ]
+        try:
+            for proc in reversed(procs):
+                proc.wait(120)
+        finally:  # ours, by PID, also when a round hangs
+            for proc in procs:
+                if proc.poll() is None:
+                    proc.kill()
+                    proc.wait()

@@ -34,31 +34,24 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from soft_gripper_ros.models import egripper_kernel as K  # noqa: E402
 from soft_gripper_ros.models.egripper import EGripperPlant  # noqa: E402
-from soft_gripper_ros.perf.plant import capture_schedule  # noqa: E402
+from soft_gripper_ros.perf.plant import _replay, capture_schedule  # noqa: E402
 
 OLD = {"start_substeps": 1.0, "relax_s": 1.0e-3}
 """The integration settings before session 13."""
 
 
 def replay(cap: dict, mu_scale: float, refine: int, old: bool) -> tuple[np.ndarray, int]:
-    """The benchmark's open-loop replay (``egripper_kernel.integrate_schedule``) with the
-    friction coefficients scaled. :returns: (joint angles (n, 45), RK4 steps)."""
-    plant = EGripperPlant(cap["params"])
-    km = plant.kernel_model()
-    mp = plant.params.mechanics
-    km.fp[K.F_MU_S] = mp.mu_static * mu_scale
-    km.fp[K.F_MU_K] = mp.mu_kinetic * mu_scale
+    """The benchmark's open-loop replay (``perf.plant._replay``) with the friction coefficients
+    scaled (and ``old``: the settings before session 13). :returns: (joint angles (n, 45),
+    RK4 steps)."""
+    mp = cap["params"].mechanics
+    fp = {K.F_MU_S: mp.mu_static * mu_scale, K.F_MU_K: mp.mu_kinetic * mu_scale}
     if old:
-        km.fp[K.F_START_SPLIT] = OLD["start_substeps"]
-        km.fp[K.F_RELAX] = OLD["relax_s"]
-    km.fp[K.F_H_FREE] /= refine
-    km.fp[K.F_H_CONTACT] /= refine
-    x = cap["x0"].copy()
-    theta = np.empty((cap["dts"].size, K.N_J))
-    steps = K.integrate_schedule(
-        x, cap["dts"], km.fp, cap["drives"], cap["mounted"], *km.args(), theta
-    )
-    return theta, int(steps)
+        fp[K.F_START_SPLIT] = OLD["start_substeps"]
+        fp[K.F_RELAX] = OLD["relax_s"]
+    schedule = (cap["dts"], cap["drives"], cap["mounted"])
+    theta, _, steps, _ = _replay(cap["params"], cap["x0"], schedule, refine=refine, fp=fp)
+    return theta, steps
 
 
 def scan(cap: dict, points: int, span: float, compare: bool) -> None:
@@ -97,17 +90,17 @@ def first_substep(cap: dict, t0: float = 14.0, t1: float = 16.4) -> None:
         K.integrate(x, cap["dts"][k], km.fp, cap["drives"][k], *km.args())
     i_hose = x.size - K.N_HOSE
     for split in (1, 2, 3):
+        run = EGripperPlant(cap["params"]).kernel_model()
+        ref = EGripperPlant(cap["params"]).kernel_model()
+        run.fp[K.F_START_SPLIT] = float(split)
+        ref.fp[K.F_START_SPLIT] = 1.0
+        ref.fp[K.F_H_FREE] = ref.fp[K.F_H_CONTACT] = h / 40
         hose = cyl = 0.0
         for k, x0 in starts:
-            a = EGripperPlant(cap["params"]).kernel_model()
-            b = EGripperPlant(cap["params"]).kernel_model()
-            a.fp[K.F_START_SPLIT] = float(split)
-            b.fp[K.F_START_SPLIT] = 1.0
-            b.fp[K.F_H_FREE] = b.fp[K.F_H_CONTACT] = h / 40
-            a.fp[K.F_MOUNTED] = b.fp[K.F_MOUNTED] = cap["mounted"][k]
+            run.fp[K.F_MOUNTED] = ref.fp[K.F_MOUNTED] = cap["mounted"][k]
             xa, xb = x0.copy(), x0.copy()
-            K.integrate(xa, h, a.fp, cap["drives"][k], *a.args())
-            K.integrate(xb, h, b.fp, cap["drives"][k], *b.args())
+            K.integrate(xa, h, run.fp, cap["drives"][k], *run.args())
+            K.integrate(xb, h, ref.fp, cap["drives"][k], *ref.args())
             hose = max(hose, float(np.abs(xa[i_hose:] - xb[i_hose:]).max()))
             cyl = max(cyl, abs(float(xa[9] - xb[9])))
         print(

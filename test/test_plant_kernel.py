@@ -372,3 +372,17 @@ def test_compiled_substep_plan_equals_integrators_substeps() -> None:
         if want:
             assert want[:-1] == [h] * (steps - 1)
             assert last == want[-1], (dt, h, last, want[-1])
+
+
+def test_compiled_split_plan_equals_integrators_substeps() -> None:
+    """compiled_steps.split_plan (the E-Gripper kernel's cut with its first substep split)
+    cuts dt as integrators.substeps(dt, h, n): the same sizes, in the same order."""
+    from soft_gripper_ros.models.compiled_steps import split_plan
+    from soft_gripper_ros.models.integrators import substeps
+
+    h = 0.01 / 7
+    for dt in (0.0, 0.02, 0.017, 0.003, h, h * (1 + 1e-12), 2e-4, 0.02 + 1e-13):
+        for n in (1, 2, 3):
+            n_head, h_head, n_rest, last = split_plan(dt, h, n)
+            got = [h_head] * n_head + [h] * max(n_rest - 1, 0) + ([last] if n_rest else [])
+            assert got == substeps(dt, h, n), (dt, n, got)

@@ -24,11 +24,11 @@ The thresholds live in the bench config, ``controller.supervision`` (:class:`Sup
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from soft_gripper_ros.devices.valves import directional_rejection, setpoint_rejection
 from soft_gripper_ros.fields import ConfigError, Section, spec
 from soft_gripper_ros.models.constants import P_ATM_PA
 
@@ -142,18 +142,11 @@ class PressureSupervisor:
         own; a value the valve rejects (a setpoint that is not a number in [0, its
         ``max_setpoint_gauge_pa``], a directional value that is not a bool) changes nothing,
         as it changes nothing at the valve."""
-        if setpoint_gauge_pa is not None:
-            v = setpoint_gauge_pa
-            high = self._max_setpoint_pa.get(channel, math.inf)
-            if (
-                not isinstance(v, bool)
-                and isinstance(v, numbers.Real)
-                and math.isfinite(float(v))
-                and 0.0 <= float(v) <= high
-            ):
-                self.command(channel, setpoint_gauge_pa=float(v))
-        if isinstance(charge, bool):
-            self.command(channel, charge=charge)
+        high = self._max_setpoint_pa.get(channel, math.inf)
+        if setpoint_gauge_pa is not None and setpoint_rejection(setpoint_gauge_pa, high) is None:
+            self.command(channel, setpoint_gauge_pa=float(setpoint_gauge_pa))
+        if charge is not None and directional_rejection(charge) is None:
+            self.command(channel, charge=bool(charge))
 
     def reset(self, vented: bool = False) -> None:
         """Forget the running timers (a ``reset``: the checks start afresh); ``vented``: every

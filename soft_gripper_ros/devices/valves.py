@@ -262,6 +262,27 @@ def _to_float(name: str, value: Any) -> float:
         raise ValveConfigError(f"{name}={value!r} must be a number") from None
 
 
+def setpoint_rejection(setpoint_gauge_pa: Any, max_setpoint_gauge_pa: float) -> str | None:
+    """Why a proportional valve rejects this setpoint [Pa gauge] (a number in [0, max]), or None
+    when it accepts it (:meth:`ProportionalPressureValve.write`, and the controller's supervision,
+    which follows what the valves accept: control/supervision.py)."""
+    high = max_setpoint_gauge_pa
+    if isinstance(setpoint_gauge_pa, bool) or not isinstance(setpoint_gauge_pa, numbers.Real):
+        return f"set_pressure_gauge_pa={setpoint_gauge_pa!r} must be a number in [0, {high:g}]"
+    value = float(setpoint_gauge_pa)
+    if not (math.isfinite(value) and 0.0 <= value <= high):
+        return f"set_pressure_gauge_pa={value!r} must be in [0, {high:g}]"
+    return None
+
+
+def directional_rejection(charge: Any) -> str | None:
+    """Why a directional valve rejects this command (not a bool), or None when it accepts it
+    (:meth:`SolenoidDirectionalValve.write`, the supervision)."""
+    if not isinstance(charge, bool | np.bool_):
+        return f"directional_charge={charge!r} must be a bool (True charge, False vent)"
+    return None
+
+
 def load_valve_channels(
     section: Mapping[str, Any], channels: tuple[str, ...] = STANDARD_CHANNELS
 ) -> dict[str, ValveChannelParams]:
@@ -322,14 +343,10 @@ class ProportionalPressureValve:
 
     def write(self, setpoint_gauge_pa: float) -> str | None:
         """Command a setpoint [Pa gauge]. Returns None if accepted, else the rejection text."""
-        high = self.params.max_setpoint_gauge_pa
-        if isinstance(setpoint_gauge_pa, bool) or not isinstance(setpoint_gauge_pa, numbers.Real):
-            return f"set_pressure_gauge_pa={setpoint_gauge_pa!r} must be a number in [0, {high:g}]"
-        value = float(setpoint_gauge_pa)
-        if not (math.isfinite(value) and 0.0 <= value <= high):
-            return f"set_pressure_gauge_pa={value!r} must be in [0, {high:g}]"
-        self._setpoint_gauge_pa = value
-        return None
+        why = setpoint_rejection(setpoint_gauge_pa, self.params.max_setpoint_gauge_pa)
+        if why is None:
+            self._setpoint_gauge_pa = float(setpoint_gauge_pa)
+        return why
 
     def _quantised(self) -> float:
         res = self.params.resolution_pa
@@ -437,8 +454,9 @@ class SolenoidDirectionalValve:
 
     def write(self, charge: bool) -> str | None:
         """Command charge (True) or vent (False). Returns None if accepted, else the reason."""
-        if not isinstance(charge, bool | np.bool_):
-            return f"directional_charge={charge!r} must be a bool (True charge, False vent)"
+        why = directional_rejection(charge)
+        if why is not None:
+            return why
         charge = bool(charge)
         if charge != self._commanded:
             self._commanded = charge

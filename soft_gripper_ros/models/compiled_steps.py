@@ -36,3 +36,17 @@ def substep_plan(dt: float, h: float) -> tuple[int, float]:
     if n_full > 0:
         return n_full, h + rest
     return n_full, h
+
+
+@kernel_fn()
+def split_plan(dt: float, h: float, n_split: int) -> tuple[int, float, int, float]:
+    """:func:`substep_plan` with the first substep split (``integrators.substeps(dt, h,
+    n_split)``): ``(n_head, h_head, n_rest, last)``: n_head substeps of h_head (the first
+    substep, or all of a ``dt`` not longer than one, in ``n_split`` equal parts; none for
+    ``n_split`` <= 1 or ``dt`` = 0), then :func:`substep_plan` of the rest."""
+    if n_split <= 1 or dt <= 0.0:
+        n_rest, last = substep_plan(dt, h)
+        return 0, h, n_rest, last
+    first = h if dt > h * (1.0 + SUBSTEP_TOLERANCE) else dt
+    n_rest, last = substep_plan(dt - first, h)
+    return n_split, first / n_split, n_rest, last

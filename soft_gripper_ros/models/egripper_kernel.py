@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from soft_gripper_ros.models.compiled_steps import SUBSTEP_TOLERANCE, kernel_fn, substep_plan
+from soft_gripper_ros.models.compiled_steps import kernel_fn, split_plan
 from soft_gripper_ros.models.constants import KAPPA_AIR, KAPPA_CRITICAL_PRESSURE_RATIO, P_ATM_PA
 from soft_gripper_ros.models.integrators import etdrk4_weights
 from soft_gripper_ros.models.pneumatics import _EXP_A, _EXP_B, _MASS_FLOW_COEFF
@@ -1077,17 +1077,8 @@ def integrate(
     h = fp[F_H_FREE]
     if fp[F_H_CONTACT] < h and near_contact(x, fp, link_len, pt_link, pt_local, work):
         h = fp[F_H_CONTACT]
-    # integrators.substeps(dt, h, start_substeps): the first substep (or all of a shorter dt)
-    # in n_head equal parts, then the rest in substeps of h (the last one shortened)
-    n_head = int(fp[F_START_SPLIT])
-    h_head = h
-    if n_head > 1 and dt > 0.0:
-        first = h if dt > h * (1.0 + SUBSTEP_TOLERANCE) else dt
-        h_head = first / n_head
-        n_rest, last = substep_plan(dt - first, h)
-    else:
-        n_head = 0
-        n_rest, last = substep_plan(dt, h)
+    # integrators.substeps(dt, h, start_substeps): the first substep in equal parts, the rest
+    n_head, h_head, n_rest, last = split_plan(dt, h, int(fp[F_START_SPLIT]))
     steps = n_head + n_rest
     k1 = work[W_RK : W_RK + n]  # the stages in the scratch array (no allocation)
     k2 = work[W_RK + n : W_RK + 2 * n]

@@ -87,16 +87,23 @@ def _cut(schedule: Schedule, part: slice) -> Schedule:
 
 
 def _replay(
-    params: Any, x0: np.ndarray, schedule: Schedule, refine: int = 1
+    params: Any,
+    x0: np.ndarray,
+    schedule: Schedule,
+    refine: int = 1,
+    fp: dict[int, float] | None = None,
 ) -> tuple[np.ndarray, float, int, np.ndarray]:
-    """Compiled open-loop replay, one call. :returns: (joint angles (n, 45), wall s, RK4
-    steps, final state)."""
+    """Compiled open-loop replay, one call. ``fp``: kernel constants set first (index of
+    ``egripper_kernel.F_*`` -> value; bench/plant_accuracy_scan.py), before ``refine`` divides
+    the substeps. :returns: (joint angles (n, 45), wall s, RK4 steps, final state)."""
     from soft_gripper_ros.models.egripper import EGripperPlant
     from soft_gripper_ros.models.egripper_kernel import F_H_CONTACT, F_H_FREE, integrate_schedule
 
     dts, drives, mounted = schedule
     plant = EGripperPlant(params)
     km = plant.kernel_model()
+    for index, value in (fp or {}).items():
+        km.fp[index] = value
     km.fp[F_H_FREE] /= refine
     km.fp[F_H_CONTACT] /= refine
     x = x0.copy()
@@ -200,8 +207,8 @@ def measure_plant(tiny: bool = False, repeat: int = 3) -> dict[str, Any]:
     api_wall = _replay_api(params, x0, schedule)
     # the batch before LSODA: scipy's LSODA runs numpy's multithreaded BLAS, whose idle threads
     # keep spinning on the other core for a while after it (CPU 25.5 s in 13.4 s of wall, and
-    # 0.27 s in the next 0.17 s replay, session 13), so a replay just after it competes for the
-    # core (the low plant_batch_cost_ratio of session 12's run 5: 0.61)
+    # 0.27 s in the next 0.17 s replay, session 13), so a replay just after it would compete
+    # for the core
     batch_n = min(n, 50 if tiny else 500)
     part = _cut(schedule, slice(0, batch_n))
     b1 = sorted(_batch(params, x0, part, 1)[0] for _ in range(max(1, repeat)))

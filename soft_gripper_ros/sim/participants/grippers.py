@@ -89,6 +89,19 @@ def _common(role: str, name: str, cfg: Mapping[str, Any], opt: BuildOptions) -> 
     return None
 
 
+def _valves_section(cfg: Mapping[str, Any], opt: BuildOptions) -> Mapping[str, Any]:
+    """The E-Gripper model's ``valves`` section with the options' model overrides merged on
+    top: what the valve bank emulates and what the controller's supervision knows of it."""
+    from soft_gripper_ros.sim.config import model_config
+
+    model = model_config(cfg)
+    if opt.model_overrides:
+        from soft_gripper_ros.models.egripper import deep_merge
+
+        model = deep_merge(model, opt.model_overrides)
+    return model["valves"]
+
+
 def _egripper(role: str, cfg: Mapping[str, Any], opt: BuildOptions) -> Participant:
     from soft_gripper_ros.sim.config import model_config, plant_params
 
@@ -106,12 +119,7 @@ def _egripper(role: str, cfg: Mapping[str, Any], opt: BuildOptions) -> Participa
     if role == "valve_bank":
         from soft_gripper_ros.sim.participants.valve_bank import ValveBank
 
-        model = model_config(cfg)
-        if opt.model_overrides:
-            from soft_gripper_ros.models.egripper import deep_merge
-
-            model = deep_merge(model, opt.model_overrides)
-        return ValveBank(model["valves"], channels, diag_every, fault_input=fi)
+        return ValveBank(_valves_section(cfg, opt), channels, diag_every, fault_input=fi)
     if role == "plant":
         from soft_gripper_ros.sim.participants.egripper_plant import EGripperPlantParticipant
 
@@ -150,12 +158,7 @@ def _egripper(role: str, cfg: Mapping[str, Any], opt: BuildOptions) -> Participa
 
         ctl = cfg["controller"]
         sequences = load_sequences(config_path(opt.sequences_file or ctl["sequences"]))
-        model = model_config(cfg)
-        if opt.model_overrides:
-            from soft_gripper_ros.models.egripper import deep_merge
-
-            model = deep_merge(model, opt.model_overrides)
-        valves = load_valve_channels(model["valves"], channels)
+        valves = load_valve_channels(_valves_section(cfg, opt), channels)
         return GraspController(
             sequences,
             opt.cancel_action or ctl.get("cancel_action", "hold"),
